@@ -1,0 +1,1 @@
+//! DEM engine: scene, contact search, integrator, outcome, counters.

@@ -1,0 +1,1 @@
+//! Tracker vectors to the impact frame of DESIGN §2.

@@ -1,0 +1,18 @@
+//! wallimpact — a sub-scale wall-impact model for Euler/Lagrange CFD of dry powder inhalers.
+//!
+//! Layers (imports point one way, downwards):
+//! - [`ffi`]: the C ABI, a thin shell over [`model`] and [`frame`] (never touches `dem`);
+//! - [`sweep`]: grids of DEM impacts written as lookup tables (uses `dem` and `model::table`);
+//! - [`model`]: the per-collision models (closed form Eq. 25–32, DEM lookup table);
+//! - [`dem`]: the DEM engine, one agglomerate–wall impact sphere by sphere;
+//! - [`frame`]: tracker vectors → impact speed, angle and spin (DESIGN §2);
+//! - [`physics`]: pure contact laws and mixing rules;
+//! - [`params`]: parameter sets and presets.
+
+pub mod dem;
+pub mod ffi;
+pub mod frame;
+pub mod model;
+pub mod params;
+pub mod physics;
+pub mod sweep;

@@ -1,0 +1,1 @@
+//! The paper's closed-form model, Eq. 25–32.

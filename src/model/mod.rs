@@ -1,0 +1,102 @@
+//! Per-collision detachment models. Both answer to [`DetachmentModel`]:
+//! - [`closed_form`]: the paper's Eq. 25–32, no data;
+//! - [`table`]: multilinear interpolation in a DEM-precomputed lookup table.
+//!
+//! Nothing here touches the DEM engine: the per-collision path is `ffi` → `model`.
+
+pub mod closed_form;
+pub mod table;
+
+use std::f64::consts::FRAC_PI_2;
+
+/// Largest impact speed accepted by the models [m/s]. Far above anything in an inhaler
+/// (≈ 1–50 m/s); refusing above it keeps every product in the per-call arithmetic finite.
+pub const MAX_SPEED_M_S: f64 = 1.0e6;
+
+/// Largest |spin| accepted [rad/s]; tables clamp far below this, the closed form ignores spin.
+pub const MAX_SPIN_RAD_S: f64 = 1.0e12;
+
+/// One wall impact in the DESIGN §2 frame.
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct Impact {
+    pub speed_m_s: f64,
+    /// From the wall plane: 0 = grazing, π/2 = head-on.
+    pub angle_rad: f64,
+    /// Spin about +y (normal to the impact plane) [rad/s].
+    pub spin_y_rad_s: f64,
+}
+
+/// What a model answers for one impact. Fractions are of the APIs on the carrier before it.
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct Detachment {
+    /// Detached fraction η = north + south, in [0, 1].
+    pub fraction: f64,
+    /// Part of η from APIs initially on the northern hemisphere (facing away from the wall).
+    pub north: f64,
+    /// Part of η from APIs initially on the southern hemisphere (facing the wall).
+    pub south: f64,
+    /// Part of η that ends on the wall (0 for the closed form, which has no deposition).
+    pub deposited: f64,
+}
+
+/// A model's answer and whether the impact had to be clamped to the model's range.
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct Evaluation {
+    pub detachment: Detachment,
+    /// True when an input lay outside the model's axes and was clamped to them.
+    pub clamped: bool,
+}
+
+/// Why an impact was refused.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, thiserror::Error)]
+pub enum InputError {
+    #[error("{0} is not finite (NaN or infinite)")]
+    NotFinite(&'static str),
+    #[error("speed must be >= 0 m/s")]
+    NegativeSpeed,
+    #[error("speed exceeds the physical bound of 1e6 m/s")]
+    SpeedTooHigh,
+    #[error("angle must lie in [0, pi/2] rad (0 = grazing, pi/2 = head-on)")]
+    AngleOutOfRange,
+    #[error("|spin_y| exceeds the bound of 1e12 rad/s")]
+    SpinTooHigh,
+}
+
+impl Impact {
+    /// Refuse what no model can answer: non-finite values, negative speed, angle outside
+    /// [0, π/2], magnitudes beyond the stated bounds. Cheap: a few compares.
+    #[inline]
+    pub fn validate(&self) -> Result<(), InputError> {
+        if !self.speed_m_s.is_finite() {
+            return Err(InputError::NotFinite("speed"));
+        }
+        if !self.angle_rad.is_finite() {
+            return Err(InputError::NotFinite("angle"));
+        }
+        if !self.spin_y_rad_s.is_finite() {
+            return Err(InputError::NotFinite("spin_y"));
+        }
+        if self.speed_m_s < 0.0 {
+            return Err(InputError::NegativeSpeed);
+        }
+        if self.speed_m_s > MAX_SPEED_M_S {
+            return Err(InputError::SpeedTooHigh);
+        }
+        if !(0.0..=FRAC_PI_2).contains(&self.angle_rad) {
+            return Err(InputError::AngleOutOfRange);
+        }
+        if self.spin_y_rad_s.abs() > MAX_SPIN_RAD_S {
+            return Err(InputError::SpinTooHigh);
+        }
+        Ok(())
+    }
+}
+
+/// The one interface both models answer to. Implementations assume a validated impact
+/// ([`Impact::validate`]); they never allocate, lock or raise a floating-point exception
+/// for one.
+pub trait DetachmentModel: Send + Sync {
+    fn evaluate(&self, impact: &Impact) -> Evaluation;
+    /// A one-paragraph human description: which model, which parameters or table.
+    fn describe(&self) -> String;
+}

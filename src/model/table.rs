@@ -1,0 +1,1 @@
+//! DEM lookup tables: format, loading, interpolation.

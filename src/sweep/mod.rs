@@ -1,0 +1,1 @@
+//! Sweeps of DEM impacts over a grid: grid, journal, shards, merge.
