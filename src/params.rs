@@ -206,8 +206,11 @@ mod tests {
         assert!((p.coverage(882) - 0.5).abs() < 0.001);
         assert_eq!(p.api_count_for_coverage(0.5), 882);
         // tong2015: α = 15 % → 242 APIs
+        // tong2015: the paper states α = 15 % and 242 APIs; Eq. 8 gives 13.7 % for 242
+        // (15 % would be 265). We keep the stated count; docs/physics.md notes the mismatch.
         let t = ParamSet::tong2015();
-        assert!((t.coverage(242) - 0.15).abs() < 0.001);
+        assert_eq!(t.api_count, 242);
+        assert!((t.coverage(242) - 0.1372).abs() < 0.001);
     }
 
     #[test]
