@@ -1,1 +1,193 @@
-//! The paper's closed-form model, Eq. 25–32.
+//! The paper's closed-form ("distilled") model, Eq. 12 and 25–32 (DESIGN §4).
+//!
+//! Everything that does not depend on the impact is computed once in [`ClosedForm::new`];
+//! a call is one sine, one multiply–add per hemisphere and two square roots:
+//! with A = m v² sin²θ,
+//! - south (Eq. 26–27): x = (A/8 − C_S) / D, φ0 = atan x, η_S = (1 − cos φ0)/2 for x > 0, and
+//!   cos(atan x) = 1/√(1 + x²), so no trigonometric inverse is needed;
+//! - north (Eq. 30–31): cos φ0 = √(C_N / (A/2)), η_N = (1 − cos φ0)/2 where that root is < 1.
+//!
+//! Spin is ignored by this model (as in the paper).
+
+use super::{Detachment, DetachmentModel, Evaluation, Impact};
+use crate::params::{ParamError, ParamSet};
+use crate::physics::mixing::{effective_radius, equilibrium_overlap, normal_stiffness};
+
+/// The closed form for one parameter set, with its impact-independent constants.
+#[derive(Debug, Clone)]
+pub struct ClosedForm {
+    params: ParamSet,
+    /// API mass m [kg].
+    mass_kg: f64,
+    /// Eq. 12 equilibrium overlap δ [m].
+    overlap_m: f64,
+    /// 8 C_S: the south balance F_c(δ + z_c) − 2/5 √R k_n δ^{5/2}, times 8 (so x uses A directly).
+    south_threshold_x8: f64,
+    /// 1 / (8 μ √R k_n δ^{5/2}); +∞ when μ = 0 (then any A above threshold frees the whole south).
+    south_inv_scale_x8: f64,
+    /// 2 C_N: the north balance of Eq. 29's right-hand side, times 2.
+    north_threshold_x2: f64,
+}
+
+/// Eq. 25–32's intermediate quantities for one parameter set (for docs and tests).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct ClosedFormConstants {
+    pub overlap_m: f64,
+    pub effective_radius_m: f64,
+    pub normal_stiffness_pa: f64,
+    /// E_B − E_n of Eq. 24 with Eq. 16, 17: F_c(δ + z_c) − 2/5 √R k_n δ^{5/2} [J].
+    pub adhesion_minus_elastic_j: f64,
+    /// μ √R k_n δ^{5/2} [J] (Eq. 23 without tan φ0).
+    pub south_friction_j: f64,
+    /// μ √R k_n δ^{3/2} √(2 R1 δ) [J] (Eq. 29).
+    pub north_friction_j: f64,
+}
+
+impl ClosedForm {
+    /// The closed form for a parameter set (validated here).
+    pub fn new(params: ParamSet) -> Result<Self, ParamError> {
+        let params = params.validate()?;
+        let c = Self::constants_of(&params);
+        let south_x8 = 8.0 * c.adhesion_minus_elastic_j;
+        let south_scale = 8.0 * c.south_friction_j;
+        Ok(ClosedForm {
+            mass_kg: params.api.mass_kg,
+            overlap_m: c.overlap_m,
+            south_threshold_x8: south_x8,
+            south_inv_scale_x8: if south_scale > 0.0 { 1.0 / south_scale } else { f64::INFINITY },
+            north_threshold_x2: 2.0 * (c.adhesion_minus_elastic_j + c.north_friction_j),
+            params,
+        })
+    }
+
+    /// The paper's Table 1 parameters.
+    pub fn table1() -> Self {
+        Self::new(ParamSet::table1()).expect("table1 preset is valid")
+    }
+
+    pub fn params(&self) -> &ParamSet {
+        &self.params
+    }
+
+    /// Eq. 12 overlap δ of this model [m].
+    pub fn overlap_m(&self) -> f64 {
+        self.overlap_m
+    }
+
+    /// The impact-independent quantities of Eq. 12, 16–18, 23, 29.
+    pub fn constants_of(p: &ParamSet) -> ClosedFormConstants {
+        let r_eff = effective_radius(p.carrier.radius_m(), p.api.radius_m());
+        let k_n = normal_stiffness(&p.carrier, &p.api);
+        let delta = equilibrium_overlap(p.adhesion_force_n, k_n, r_eff);
+        let hertz = r_eff.sqrt() * k_n * delta.powf(2.5); // √R k_n δ^{5/2}
+        ClosedFormConstants {
+            overlap_m: delta,
+            effective_radius_m: r_eff,
+            normal_stiffness_pa: k_n,
+            adhesion_minus_elastic_j: p.adhesion_force_n * (delta + p.z_cutoff_m) - 0.4 * hertz,
+            south_friction_j: p.friction * hertz,
+            north_friction_j: p.friction * r_eff.sqrt() * k_n * delta.powf(1.5) * (2.0 * p.carrier.radius_m() * delta).sqrt(),
+        }
+    }
+
+    /// η with its north and south parts for a validated impact (see [`Impact::validate`]).
+    /// No branch can divide by zero or overflow for speeds up to [`super::MAX_SPEED_M_S`].
+    #[inline]
+    pub fn detachment(&self, speed_m_s: f64, angle_rad: f64) -> Detachment {
+        let s = angle_rad.sin();
+        let vn = speed_m_s * s;
+        let a = self.mass_kg * vn * vn; // m v² sin²θ [J]
+        // South: x = (A/8 − C_S)/D; cos(atan x) = 1/√(1 + x²).
+        let south = if a > self.south_threshold_x8 {
+            let x = (a - self.south_threshold_x8) * self.south_inv_scale_x8;
+            // x ≤ ~1e28 for v ≤ 1e6 m/s (table1); x = ∞ only when μ = 0, which frees all.
+            if x.is_finite() { 0.5 - 0.5 / (1.0 + x * x).sqrt() } else { 0.5 }
+        } else {
+            0.0
+        };
+        // North: cos φ0 = √(2 C_N / A), detachment only where the root is below 1.
+        let north = if a > self.north_threshold_x2 { 0.5 - 0.5 * (self.north_threshold_x2 / a).sqrt() } else { 0.0 };
+        Detachment { fraction: north + south, north, south, deposited: 0.0 }
+    }
+}
+
+impl DetachmentModel for ClosedForm {
+    #[inline]
+    fn evaluate(&self, impact: &Impact) -> Evaluation {
+        Evaluation { detachment: self.detachment(impact.speed_m_s, impact.angle_rad), clamped: false }
+    }
+
+    fn describe(&self) -> String {
+        let p = &self.params;
+        format!(
+            "closed form (paper Eq. 25-32), parameter set `{}`: carrier {:.3e} m / {:.3e} kg / E {:.3e} Pa / nu {}, \
+             API {:.3e} m / {:.3e} kg / E {:.3e} Pa / nu {}, F_c {:.3e} N, z_cutoff {:.1e} m, mu {}, \
+             Eq. 12 overlap {:.4e} m; spin ignored; valid above ~7 m/s",
+            p.name,
+            p.carrier.diameter_m,
+            p.carrier.mass_kg,
+            p.carrier.youngs_modulus_pa,
+            p.carrier.poisson_ratio,
+            p.api.diameter_m,
+            p.api.mass_kg,
+            p.api.youngs_modulus_pa,
+            p.api.poisson_ratio,
+            p.adhesion_force_n,
+            p.z_cutoff_m,
+            p.friction,
+            self.overlap_m
+        )
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use std::f64::consts::FRAC_PI_2;
+
+    /// Eq. 26–27 and 30–31 written literally (atan, cos, the root), to check the algebra.
+    fn literal(p: &ParamSet, v: f64, th: f64) -> (f64, f64) {
+        let c = ClosedForm::constants_of(p);
+        let m = p.api.mass_kg;
+        let a = m * v * v * th.sin().powi(2);
+        let phi0 = ((a / 8.0 - c.adhesion_minus_elastic_j) / c.south_friction_j).atan();
+        let south = if phi0 > 0.0 { (1.0 - phi0.cos()) / 2.0 } else { 0.0 };
+        let root = ((c.adhesion_minus_elastic_j + c.north_friction_j) / (a / 2.0)).sqrt();
+        let north = if a > 0.0 && root < 1.0 { (1.0 - root) / 2.0 } else { 0.0 };
+        (north, south)
+    }
+
+    #[test]
+    fn design_check_values() {
+        let m = ClosedForm::table1();
+        let d1 = m.detachment(1.0, FRAC_PI_2);
+        assert!((d1.fraction - 0.57).abs() < 0.005, "1 m/s head-on: {}", d1.fraction);
+        let d20 = m.detachment(20.0, FRAC_PI_2);
+        assert!((d20.fraction - 0.98).abs() < 0.005, "20 m/s head-on: {}", d20.fraction);
+        // DESIGN §3: 0.94 at 10 m/s, 45°.
+        let d = m.detachment(10.0, FRAC_PI_2 / 2.0);
+        assert!((d.fraction - 0.94).abs() < 0.01, "10 m/s 45°: {}", d.fraction);
+    }
+
+    #[test]
+    fn matches_literal_equations() {
+        for p in [ParamSet::table1(), ParamSet::tong2015()] {
+            let m = ClosedForm::new(p.clone()).unwrap();
+            for &v in &[0.01, 0.3, 1.0, 2.5, 7.0, 13.0, 20.0, 50.0] {
+                for k in 0..=18 {
+                    let th = k as f64 * FRAC_PI_2 / 18.0;
+                    let (n, s) = literal(&p, v, th);
+                    let d = m.detachment(v, th);
+                    assert!((d.north - n).abs() < 1e-12 && (d.south - s).abs() < 1e-12, "{} v={v} th={th}: {d:?} vs {n} {s}", p.name);
+                }
+            }
+        }
+    }
+
+    #[test]
+    fn zero_angle_and_speed_give_zero() {
+        let m = ClosedForm::table1();
+        assert_eq!(m.detachment(20.0, 0.0).fraction, 0.0);
+        assert_eq!(m.detachment(0.0, 1.0).fraction, 0.0);
+    }
+}

@@ -1,0 +1,378 @@
+//! The exported calls. Each one: check pointers, validate inputs, call the Rust API, write
+//! the outputs, return a status. The success path neither allocates nor locks.
+
+use super::error::*;
+use super::panic::{guard, guard_ptr};
+use super::ptr::{try_mut, try_ref, try_slice, try_slice_mut};
+use crate::frame;
+use crate::model::closed_form::ClosedForm;
+use crate::model::{Detachment, DetachmentModel, Evaluation, Impact};
+use crate::params::ParamSet;
+use std::ffi::{c_char, CStr, CString};
+
+/// A detachment model: opaque, immutable after creation, safe to share between threads.
+/// Create with `wi_model_closed_form*` or `wi_model_from_table`, release with `wi_model_free`.
+pub struct WiModel {
+    kind: ModelKind,
+    description: CString,
+}
+
+enum ModelKind {
+    ClosedForm(ClosedForm),
+}
+
+impl WiModel {
+    fn new(kind: ModelKind) -> Self {
+        let text = match &kind {
+            ModelKind::ClosedForm(m) => m.describe(),
+        };
+        WiModel { kind, description: CString::new(text.replace('\0', " ")).unwrap_or_default() }
+    }
+
+    #[inline]
+    fn evaluate(&self, impact: &Impact) -> Evaluation {
+        match &self.kind {
+            ModelKind::ClosedForm(m) => m.evaluate(impact),
+        }
+    }
+}
+
+/// A wall impact in the frame of the wall (DESIGN §2): the wall is z = 0, its normal +z
+/// points into the fluid, the carrier arrives with v = speed (cos angle, 0, -sin angle).
+#[repr(C)]
+#[derive(Debug, Clone, Copy, Default)]
+pub struct WiImpact {
+    /// Impact speed |v| [m/s].
+    pub speed_m_s: f64,
+    /// Impact angle from the wall plane [rad], 0 = grazing, pi/2 = head-on; 0 when the
+    /// particle moves away from (or parallel to) the wall.
+    pub angle_rad: f64,
+    /// Spin about +y = z x x, the normal of the impact plane [rad/s]. Positive spin moves the
+    /// contact point backwards (-x), so wall friction speeds the carrier up.
+    pub spin_y_rad_s: f64,
+    /// Spin about the unit impact velocity [rad/s].
+    pub spin_par_rad_s: f64,
+    /// Spin about y x v (in the impact plane, perpendicular to v) [rad/s].
+    pub spin_per_rad_s: f64,
+}
+
+/// The detached fraction of one impact and its parts (fractions of the APIs on the carrier
+/// before the impact, each in [0, 1]).
+#[repr(C)]
+#[derive(Debug, Clone, Copy, Default)]
+pub struct WiDetachment {
+    /// Detached fraction eta = north + south.
+    pub fraction: f64,
+    /// Part of eta from the hemisphere facing away from the wall at first contact.
+    pub north: f64,
+    /// Part of eta from the hemisphere facing the wall at first contact.
+    pub south: f64,
+    /// Part of eta deposited on the wall (always 0 for the closed form).
+    pub deposited: f64,
+}
+
+impl From<Detachment> for WiDetachment {
+    fn from(d: Detachment) -> Self {
+        WiDetachment { fraction: d.fraction, north: d.north, south: d.south, deposited: d.deposited }
+    }
+}
+
+static VERSION: &CStr = match CStr::from_bytes_with_nul(concat!(env!("CARGO_PKG_VERSION"), "\0").as_bytes()) {
+    Ok(s) => s,
+    Err(_) => panic!("version string"),
+};
+
+/// The library version, e.g. "0.1.0" (static storage, never free it).
+#[no_mangle]
+pub extern "C" fn wi_version() -> *const c_char {
+    VERSION.as_ptr()
+}
+
+/// The message of the last failed call on this thread (never NULL; "" if none). It stays
+/// valid until the next failing call on the same thread. Successful calls do not clear it.
+#[no_mangle]
+pub extern "C" fn wi_last_error() -> *const c_char {
+    last_error_ptr()
+}
+
+/// The closed-form model (paper Eq. 25-32) with the paper's Table 1 parameters. Reads no
+/// file. Returns NULL only on an internal error (see wi_last_error). Free with wi_model_free.
+#[no_mangle]
+pub extern "C" fn wi_model_closed_form() -> *mut WiModel {
+    guard_ptr(|| Box::into_raw(Box::new(WiModel::new(ModelKind::ClosedForm(ClosedForm::table1())))))
+}
+
+/// The closed-form model with a named parameter preset: "table1" or "tong2015".
+/// Returns NULL (message in wi_last_error) for NULL or an unknown name.
+///
+/// # Safety
+/// `preset` must be NULL or a NUL-terminated string.
+#[no_mangle]
+pub unsafe extern "C" fn wi_model_closed_form_preset(preset: *const c_char) -> *mut WiModel {
+    guard_ptr(|| {
+        let name = match c_str(preset, "preset") {
+            Ok(s) => s,
+            Err(_) => return std::ptr::null_mut(),
+        };
+        match ParamSet::preset(name).and_then(ClosedForm::new) {
+            Ok(m) => Box::into_raw(Box::new(WiModel::new(ModelKind::ClosedForm(m)))),
+            Err(e) => {
+                fail(WI_ERR_INVALID_ARGUMENT, e.to_string());
+                std::ptr::null_mut()
+            }
+        }
+    })
+}
+
+/// A table-interpolation model loaded from a wallimpact table file (JSON, see
+/// docs/table-format.md). Returns NULL on failure with a message naming the file and the
+/// problem in wi_last_error; never a partial model.
+///
+/// Table support is not built yet in this version: every call returns NULL with the
+/// message "table support not built yet".
+///
+/// # Safety
+/// `path` must be NULL or a NUL-terminated string.
+#[no_mangle]
+pub unsafe extern "C" fn wi_model_from_table(path: *const c_char) -> *mut WiModel {
+    guard_ptr(|| {
+        if c_str(path, "path").is_err() {
+            return std::ptr::null_mut();
+        }
+        fail(WI_ERR_TABLE, "table support not built yet");
+        std::ptr::null_mut()
+    })
+}
+
+/// Release a model. NULL is a no-op. The model must not be used afterwards.
+///
+/// # Safety
+/// `model` must be NULL or a pointer returned by a `wi_model_*` constructor, freed once.
+#[no_mangle]
+pub unsafe extern "C" fn wi_model_free(model: *mut WiModel) {
+    if !model.is_null() {
+        let _ = std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| drop(Box::from_raw(model))));
+    }
+}
+
+/// A one-paragraph description of the model: which model, parameter set or table file.
+/// The string belongs to the model and lives as long as it. NULL model → NULL.
+///
+/// # Safety
+/// `model` must be NULL or a live model.
+#[no_mangle]
+pub unsafe extern "C" fn wi_model_describe(model: *const WiModel) -> *const c_char {
+    match try_ref(model, "model") {
+        Ok(m) => m.description.as_ptr(),
+        Err(_) => std::ptr::null(),
+    }
+}
+
+#[inline]
+fn check_impact(speed_m_s: f64, angle_rad: f64, spin_y_rad_s: f64) -> Result<Impact, i32> {
+    let impact = Impact { speed_m_s, angle_rad, spin_y_rad_s };
+    match impact.validate() {
+        Ok(()) => Ok(impact),
+        Err(e) => Err(fail(
+            input_status(&e),
+            format!("invalid impact (speed {speed_m_s} m/s, angle {angle_rad} rad, spin_y {spin_y_rad_s} rad/s): {e}"),
+        )),
+    }
+}
+
+#[inline]
+fn status_of(e: &Evaluation) -> i32 {
+    if e.clamped {
+        WI_CLAMPED
+    } else {
+        WI_OK
+    }
+}
+
+/// Detached fraction of one impact: speed [m/s] >= 0, angle [rad] in [0, pi/2] from the
+/// wall plane, spin_y [rad/s] about the impact plane's normal (ignored by the closed form).
+/// Writes a value in [0, 1] to *out_fraction and returns WI_OK, or WI_CLAMPED when a table
+/// had to clamp an input to its axes (value still written). On any error *out_fraction is
+/// left untouched and the status says why (message in wi_last_error).
+///
+/// # Safety
+/// `model` must be NULL or a live model, `out_fraction` NULL or writable.
+#[no_mangle]
+pub unsafe extern "C" fn wi_detachment_fraction(
+    model: *const WiModel,
+    speed_m_s: f64,
+    angle_rad: f64,
+    spin_y_rad_s: f64,
+    out_fraction: *mut f64,
+) -> i32 {
+    guard(|| {
+        let (m, out) = match (try_ref(model, "model"), try_mut(out_fraction, "out_fraction")) {
+            (Ok(m), Ok(o)) => (m, o),
+            (Err(s), _) | (_, Err(s)) => return s,
+        };
+        let impact = match check_impact(speed_m_s, angle_rad, spin_y_rad_s) {
+            Ok(i) => i,
+            Err(s) => return s,
+        };
+        let e = m.evaluate(&impact);
+        *out = e.detachment.fraction;
+        status_of(&e)
+    })
+}
+
+/// As wi_detachment_fraction, with the north/south/deposited breakdown.
+///
+/// # Safety
+/// `model` must be NULL or a live model, `out` NULL or writable.
+#[no_mangle]
+pub unsafe extern "C" fn wi_detachment(
+    model: *const WiModel,
+    speed_m_s: f64,
+    angle_rad: f64,
+    spin_y_rad_s: f64,
+    out: *mut WiDetachment,
+) -> i32 {
+    guard(|| {
+        let (m, out) = match (try_ref(model, "model"), try_mut(out, "out")) {
+            (Ok(m), Ok(o)) => (m, o),
+            (Err(s), _) | (_, Err(s)) => return s,
+        };
+        let impact = match check_impact(speed_m_s, angle_rad, spin_y_rad_s) {
+            Ok(i) => i,
+            Err(s) => return s,
+        };
+        let e = m.evaluate(&impact);
+        *out = e.detachment.into();
+        status_of(&e)
+    })
+}
+
+/// Detached fractions of n impacts (arrays of length n; `spin_y` may be NULL for no spin).
+/// Every valid element gets its fraction in out[i]; an invalid element gets out[i] = 0 and
+/// the others are still evaluated. Returns WI_OK, WI_CLAMPED if any element was clamped, or
+/// the status of the first invalid element (its index is in wi_last_error). n = 0 is valid.
+///
+/// # Safety
+/// Non-NULL arrays must hold n elements; `out` must not alias the inputs.
+#[no_mangle]
+pub unsafe extern "C" fn wi_detachment_fraction_batch(
+    model: *const WiModel,
+    n: usize,
+    speed_m_s: *const f64,
+    angle_rad: *const f64,
+    spin_y_rad_s: *const f64,
+    out: *mut f64,
+) -> i32 {
+    guard(|| {
+        let m = match try_ref(model, "model") {
+            Ok(m) => m,
+            Err(s) => return s,
+        };
+        let (speed, angle, out) = match (
+            try_slice(speed_m_s, n, "speed"),
+            try_slice(angle_rad, n, "angle"),
+            try_slice_mut(out, n, "out"),
+        ) {
+            (Ok(a), Ok(b), Ok(c)) => (a, b, c),
+            (Err(s), _, _) | (_, Err(s), _) | (_, _, Err(s)) => return s,
+        };
+        let spin: Option<&[f64]> = if spin_y_rad_s.is_null() { None } else { Some(std::slice::from_raw_parts(spin_y_rad_s, n)) };
+        match &m.kind {
+            ModelKind::ClosedForm(cf) => batch(cf, speed, angle, spin, out),
+        }
+    })
+}
+
+/// The batch loop, monomorphised per model so the per-element call inlines.
+#[inline]
+fn batch<M: DetachmentModel>(model: &M, speed: &[f64], angle: &[f64], spin: Option<&[f64]>, out: &mut [f64]) -> i32 {
+    let mut first_error: Option<(usize, crate::model::InputError)> = None;
+    let mut any_clamped = false;
+    for i in 0..out.len() {
+        let impact = Impact { speed_m_s: speed[i], angle_rad: angle[i], spin_y_rad_s: spin.map_or(0.0, |s| s[i]) };
+        match impact.validate() {
+            Ok(()) => {
+                let e = model.evaluate(&impact);
+                any_clamped |= e.clamped;
+                out[i] = e.detachment.fraction;
+            }
+            Err(err) => {
+                out[i] = 0.0;
+                if first_error.is_none() {
+                    first_error = Some((i, err));
+                }
+            }
+        }
+    }
+    match first_error {
+        Some((i, err)) => fail(
+            input_status(&err),
+            format!(
+                "batch element {i} (speed {} m/s, angle {} rad, spin_y {} rad/s): {err}; its output was set to 0",
+                speed[i],
+                angle[i],
+                spin.map_or(0.0, |s| s[i])
+            ),
+        ),
+        None if any_clamped => WI_CLAMPED,
+        None => WI_OK,
+    }
+}
+
+/// Impact frame from a tracker's vectors: velocity [m/s], angular velocity [rad/s] and the
+/// wall normal (any non-zero length, pointing FROM the wall INTO the fluid, i.e. minus
+/// OpenFOAM's outward patch normal). Writes speed, angle and the three spin components of
+/// DESIGN §2 to *out. A particle moving away from or parallel to the wall gets angle 0 and
+/// WI_OK (no normal impact: every model answers 0). For a head-on impact the impact plane is
+/// chosen so that the wall-parallel spin is all spin_y (>= 0).
+/// Errors: NULL pointer, non-finite component, zero normal, |velocity component| > 1e6 m/s.
+///
+/// # Safety
+/// Non-NULL vector pointers must point to 3 doubles; `out` NULL or writable.
+#[no_mangle]
+pub unsafe extern "C" fn wi_impact_frame(
+    velocity_m_s: *const [f64; 3],
+    angular_velocity_rad_s: *const [f64; 3],
+    wall_normal: *const [f64; 3],
+    out: *mut WiImpact,
+) -> i32 {
+    guard(|| {
+        let v = match try_ref(velocity_m_s, "velocity") {
+            Ok(v) => v,
+            Err(s) => return s,
+        };
+        let w = match try_ref(angular_velocity_rad_s, "angular_velocity") {
+            Ok(v) => v,
+            Err(s) => return s,
+        };
+        let n = match try_ref(wall_normal, "wall_normal") {
+            Ok(v) => v,
+            Err(s) => return s,
+        };
+        let out = match try_mut(out, "out") {
+            Ok(o) => o,
+            Err(s) => return s,
+        };
+        match frame::impact_frame(v, w, n) {
+            Ok(f) => {
+                *out = WiImpact {
+                    speed_m_s: f.speed_m_s,
+                    angle_rad: f.angle_rad,
+                    spin_y_rad_s: f.spin_y_rad_s,
+                    spin_par_rad_s: f.spin_par_rad_s,
+                    spin_per_rad_s: f.spin_per_rad_s,
+                };
+                WI_OK
+            }
+            Err(e) => fail(frame_status(&e), format!("wi_impact_frame: {e}")),
+        }
+    })
+}
+
+/// A C string argument as &str; NULL or invalid UTF-8 → error status.
+unsafe fn c_str<'a>(p: *const c_char, what: &str) -> Result<&'a str, i32> {
+    if p.is_null() {
+        return Err(fail(WI_ERR_NULL_POINTER, format!("{what} is NULL")));
+    }
+    CStr::from_ptr(p).to_str().map_err(|_| fail(WI_ERR_INVALID_ARGUMENT, format!("{what} is not valid UTF-8")))
+}

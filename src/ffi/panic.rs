@@ -1,0 +1,35 @@
+//! The one panic boundary: every exported call runs its body through [`guard`], so a bug
+//! becomes a status code and a message instead of unwinding into C (undefined behaviour).
+
+use super::error::{fail, WI_ERR_PANIC};
+use std::panic::{catch_unwind, AssertUnwindSafe};
+
+fn panic_message(p: &(dyn std::any::Any + Send)) -> String {
+    if let Some(s) = p.downcast_ref::<&str>() {
+        s.to_string()
+    } else if let Some(s) = p.downcast_ref::<String>() {
+        s.clone()
+    } else {
+        "unknown panic".to_string()
+    }
+}
+
+/// Run `f`; a panic becomes `WI_ERR_PANIC` with its message.
+#[inline]
+pub(crate) fn guard(f: impl FnOnce() -> i32) -> i32 {
+    match catch_unwind(AssertUnwindSafe(f)) {
+        Ok(s) => s,
+        Err(p) => fail(WI_ERR_PANIC, format!("internal error (please report): {}", panic_message(&*p))),
+    }
+}
+
+/// Run `f` returning a pointer; a panic becomes NULL with its message.
+pub(crate) fn guard_ptr<T>(f: impl FnOnce() -> *mut T) -> *mut T {
+    match catch_unwind(AssertUnwindSafe(f)) {
+        Ok(p) => p,
+        Err(p) => {
+            fail(WI_ERR_PANIC, format!("internal error (please report): {}", panic_message(&*p)));
+            std::ptr::null_mut()
+        }
+    }
+}
