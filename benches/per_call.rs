@@ -1,1 +1,74 @@
-fn main(){}
+//! Per-call cost of the detachment models (DESIGN §7 targets: closed form ≤ 10 ns per call,
+//! table ≤ 15 ns, batch ≤ 5 ns per impact). Run: `cargo bench --bench per_call`.
+//! The inputs cycle through 1024 pre-generated impacts so that nothing is constant-folded.
+
+use criterion::{black_box, criterion_group, criterion_main, BatchSize, Criterion, Throughput};
+use wallimpact::ffi;
+use wallimpact::model::closed_form::ClosedForm;
+use wallimpact::model::{DetachmentModel, Impact};
+
+const N: usize = 1024;
+
+fn impacts() -> (Vec<f64>, Vec<f64>, Vec<f64>) {
+    let mut s: u64 = 42;
+    let mut next = || {
+        s = s.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
+        (s >> 11) as f64 / (1u64 << 53) as f64
+    };
+    let mut v = Vec::new();
+    let mut a = Vec::new();
+    let mut w = Vec::new();
+    for _ in 0..N {
+        v.push(0.5 + 24.5 * next());
+        a.push(std::f64::consts::FRAC_PI_2 * next());
+        w.push(2e5 * (next() - 0.5));
+    }
+    (v, a, w)
+}
+
+fn bench(c: &mut Criterion) {
+    let (v, a, w) = impacts();
+    let cf = ClosedForm::table1();
+    let mut g = c.benchmark_group("closed_form");
+    g.throughput(Throughput::Elements(1));
+    let mut i = 0usize;
+    g.bench_function("rust_evaluate", |b| {
+        b.iter(|| {
+            i = (i + 1) & (N - 1);
+            let imp = Impact { speed_m_s: v[i], angle_rad: a[i], spin_y_rad_s: w[i] };
+            // the same validation the C ABI does, so the two are comparable
+            let ok = imp.validate().is_ok();
+            black_box(ok);
+            black_box(cf.evaluate(black_box(&imp)).detachment.fraction)
+        })
+    });
+    let m = ffi::wi_model_closed_form();
+    let mut out = 0.0;
+    g.bench_function("c_abi_single", |b| {
+        b.iter(|| {
+            i = (i + 1) & (N - 1);
+            unsafe { ffi::wi_detachment_fraction(black_box(m), v[i], a[i], w[i], &mut out) };
+            black_box(out)
+        })
+    });
+    g.finish();
+
+    let mut g = c.benchmark_group("closed_form_batch");
+    g.throughput(Throughput::Elements(N as u64));
+    let mut outv = vec![0.0; N];
+    g.bench_function("c_abi_batch_1024", |b| {
+        b.iter_batched_ref(
+            || (),
+            |_| unsafe {
+                ffi::wi_detachment_fraction_batch(m, N, v.as_ptr(), a.as_ptr(), w.as_ptr(), outv.as_mut_ptr());
+                black_box(outv[7])
+            },
+            BatchSize::SmallInput,
+        )
+    });
+    g.finish();
+    unsafe { ffi::wi_model_free(m) };
+}
+
+criterion_group!(benches, bench);
+criterion_main!(benches);

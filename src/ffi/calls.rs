@@ -3,7 +3,7 @@
 
 use super::error::*;
 use super::panic::{guard, guard_ptr};
-use super::ptr::{try_mut, try_ref, try_slice, try_slice_mut};
+use super::ptr::{try_mut, try_ref, try_slice, try_slice_mut, try_vec3};
 use crate::frame;
 use crate::model::closed_form::ClosedForm;
 use crate::model::{Detachment, DetachmentModel, Evaluation, Impact};
@@ -37,7 +37,7 @@ impl WiModel {
     }
 }
 
-/// A wall impact in the frame of the wall (DESIGN §2): the wall is z = 0, its normal +z
+/// A wall impact in the frame of the wall (DESIGN section 2): the wall is z = 0, its normal +z
 /// points into the fluid, the carrier arrives with v = speed (cos angle, 0, -sin angle).
 #[repr(C)]
 #[derive(Debug, Clone, Copy, Default)]
@@ -156,7 +156,7 @@ pub unsafe extern "C" fn wi_model_free(model: *mut WiModel) {
 }
 
 /// A one-paragraph description of the model: which model, parameter set or table file.
-/// The string belongs to the model and lives as long as it. NULL model → NULL.
+/// The string belongs to the model and lives as long as it. NULL model gives NULL.
 ///
 /// # Safety
 /// `model` must be NULL or a live model.
@@ -322,30 +322,30 @@ fn batch<M: DetachmentModel>(model: &M, speed: &[f64], angle: &[f64], spin: Opti
 /// Impact frame from a tracker's vectors: velocity [m/s], angular velocity [rad/s] and the
 /// wall normal (any non-zero length, pointing FROM the wall INTO the fluid, i.e. minus
 /// OpenFOAM's outward patch normal). Writes speed, angle and the three spin components of
-/// DESIGN §2 to *out. A particle moving away from or parallel to the wall gets angle 0 and
+/// DESIGN section 2 to *out. A particle moving away from or parallel to the wall gets angle 0 and
 /// WI_OK (no normal impact: every model answers 0). For a head-on impact the impact plane is
 /// chosen so that the wall-parallel spin is all spin_y (>= 0).
 /// Errors: NULL pointer, non-finite component, zero normal, |velocity component| > 1e6 m/s.
 ///
 /// # Safety
-/// Non-NULL vector pointers must point to 3 doubles; `out` NULL or writable.
+/// Each non-NULL vector pointer must point to 3 doubles (x, y, z); `out` NULL or writable.
 #[no_mangle]
 pub unsafe extern "C" fn wi_impact_frame(
-    velocity_m_s: *const [f64; 3],
-    angular_velocity_rad_s: *const [f64; 3],
-    wall_normal: *const [f64; 3],
+    velocity_m_s: *const f64,
+    angular_velocity_rad_s: *const f64,
+    wall_normal: *const f64,
     out: *mut WiImpact,
 ) -> i32 {
     guard(|| {
-        let v = match try_ref(velocity_m_s, "velocity") {
+        let v = match try_vec3(velocity_m_s, "velocity") {
             Ok(v) => v,
             Err(s) => return s,
         };
-        let w = match try_ref(angular_velocity_rad_s, "angular_velocity") {
+        let w = match try_vec3(angular_velocity_rad_s, "angular_velocity") {
             Ok(v) => v,
             Err(s) => return s,
         };
-        let n = match try_ref(wall_normal, "wall_normal") {
+        let n = match try_vec3(wall_normal, "wall_normal") {
             Ok(v) => v,
             Err(s) => return s,
         };
@@ -353,7 +353,7 @@ pub unsafe extern "C" fn wi_impact_frame(
             Ok(o) => o,
             Err(s) => return s,
         };
-        match frame::impact_frame(v, w, n) {
+        match frame::impact_frame(&v, &w, &n) {
             Ok(f) => {
                 *out = WiImpact {
                     speed_m_s: f.speed_m_s,

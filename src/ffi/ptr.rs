@@ -49,3 +49,16 @@ pub(crate) unsafe fn try_slice_mut<'a, T>(p: *mut T, n: usize, what: &str) -> Re
         Ok(std::slice::from_raw_parts_mut(p, n))
     }
 }
+
+/// Three doubles (x, y, z) from a possibly-NULL pointer.
+///
+/// # Safety
+/// A non-NULL `p` must point to 3 valid doubles.
+#[inline]
+pub(crate) unsafe fn try_vec3(p: *const f64, what: &str) -> Result<[f64; 3], i32> {
+    if p.is_null() {
+        Err(fail(WI_ERR_NULL_POINTER, format!("{what} is NULL")))
+    } else {
+        Ok([*p, *p.add(1), *p.add(2)])
+    }
+}

@@ -1,0 +1,274 @@
+/* C-ABI test program for libwallimpact: every exported function, every bad-input path,
+ * 8 threads against the single-threaded answers, and valid calls under the floating-point
+ * traps OpenFOAM enables by default. Built and run by tests/c_abi.rs (part of `cargo test`).
+ * Exit code 0 = all checks passed; each failure prints a line. */
+#define _GNU_SOURCE
+#include "wallimpact.h"
+
+#include <fenv.h>
+#include <math.h>
+#include <pthread.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+
+static int failures = 0;
+#define CHECK(cond, ...)                                                    \
+    do {                                                                    \
+        if (!(cond)) {                                                      \
+            failures++;                                                     \
+            fprintf(stderr, "FAIL %s:%d: %s -- ", __FILE__, __LINE__, #cond); \
+            fprintf(stderr, __VA_ARGS__);                                   \
+            fprintf(stderr, "\n");                                          \
+        }                                                                   \
+    } while (0)
+
+static const double PI_2 = 1.57079632679489661923;
+
+static int has_message(void) {
+    const char *m = wi_last_error();
+    return m != NULL && m[0] != '\0';
+}
+
+/* A deterministic spread of valid impacts, including the domain's corners. */
+#define N_IMPACTS 20000
+static double g_speed[N_IMPACTS], g_angle[N_IMPACTS], g_spin[N_IMPACTS], g_ref[N_IMPACTS];
+
+static void make_impacts(void) {
+    unsigned long long s = 12345;
+    for (int i = 0; i < N_IMPACTS; i++) {
+        s = s * 6364136223846793005ULL + 1442695040888963407ULL;
+        double u = (double)(s >> 11) / 9007199254740992.0;
+        s = s * 6364136223846793005ULL + 1442695040888963407ULL;
+        double w = (double)(s >> 11) / 9007199254740992.0;
+        g_speed[i] = 50.0 * u;
+        g_angle[i] = PI_2 * w;
+        g_spin[i] = (u - 0.5) * 2e5;
+    }
+    double corners_v[] = {0.0, 5e-324, 1e-300, 1e-9, 1.0, 20.0, 1e4, 1e6};
+    double corners_a[] = {0.0, 5e-324, 1e-12, PI_2 / 2, PI_2};
+    int k = 0;
+    for (int i = 0; i < 8; i++)
+        for (int j = 0; j < 5; j++, k++) {
+            g_speed[k] = corners_v[i];
+            g_angle[k] = corners_a[j];
+        }
+}
+
+static void test_basic(void) {
+    CHECK(wi_version() != NULL && strlen(wi_version()) > 0, "version");
+    WiModel *m = wi_model_closed_form();
+    CHECK(m != NULL, "closed form model");
+    const char *d = wi_model_describe(m);
+    CHECK(d != NULL && strstr(d, "closed form") != NULL && strstr(d, "table1") != NULL, "describe: %s", d ? d : "(null)");
+
+    double eta = -1;
+    CHECK(wi_detachment_fraction(m, 1.0, PI_2, 0.0, &eta) == WI_OK, "1 m/s head-on");
+    CHECK(fabs(eta - 0.573) < 0.005, "1 m/s head-on eta = %g (DESIGN: ~0.57)", eta);
+    CHECK(wi_detachment_fraction(m, 20.0, PI_2, 1e5, &eta) == WI_OK, "20 m/s");
+    CHECK(fabs(eta - 0.98) < 0.005, "20 m/s head-on eta = %g (DESIGN: ~0.98)", eta);
+    CHECK(wi_detachment_fraction(m, 20.0, 0.0, 0.0, &eta) == WI_OK && eta == 0.0, "grazing gives 0: %g", eta);
+
+    WiDetachment det;
+    CHECK(wi_detachment(m, 10.0, PI_2 / 2, 0.0, &det) == WI_OK, "breakdown");
+    CHECK(fabs(det.north + det.south - det.fraction) < 1e-15 && det.deposited == 0.0 && det.south >= det.north,
+          "breakdown sums: %g %g %g", det.fraction, det.north, det.south);
+
+    WiModel *t = wi_model_closed_form_preset("tong2015");
+    CHECK(t != NULL, "tong2015 preset");
+    CHECK(wi_detachment_fraction(t, 2.0, PI_2, 0.0, &eta) == WI_OK && eta > 0.5, "tong2015 at 2 m/s: %g", eta);
+    wi_model_free(t);
+    CHECK(wi_model_closed_form_preset("nope") == NULL && has_message(), "unknown preset");
+    CHECK(wi_model_closed_form_preset(NULL) == NULL && has_message(), "NULL preset");
+    wi_model_free(NULL);
+    wi_model_free(m);
+}
+
+static void test_bad_inputs(void) {
+    WiModel *m = wi_model_closed_form();
+    double eta = 42.0;
+    struct {
+        double v, a, w;
+        int status;
+    } bad[] = {
+        {NAN, 1.0, 0.0, WI_ERR_NOT_FINITE},       {INFINITY, 1.0, 0.0, WI_ERR_NOT_FINITE},
+        {-INFINITY, 1.0, 0.0, WI_ERR_NOT_FINITE}, {1.0, NAN, 0.0, WI_ERR_NOT_FINITE},
+        {1.0, INFINITY, 0.0, WI_ERR_NOT_FINITE},  {1.0, 1.0, NAN, WI_ERR_NOT_FINITE},
+        {1.0, 1.0, -INFINITY, WI_ERR_NOT_FINITE}, {-1.0, 1.0, 0.0, WI_ERR_OUT_OF_RANGE},
+        {-5e-324, 1.0, 0.0, WI_ERR_OUT_OF_RANGE}, {1.0, -1e-12, 0.0, WI_ERR_OUT_OF_RANGE},
+        {1.0, PI_2 + 1e-12, 0.0, WI_ERR_OUT_OF_RANGE}, {1.0, 4.0, 0.0, WI_ERR_OUT_OF_RANGE},
+        {1e300, 1.0, 0.0, WI_ERR_OUT_OF_RANGE},   {1.000001e6, 1.0, 0.0, WI_ERR_OUT_OF_RANGE},
+        {1.0, 1.0, 1e13, WI_ERR_OUT_OF_RANGE},    {1.0, 1.0, -1e300, WI_ERR_OUT_OF_RANGE},
+    };
+    for (size_t i = 0; i < sizeof bad / sizeof bad[0]; i++) {
+        int s = wi_detachment_fraction(m, bad[i].v, bad[i].a, bad[i].w, &eta);
+        CHECK(s == bad[i].status, "case %zu: status %d, expected %d", i, s, bad[i].status);
+        CHECK(has_message(), "case %zu has a message", i);
+        CHECK(eta == 42.0, "case %zu left the output untouched", i);
+        WiDetachment det = {7, 7, 7, 7};
+        CHECK(wi_detachment(m, bad[i].v, bad[i].a, bad[i].w, &det) == bad[i].status && det.fraction == 7, "breakdown case %zu", i);
+    }
+    CHECK(wi_detachment_fraction(NULL, 1, 1, 0, &eta) == WI_ERR_NULL_POINTER && has_message(), "NULL model");
+    CHECK(strstr(wi_last_error(), "model") != NULL, "message names the model: %s", wi_last_error());
+    CHECK(wi_detachment_fraction(m, 1, 1, 0, NULL) == WI_ERR_NULL_POINTER, "NULL out");
+    CHECK(wi_detachment(m, 1, 1, 0, NULL) == WI_ERR_NULL_POINTER, "NULL breakdown out");
+    CHECK(wi_model_describe(NULL) == NULL, "describe NULL");
+
+    /* an error message survives a later successful call */
+    wi_detachment_fraction(m, NAN, 1, 0, &eta);
+    CHECK(wi_detachment_fraction(m, 1, 1, 0, &eta) == WI_OK && strstr(wi_last_error(), "NaN") != NULL,
+          "message kept: %s", wi_last_error());
+
+    /* tables: not built yet, must fail cleanly */
+    CHECK(wi_model_from_table(NULL) == NULL && has_message(), "NULL path");
+    CHECK(wi_model_from_table("/nonexistent/table.json") == NULL && has_message(), "missing table: %s", wi_last_error());
+    wi_model_free(m);
+}
+
+static void test_batch(void) {
+    WiModel *m = wi_model_closed_form();
+    double *out = malloc(sizeof(double) * N_IMPACTS);
+    CHECK(wi_detachment_fraction_batch(m, N_IMPACTS, g_speed, g_angle, g_spin, out) == WI_OK, "batch ok");
+    int same = 1;
+    for (int i = 0; i < N_IMPACTS; i++) {
+        double e;
+        wi_detachment_fraction(m, g_speed[i], g_angle[i], g_spin[i], &e);
+        g_ref[i] = e;
+        if (e != out[i]) same = 0;
+        CHECK(e >= 0.0 && e <= 1.0, "impact %d in [0,1]: %g", i, e);
+    }
+    CHECK(same, "batch == single calls");
+    CHECK(wi_detachment_fraction_batch(m, N_IMPACTS, g_speed, g_angle, NULL, out) == WI_OK, "batch with NULL spin");
+    CHECK(wi_detachment_fraction_batch(m, 0, NULL, NULL, NULL, NULL) == WI_OK, "empty batch");
+    CHECK(wi_detachment_fraction_batch(m, 3, NULL, g_angle, NULL, out) == WI_ERR_NULL_POINTER && has_message(), "NULL speed");
+    CHECK(wi_detachment_fraction_batch(m, 3, g_speed, g_angle, NULL, NULL) == WI_ERR_NULL_POINTER, "NULL out");
+    CHECK(wi_detachment_fraction_batch(NULL, 3, g_speed, g_angle, NULL, out) == WI_ERR_NULL_POINTER, "NULL model");
+
+    double v[4] = {10, NAN, 10, -1}, a[4] = {1, 1, 1, 1}, o[4] = {9, 9, 9, 9};
+    int s = wi_detachment_fraction_batch(m, 4, v, a, NULL, o);
+    CHECK(s == WI_ERR_NOT_FINITE, "first bad element decides the status: %d", s);
+    CHECK(strstr(wi_last_error(), "element 1") != NULL, "message names the element: %s", wi_last_error());
+    CHECK(o[1] == 0.0 && o[3] == 0.0 && o[0] > 0.0 && o[0] == o[2], "good elements still evaluated");
+    free(out);
+    wi_model_free(m);
+}
+
+static void test_frame(void) {
+    WiImpact f;
+    double v[3] = {0, 0, -10}, w[3] = {0, 0, 0}, n[3] = {0, 0, 1};
+    CHECK(wi_impact_frame(v, w, n, &f) == WI_OK && fabs(f.speed_m_s - 10) < 1e-12 && fabs(f.angle_rad - PI_2) < 1e-12, "head-on");
+    double v2[3] = {3, 0, -3}, w2[3] = {0, 100, 0};
+    CHECK(wi_impact_frame(v2, w2, n, &f) == WI_OK && fabs(f.angle_rad - PI_2 / 2) < 1e-12 && fabs(f.spin_y_rad_s - 100) < 1e-9,
+          "45 deg with w_y: %g %g", f.angle_rad, f.spin_y_rad_s);
+    double away[3] = {1, 0, 1};
+    CHECK(wi_impact_frame(away, w, n, &f) == WI_OK && f.angle_rad == 0.0, "moving away");
+    double zero[3] = {0, 0, 0}, nanv[3] = {0, NAN, 0}, big[3] = {2e6, 0, 0};
+    CHECK(wi_impact_frame(v, w, zero, &f) == WI_ERR_INVALID_ARGUMENT && has_message(), "zero normal");
+    CHECK(wi_impact_frame(nanv, w, n, &f) == WI_ERR_NOT_FINITE, "NaN velocity");
+    CHECK(wi_impact_frame(v, nanv, n, &f) == WI_ERR_NOT_FINITE, "NaN spin");
+    CHECK(wi_impact_frame(v, w, nanv, &f) == WI_ERR_NOT_FINITE, "NaN normal");
+    CHECK(wi_impact_frame(big, w, n, &f) == WI_ERR_OUT_OF_RANGE, "huge velocity");
+    CHECK(wi_impact_frame(NULL, w, n, &f) == WI_ERR_NULL_POINTER, "NULL velocity");
+    CHECK(wi_impact_frame(v, NULL, n, &f) == WI_ERR_NULL_POINTER, "NULL spin");
+    CHECK(wi_impact_frame(v, w, NULL, &f) == WI_ERR_NULL_POINTER, "NULL normal");
+    CHECK(wi_impact_frame(v, w, n, NULL) == WI_ERR_NULL_POINTER, "NULL out");
+}
+
+/* --- threads: same impacts from 8 threads, bitwise identical to the single-threaded run --- */
+struct job {
+    const WiModel *m;
+    int id, mismatches, own_error_ok;
+};
+
+static void *worker(void *arg) {
+    struct job *j = arg;
+    for (int rep = 0; rep < 5; rep++)
+        for (int i = 0; i < N_IMPACTS; i++) {
+            double e;
+            if (wi_detachment_fraction(j->m, g_speed[i], g_angle[i], g_spin[i], &e) != WI_OK || e != g_ref[i]) j->mismatches++;
+        }
+    /* the last-error message is per thread */
+    double e;
+    wi_detachment_fraction(j->m, -1.0 - j->id, 1.0, 0.0, &e);
+    char want[64];
+    snprintf(want, sizeof want, "speed %d m/s", -1 - j->id);
+    for (int i = 0; i < 1000; i++) wi_detachment_fraction(j->m, 1.0, 1.0, 0.0, &e);
+    j->own_error_ok = strstr(wi_last_error(), want) != NULL;
+    return NULL;
+}
+
+static void test_threads(void) {
+    WiModel *m = wi_model_closed_form();
+    pthread_t th[8];
+    struct job jobs[8];
+    for (int i = 0; i < 8; i++) {
+        jobs[i] = (struct job){m, i, 0, 0};
+        pthread_create(&th[i], NULL, worker, &jobs[i]);
+    }
+    for (int i = 0; i < 8; i++) {
+        pthread_join(th[i], NULL);
+        CHECK(jobs[i].mismatches == 0, "thread %d: %d mismatches", i, jobs[i].mismatches);
+        CHECK(jobs[i].own_error_ok, "thread %d sees its own last error", i);
+    }
+    wi_model_free(m);
+}
+
+/* --- floating-point traps as OpenFOAM sets them: a valid call raises nothing --- */
+static void test_fp_traps(void) {
+    WiModel *m = wi_model_closed_form();
+    WiModel *t = wi_model_closed_form_preset("tong2015");
+    feclearexcept(FE_ALL_EXCEPT);
+    feenableexcept(FE_INVALID | FE_DIVBYZERO | FE_OVERFLOW);
+    double e, sum = 0;
+    for (int i = 0; i < N_IMPACTS; i++) {
+        wi_detachment_fraction(m, g_speed[i], g_angle[i], g_spin[i], &e);
+        sum += e;
+        wi_detachment_fraction(t, g_speed[i], g_angle[i], g_spin[i], &e);
+        sum += e;
+    }
+    double out[N_IMPACTS > 64 ? 64 : N_IMPACTS];
+    wi_detachment_fraction_batch(m, 64, g_speed, g_angle, g_spin, out);
+    /* extremes: zero, subnormal and the largest accepted values */
+    double vs[] = {0.0, 5e-324, 2.2e-308, 1e-9, 1e6};
+    double as[] = {0.0, 5e-324, 1e-300, PI_2};
+    for (int i = 0; i < 5; i++)
+        for (int k = 0; k < 4; k++) {
+            wi_detachment_fraction(m, vs[i], as[k], 1e12, &e);
+            sum += e;
+        }
+    /* invalid inputs go through the validation path under traps too */
+    wi_detachment_fraction(m, NAN, 1.0, 0.0, &e);
+    wi_detachment_fraction(m, 1.0, NAN, INFINITY, &e);
+    wi_detachment_fraction(m, 1e300, 1.0, 0.0, &e);
+    /* the frame helper with tiny, huge and degenerate vectors */
+    WiImpact f;
+    double n_sub[3] = {0, 0, 5e-324}, n_big[3] = {1e300, 1e300, 1e300}, vel[3] = {1e6, -1e6, -1e6};
+    double vz[3] = {0, 0, 0}, w[3] = {1e12, -1e12, 5e-324}, vsub[3] = {5e-324, 0, -5e-324};
+    wi_impact_frame(vel, w, n_sub, &f);
+    wi_impact_frame(vel, w, n_big, &f);
+    wi_impact_frame(vz, w, n_big, &f);
+    wi_impact_frame(vsub, vz, n_sub, &f);
+    wi_detachment_fraction(m, f.speed_m_s, f.angle_rad, f.spin_y_rad_s, &e);
+    int raised = fetestexcept(FE_INVALID | FE_DIVBYZERO | FE_OVERFLOW);
+    fedisableexcept(FE_ALL_EXCEPT);
+    CHECK(raised == 0, "FP exception flags raised: %#x", raised);
+    CHECK(sum > 0.0, "sum %g", sum);
+    wi_model_free(t);
+    wi_model_free(m);
+}
+
+int main(void) {
+    make_impacts();
+    test_basic();
+    test_bad_inputs();
+    test_batch();
+    test_frame();
+    test_threads();
+    test_fp_traps();
+    if (failures) {
+        fprintf(stderr, "%d check(s) failed\n", failures);
+        return 1;
+    }
+    printf("abi_test: all checks passed\n");
+    return 0;
+}

@@ -1,0 +1,61 @@
+//! Builds tests/c/abi_test.c with the system C compiler against the cdylib that cargo built
+//! for this test run, and runs it. With `WALLIMPACT_VALGRIND=1` the program runs under
+//! valgrind's memcheck (no leak, no invalid access allowed).
+
+use std::path::{Path, PathBuf};
+use std::process::Command;
+
+/// The folder holding libwallimpact.so for this profile (target/<profile>).
+fn lib_dir() -> PathBuf {
+    let exe = std::env::current_exe().unwrap();
+    let dir = exe.parent().unwrap().parent().unwrap().to_path_buf(); // target/<profile>/deps/.. 
+    // `cargo test` builds the rlib only; (re)build the cdylib of this profile so that the C
+    // program links the code under test, never a stale library.
+    let release = dir.file_name().map(|n| n == "release").unwrap_or(false);
+    let mut c = Command::new(env!("CARGO"));
+    c.args(["build", "--lib"]).current_dir(env!("CARGO_MANIFEST_DIR"));
+    if release {
+        c.arg("--release");
+    }
+    assert!(c.status().unwrap().success(), "cargo build --lib failed");
+    assert!(dir.join("libwallimpact.so").exists(), "no libwallimpact.so in {}", dir.display());
+    dir
+}
+
+fn build_c(src: &Path, out: &Path, lib: &Path) {
+    let root = Path::new(env!("CARGO_MANIFEST_DIR"));
+    let status = Command::new(std::env::var("CC").unwrap_or_else(|_| "cc".into()))
+        .args(["-std=c11", "-O1", "-g", "-Wall", "-Wextra", "-Werror", "-pthread"])
+        .arg("-I")
+        .arg(root.join("include"))
+        .arg(src)
+        .arg("-o")
+        .arg(out)
+        .arg("-L")
+        .arg(lib)
+        .arg(format!("-Wl,-rpath,{}", lib.display()))
+        .args(["-lwallimpact", "-lm"])
+        .status()
+        .expect("a C compiler (cc) is needed for the C-ABI test");
+    assert!(status.success(), "compiling {} failed", src.display());
+}
+
+#[test]
+fn c_abi_program_passes() {
+    let root = Path::new(env!("CARGO_MANIFEST_DIR"));
+    let lib = lib_dir();
+    let exe = lib.join("abi_test");
+    build_c(&root.join("tests/c/abi_test.c"), &exe, &lib);
+    let mut cmd = if std::env::var_os("WALLIMPACT_VALGRIND").is_some() {
+        let mut c = Command::new("valgrind");
+        c.args(["--error-exitcode=99", "--leak-check=full", "--errors-for-leak-kinds=definite,indirect", "-q"]).arg(&exe);
+        c
+    } else {
+        Command::new(&exe)
+    };
+    let out = cmd.output().expect("run abi_test");
+    let text = format!("{}{}", String::from_utf8_lossy(&out.stdout), String::from_utf8_lossy(&out.stderr));
+    println!("{text}");
+    assert!(out.status.success(), "abi_test failed ({:?}):\n{text}", out.status);
+    assert!(text.contains("all checks passed"));
+}
