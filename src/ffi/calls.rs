@@ -278,12 +278,37 @@ pub unsafe extern "C" fn wi_detachment_fraction_batch(
         };
         let spin: Option<&[f64]> = if spin_y_rad_s.is_null() { None } else { Some(std::slice::from_raw_parts(spin_y_rad_s, n)) };
         match &m.kind {
-            ModelKind::ClosedForm(cf) => batch(cf, speed, angle, spin, out),
+            ModelKind::ClosedForm(cf) => batch_closed_form(cf, speed, angle, spin, out),
         }
     })
 }
 
-/// The batch loop, monomorphised per model so the per-element call inlines.
+/// Closed-form batch: validate everything in one cheap pass, then evaluate in a
+/// straight-line loop the compiler vectorises; fall back to the checked loop on any error.
+fn batch_closed_form(cf: &ClosedForm, speed: &[f64], angle: &[f64], spin: Option<&[f64]>, out: &mut [f64]) -> i32 {
+    // Pass 1 on the bit patterns: a vectorised float compare on a NaN may use a signalling
+    // predicate and raise FE_INVALID (a SIGFPE under OpenFOAM's traps); integer tests never do.
+    const EXP: u64 = 0x7ff0_0000_0000_0000;
+    let finite = |x: f64| (x.to_bits() & EXP) != EXP;
+    let mut all_finite = speed.iter().chain(angle).all(|&x| finite(x));
+    if let Some(s) = spin {
+        all_finite &= s.iter().all(|&x| finite(x));
+    }
+    // Pass 2, ranges, only on finite values.
+    let all_valid = all_finite
+        && speed.iter().all(|&v| (0.0..=crate::model::MAX_SPEED_M_S).contains(&v))
+        && angle.iter().all(|&a| (0.0..=std::f64::consts::FRAC_PI_2).contains(&a))
+        && spin.is_none_or(|s| s.iter().all(|w| w.abs() <= crate::model::MAX_SPIN_RAD_S));
+    if !all_valid {
+        return batch(cf, speed, angle, spin, out);
+    }
+    for ((o, &v), &a) in out.iter_mut().zip(speed).zip(angle) {
+        *o = cf.fraction(v, a);
+    }
+    WI_OK
+}
+
+/// The checked batch loop, monomorphised per model so the per-element call inlines.
 #[inline]
 fn batch<M: DetachmentModel>(model: &M, speed: &[f64], angle: &[f64], spin: Option<&[f64]>, out: &mut [f64]) -> i32 {
     let mut first_error: Option<(usize, crate::model::InputError)> = None;

@@ -27,6 +27,39 @@ pub struct ClosedForm {
     south_inv_scale_x8: f64,
     /// 2 C_N: the north balance of Eq. 29's right-hand side, times 2.
     north_threshold_x2: f64,
+    /// Both scales positive and finite: the straight-line evaluation is exact.
+    branch_free: bool,
+}
+
+/// sin θ for θ ∈ [0, π/2], branch-free: Taylor polynomials of sin and cos on [0, π/4]
+/// (truncation error < 5e-17), joined at π/4 by a select. libm's general-range sin costs
+/// more than the rest of the model together, and cannot be vectorised in a batch.
+#[inline(always)]
+pub(crate) fn sin_0_to_half_pi(theta: f64) -> f64 {
+    use std::f64::consts::{FRAC_PI_2, FRAC_PI_4};
+    let upper = theta > FRAC_PI_4;
+    let r = if upper { FRAC_PI_2 - theta } else { theta };
+    let r2 = r * r;
+    // sin r = r (1 − r²/3! + r⁴/5! − … − r¹⁴/15!)
+    let s = r * (1.0
+        + r2 * (-1.0 / 6.0
+            + r2 * (1.0 / 120.0
+                + r2 * (-1.0 / 5040.0
+                    + r2 * (1.0 / 362880.0
+                        + r2 * (-1.0 / 39916800.0 + r2 * (1.0 / 6227020800.0 + r2 * (-1.0 / 1307674368000.0))))))));
+    // cos r = 1 − r²/2! + r⁴/4! − … + r¹⁶/16!
+    let c = 1.0
+        + r2 * (-0.5
+            + r2 * (1.0 / 24.0
+                + r2 * (-1.0 / 720.0
+                    + r2 * (1.0 / 40320.0
+                        + r2 * (-1.0 / 3628800.0
+                            + r2 * (1.0 / 479001600.0 + r2 * (-1.0 / 87178291200.0 + r2 * (1.0 / 20922789888000.0))))))));
+    if upper {
+        c
+    } else {
+        s
+    }
 }
 
 /// Eq. 25–32's intermediate quantities for one parameter set (for docs and tests).
@@ -56,6 +89,7 @@ impl ClosedForm {
             south_threshold_x8: south_x8,
             south_inv_scale_x8: if south_scale > 0.0 { 1.0 / south_scale } else { f64::INFINITY },
             north_threshold_x2: 2.0 * (c.adhesion_minus_elastic_j + c.north_friction_j),
+            branch_free: south_scale > 0.0 && south_scale.is_finite() && c.adhesion_minus_elastic_j + c.north_friction_j > 0.0,
             params,
         })
     }
@@ -94,7 +128,49 @@ impl ClosedForm {
     /// No branch can divide by zero or overflow for speeds up to [`super::MAX_SPEED_M_S`].
     #[inline]
     pub fn detachment(&self, speed_m_s: f64, angle_rad: f64) -> Detachment {
-        let s = angle_rad.sin();
+        if self.branch_free {
+            let (north, south) = self.parts_branch_free(speed_m_s, angle_rad);
+            return Detachment { fraction: north + south, north, south, deposited: 0.0 };
+        }
+        self.detachment_general(speed_m_s, angle_rad)
+    }
+
+    /// η alone, for batches: straight-line code that the compiler can vectorise.
+    #[inline]
+    pub fn fraction(&self, speed_m_s: f64, angle_rad: f64) -> f64 {
+        if self.branch_free {
+            let (n, s) = self.parts_branch_free(speed_m_s, angle_rad);
+            n + s
+        } else {
+            self.detachment_general(speed_m_s, angle_rad).fraction
+        }
+    }
+
+    /// Both hemispheres in straight-line code (valid when both thresholds' scales are
+    /// positive).
+    #[inline(always)]
+    fn parts_branch_free(&self, speed_m_s: f64, angle_rad: f64) -> (f64, f64) {
+        let vn = speed_m_s * sin_0_to_half_pi(angle_rad);
+        let a = self.mass_kg * vn * vn;
+        let x = (a - self.south_threshold_x8).max(0.0) * self.south_inv_scale_x8;
+        // South needs 1/√q, north √(C/p) with q = 1 + x², p = max(A, C): one shared
+        // reciprocal t = 1/(p q) gives both squares (division is the costliest operation here).
+        let q = 1.0 + x * x;
+        let p = a.max(self.north_threshold_x2);
+        let t = 1.0 / (p * q);
+        let south = 0.5 - 0.5 * (p * t).sqrt();
+        let north = 0.5 - 0.5 * (self.north_threshold_x2 * q * t).sqrt();
+        // Below a threshold the formula gives 0 only up to rounding (p·(1/p) need not be 1):
+        // select exact zeros (compiles to a blend, still vectorisable).
+        let south = if x > 0.0 { south.max(0.0) } else { 0.0 };
+        let north = if a > self.north_threshold_x2 { north.max(0.0) } else { 0.0 };
+        (north, south)
+    }
+
+    /// The same equations with explicit branches, for parameter sets where a threshold
+    /// scale is zero (μ = 0 or no adhesion), where the branch-free form would compute 0·∞.
+    fn detachment_general(&self, speed_m_s: f64, angle_rad: f64) -> Detachment {
+        let s = sin_0_to_half_pi(angle_rad);
         let vn = speed_m_s * s;
         let a = self.mass_kg * vn * vn; // m v² sin²θ [J]
         // South: x = (A/8 − C_S)/D; cos(atan x) = 1/√(1 + x²).
@@ -182,6 +258,38 @@ mod tests {
                 }
             }
         }
+    }
+
+    #[test]
+    fn fast_sine_matches_libm() {
+        let mut worst = 0.0f64;
+        for k in 0..=100_000 {
+            let th = k as f64 * FRAC_PI_2 / 100_000.0;
+            worst = worst.max((sin_0_to_half_pi(th) - th.sin()).abs());
+        }
+        assert!(worst < 4e-16, "worst |error| = {worst}");
+        assert_eq!(sin_0_to_half_pi(0.0), 0.0);
+        assert_eq!(sin_0_to_half_pi(1e-300), 1e-300);
+    }
+
+    #[test]
+    fn general_path_agrees_and_handles_zero_friction() {
+        let m = ClosedForm::table1();
+        for &v in &[0.0, 0.5, 1.0, 7.0, 20.0, 1e4] {
+            for k in 0..=9 {
+                let th = k as f64 * FRAC_PI_2 / 9.0;
+                let a = m.detachment(v, th);
+                let b = m.detachment_general(v, th);
+                assert!((a.fraction - b.fraction).abs() < 1e-15 && (a.north - b.north).abs() < 1e-15, "{v} {th}");
+            }
+        }
+        let mut p = ParamSet::table1();
+        p.friction = 0.0;
+        let m0 = ClosedForm::new(p).unwrap();
+        assert!(!m0.branch_free);
+        let d = m0.detachment(20.0, FRAC_PI_2);
+        assert_eq!(d.south, 0.5);
+        assert!(d.fraction.is_finite() && d.fraction <= 1.0);
     }
 
     #[test]

@@ -237,6 +237,8 @@ static void test_fp_traps(void) {
             sum += e;
         }
     /* invalid inputs go through the validation path under traps too */
+    double bv[4] = {10, NAN, INFINITY, -1}, ba[4] = {NAN, 1, -INFINITY, 1}, bw[4] = {NAN, 0, 0, INFINITY}, bo[4];
+    wi_detachment_fraction_batch(m, 4, bv, ba, bw, bo);
     wi_detachment_fraction(m, NAN, 1.0, 0.0, &e);
     wi_detachment_fraction(m, 1.0, NAN, INFINITY, &e);
     wi_detachment_fraction(m, 1e300, 1.0, 0.0, &e);
