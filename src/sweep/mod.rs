@@ -1,1 +1,467 @@
-//! Sweeps of DEM impacts over a grid: grid, journal, shards, merge.
+//! Sweeps of DEM impacts over a grid (speed × angle × w_y × orientation seed), run in
+//! parallel, journalled so that a killed sweep resumes, shardable for job arrays, and
+//! aggregated into lookup tables.
+//!
+//! The sweep does not know how an impact is simulated: it calls a runner for each job
+//! ([`dem_runner`] is the DEM one). That keeps the resumable, sharded bookkeeping testable
+//! on its own and the DEM engine free of any sweep logic.
+
+pub mod journal;
+
+use serde::{Deserialize, Serialize};
+use std::collections::BTreeMap;
+use std::path::Path;
+use std::sync::mpsc;
+
+use crate::params::ParamSet;
+use journal::{Journal, JournalEntry, JournalError};
+
+/// Everything that defines a sweep's results. Two sweeps with equal specs produce equal
+/// tables; the journal refuses to mix different specs (see [`SweepSpec::fingerprint`]).
+#[derive(Debug, Clone, Serialize, Deserialize, PartialEq)]
+pub struct SweepSpec {
+    pub params: ParamSet,
+    /// Wall kind name as the DEM understands it ("elastic", "sticky", "sticky-damping").
+    pub wall: String,
+    pub speeds_m_s: Vec<f64>,
+    pub angles_rad: Vec<f64>,
+    pub spins_y_rad_s: Vec<f64>,
+    /// Fixed spin about v̂ applied to every impact [rad/s] (the paper found it unimportant).
+    pub spin_par_rad_s: f64,
+    /// Fixed spin about y × v̂ applied to every impact [rad/s].
+    pub spin_per_rad_s: f64,
+    /// Orientation seeds averaged per grid point.
+    pub seeds: Vec<u64>,
+    /// API count (None: the parameter set's full monolayer).
+    pub api_count: Option<u32>,
+    /// The DEM settings, opaque here (settle time, time-step safety, …).
+    pub dem_settings: serde_json::Value,
+    /// Generator version: a journal from another version is not resumed.
+    pub generator_version: String,
+}
+
+/// One impact of a sweep.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Job {
+    pub index: usize,
+    pub speed_m_s: f64,
+    pub angle_rad: f64,
+    pub spin_y_rad_s: f64,
+    pub seed: u64,
+    /// Grid indices (speed, angle, spin, seed).
+    pub at: [usize; 4],
+}
+
+/// What the sweep keeps of one impact.
+#[derive(Debug, Clone, Serialize, Deserialize, PartialEq)]
+pub struct JobResult {
+    pub detached_fraction: f64,
+    pub north_fraction: f64,
+    pub south_fraction: f64,
+    pub deposited_fraction: f64,
+    pub restitution_normal: Option<f64>,
+    pub restitution_tangential: Option<f64>,
+    /// The runner's full outcome record (for figures and audits).
+    #[serde(default)]
+    pub outcome: serde_json::Value,
+}
+
+/// `--shard K/N`: this process runs the jobs whose index ≡ K−1 (mod N).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct Shard {
+    pub k: usize,
+    pub n: usize,
+}
+
+impl Shard {
+    pub const ALL: Shard = Shard { k: 1, n: 1 };
+
+    pub fn parse(s: &str) -> Result<Shard, String> {
+        let (k, n) = s.split_once('/').ok_or_else(|| format!("shard `{s}` must look like K/N, e.g. 3/8"))?;
+        let k: usize = k.trim().parse().map_err(|_| format!("shard `{s}`: K is not a number"))?;
+        let n: usize = n.trim().parse().map_err(|_| format!("shard `{s}`: N is not a number"))?;
+        if n == 0 || k == 0 || k > n {
+            return Err(format!("shard `{s}`: need 1 <= K <= N"));
+        }
+        Ok(Shard { k, n })
+    }
+
+    pub fn owns(&self, job: usize) -> bool {
+        job % self.n == self.k - 1
+    }
+}
+
+impl SweepSpec {
+    pub fn grid_shape(&self) -> [usize; 4] {
+        [self.speeds_m_s.len(), self.angles_rad.len(), self.spins_y_rad_s.len(), self.seeds.len()]
+    }
+
+    pub fn job_count(&self) -> usize {
+        self.grid_shape().iter().product()
+    }
+
+    /// Job `index` in row-major order (speed, angle, spin, seed).
+    pub fn job(&self, index: usize) -> Job {
+        let [_, na, nw, nk] = self.grid_shape();
+        let k = index % nk;
+        let w = (index / nk) % nw;
+        let a = (index / (nk * nw)) % na;
+        let s = index / (nk * nw * na);
+        Job {
+            index,
+            speed_m_s: self.speeds_m_s[s],
+            angle_rad: self.angles_rad[a],
+            spin_y_rad_s: self.spins_y_rad_s[w],
+            seed: self.seeds[k],
+            at: [s, a, w, k],
+        }
+    }
+
+    /// Check the axes before any work starts.
+    pub fn validate(&self) -> Result<(), String> {
+        let axis = |name: &str, v: &[f64], lo: f64, hi: f64| -> Result<(), String> {
+            if v.is_empty() {
+                return Err(format!("{name}: empty axis"));
+            }
+            if v.iter().any(|x| !x.is_finite() || *x < lo || *x > hi) {
+                return Err(format!("{name}: every value must be finite and within [{lo}, {hi}]"));
+            }
+            if v.windows(2).any(|w| w[0] >= w[1]) {
+                return Err(format!("{name}: values must be strictly increasing"));
+            }
+            Ok(())
+        };
+        axis("speeds", &self.speeds_m_s, 1e-6, 1e3)?;
+        axis("angles", &self.angles_rad, 1e-6, std::f64::consts::FRAC_PI_2)?;
+        axis("spins-y", &self.spins_y_rad_s, -1e8, 1e8)?;
+        if self.seeds.is_empty() {
+            return Err("seeds: give at least one orientation seed".into());
+        }
+        let mut s = self.seeds.clone();
+        s.sort_unstable();
+        s.dedup();
+        if s.len() != self.seeds.len() {
+            return Err("seeds: repeated seed".into());
+        }
+        Ok(())
+    }
+
+    /// FNV-1a hash of the canonical JSON of the spec: equal specs, equal fingerprints.
+    pub fn fingerprint(&self) -> String {
+        let text = serde_json::to_string(self).expect("spec serialises");
+        let mut h: u64 = 0xcbf2_9ce4_8422_2325;
+        for b in text.bytes() {
+            h ^= b as u64;
+            h = h.wrapping_mul(0x0000_0100_0000_01b3);
+        }
+        format!("{h:016x}")
+    }
+}
+
+#[derive(Debug, thiserror::Error)]
+pub enum SweepError {
+    #[error("{0}")]
+    Spec(String),
+    #[error(transparent)]
+    Journal(#[from] JournalError),
+    #[error("{failed} impact(s) failed (first: job {first_job}: {first_message}); finished ones are kept in the journal, rerun the same command to retry")]
+    Jobs { failed: usize, first_job: usize, first_message: String },
+}
+
+/// What a sweep run did.
+#[derive(Debug, Clone)]
+pub struct SweepReport {
+    /// Jobs of this shard already in the journal when the run started.
+    pub resumed: usize,
+    /// Jobs run now.
+    pub ran: usize,
+    /// All results of this shard, by job index.
+    pub results: BTreeMap<usize, JobResult>,
+    pub wall_time_s: f64,
+}
+
+/// Run the jobs of `shard` not yet in the journal, in parallel (rayon's pool), appending each
+/// result as it finishes. `progress` shows a bar with rate and ETA on stderr.
+pub fn run<R>(spec: &SweepSpec, journal_path: &Path, shard: Shard, runner: R, progress: bool) -> Result<SweepReport, SweepError>
+where
+    R: Fn(&Job) -> Result<JobResult, String> + Sync,
+{
+    use rayon::prelude::*;
+    spec.validate().map_err(SweepError::Spec)?;
+    let start = std::time::Instant::now();
+    let mut journal = Journal::open(journal_path, spec)?;
+    let mine: Vec<usize> = (0..spec.job_count()).filter(|&j| shard.owns(j)).collect();
+    let pending: Vec<usize> = mine.iter().copied().filter(|j| !journal.done().contains_key(j)).collect();
+    let resumed = mine.len() - pending.len();
+
+    let bar = if progress {
+        let b = indicatif::ProgressBar::new(mine.len() as u64);
+        b.set_style(
+            indicatif::ProgressStyle::with_template(
+                "{prefix} [{elapsed_precise}] {wide_bar} {pos}/{len} impacts  {per_sec}  ETA {eta}",
+            )
+            .unwrap(),
+        );
+        b.set_prefix(format!("sweep {} {}", spec.params.name, spec.wall));
+        b.set_position(resumed as u64);
+        b.reset_eta();
+        b
+    } else {
+        indicatif::ProgressBar::hidden()
+    };
+
+    let (tx, rx) = mpsc::channel::<(usize, Result<JobResult, String>)>();
+    let mut failures: Vec<(usize, String)> = Vec::new();
+    let mut journal_error: Option<JournalError> = None;
+    std::thread::scope(|scope| {
+        let runner = &runner;
+        let pending = &pending;
+        scope.spawn(move || {
+            pending.par_iter().for_each_with(tx, |tx, &j| {
+                let r = runner(&spec.job(j));
+                let _ = tx.send((j, r));
+            });
+        });
+        // The journal is written by this thread alone: whole lines, in completion order.
+        for (j, r) in rx {
+            match r {
+                Ok(result) => {
+                    if journal_error.is_none() {
+                        if let Err(e) = journal.append(JournalEntry { job: j, result }) {
+                            journal_error = Some(e);
+                        }
+                    }
+                }
+                Err(msg) => failures.push((j, msg)),
+            }
+            bar.inc(1);
+        }
+    });
+    bar.finish_and_clear();
+    if let Some(e) = journal_error {
+        return Err(e.into());
+    }
+    if let Some((first_job, first_message)) = failures.iter().min_by_key(|f| f.0).cloned() {
+        return Err(SweepError::Jobs { failed: failures.len(), first_job, first_message });
+    }
+    let results = journal.done().iter().filter(|(j, _)| shard.owns(**j)).map(|(j, r)| (*j, r.clone())).collect();
+    Ok(SweepReport { resumed, ran: pending.len(), results, wall_time_s: start.elapsed().as_secs_f64() })
+}
+
+/// Per-grid-point statistics over the orientation seeds.
+#[derive(Debug, Clone, PartialEq)]
+pub struct PointStats {
+    pub detached_fraction: f64,
+    pub north_fraction: f64,
+    pub south_fraction: f64,
+    pub deposited_fraction: f64,
+    /// max − min of η over the seeds (0 for one seed).
+    pub detached_spread: f64,
+    pub restitution_normal: Option<f64>,
+    pub restitution_tangential: Option<f64>,
+}
+
+/// Average the results of a complete sweep per (speed, angle, spin) point, row-major.
+/// Errors name the first missing job.
+pub fn aggregate(spec: &SweepSpec, results: &BTreeMap<usize, JobResult>) -> Result<Vec<PointStats>, String> {
+    let [ns, na, nw, nk] = spec.grid_shape();
+    let mut out = Vec::with_capacity(ns * na * nw);
+    for p in 0..ns * na * nw {
+        let mut rs = Vec::with_capacity(nk);
+        for k in 0..nk {
+            let j = p * nk + k;
+            let r = results.get(&j).ok_or_else(|| {
+                let job = spec.job(j);
+                format!(
+                    "job {j} (speed {} m/s, angle {:.2} deg, spin_y {} rad/s, seed {}) has no result",
+                    job.speed_m_s,
+                    job.angle_rad.to_degrees(),
+                    job.spin_y_rad_s,
+                    job.seed
+                )
+            })?;
+            rs.push(r);
+        }
+        let mean = |f: &dyn Fn(&JobResult) -> f64| rs.iter().map(|r| f(r)).sum::<f64>() / nk as f64;
+        let mean_opt = |f: &dyn Fn(&JobResult) -> Option<f64>| {
+            let v: Vec<f64> = rs.iter().filter_map(|r| f(r)).collect();
+            if v.is_empty() {
+                None
+            } else {
+                Some(v.iter().sum::<f64>() / v.len() as f64)
+            }
+        };
+        let (lo, hi) = rs.iter().fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), r| {
+            (lo.min(r.detached_fraction), hi.max(r.detached_fraction))
+        });
+        out.push(PointStats {
+            detached_fraction: mean(&|r| r.detached_fraction),
+            north_fraction: mean(&|r| r.north_fraction),
+            south_fraction: mean(&|r| r.south_fraction),
+            deposited_fraction: mean(&|r| r.deposited_fraction),
+            detached_spread: hi - lo,
+            restitution_normal: mean_opt(&|r| r.restitution_normal),
+            restitution_tangential: mean_opt(&|r| r.restitution_tangential),
+        });
+    }
+    Ok(out)
+}
+
+/// Results of several shard journals of one sweep, joined. Refuses journals of different
+/// sweeps and reports which jobs are still missing.
+pub fn merge_journals(paths: &[&Path]) -> Result<(SweepSpec, BTreeMap<usize, JobResult>), String> {
+    let mut spec: Option<SweepSpec> = None;
+    let mut all = BTreeMap::new();
+    for p in paths {
+        let (s, r) = journal::read(p).map_err(|e| e.to_string())?;
+        match &spec {
+            None => spec = Some(s),
+            Some(first) if first.fingerprint() != s.fingerprint() => {
+                return Err(format!("{} is a journal of a different sweep than {}", p.display(), paths[0].display()));
+            }
+            _ => {}
+        }
+        all.extend(r);
+    }
+    let spec = spec.ok_or("no journals given")?;
+    let missing = spec.job_count() - all.len();
+    if missing > 0 {
+        let first = (0..spec.job_count()).find(|j| !all.contains_key(j)).unwrap();
+        return Err(format!(
+            "{missing} of {} impacts are missing (first: job {first}); run the missing shards (or rerun them: they resume)",
+            spec.job_count()
+        ));
+    }
+    Ok((spec, all))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn spec() -> SweepSpec {
+        SweepSpec {
+            params: ParamSet::table1(),
+            wall: "elastic".into(),
+            speeds_m_s: vec![1.0, 2.0, 3.0],
+            angles_rad: vec![0.1, 0.5, 1.0, 1.5],
+            spins_y_rad_s: vec![-1e5, 0.0, 1e5],
+            spin_par_rad_s: 0.0,
+            spin_per_rad_s: 0.0,
+            seeds: vec![1, 2],
+            api_count: None,
+            dem_settings: serde_json::json!({"settle_s": 2e-6}),
+            generator_version: "test".into(),
+        }
+    }
+
+    /// A stand-in runner for testing the bookkeeping only: a smooth formula of the job.
+    fn formula(job: &Job) -> Result<JobResult, String> {
+        let e = (job.speed_m_s * job.angle_rad.sin() / 4.0 + job.seed as f64 * 1e-3).min(1.0);
+        Ok(JobResult {
+            detached_fraction: e,
+            north_fraction: e / 3.0,
+            south_fraction: e - e / 3.0,
+            deposited_fraction: 0.0,
+            restitution_normal: Some(0.9),
+            restitution_tangential: None,
+            outcome: serde_json::Value::Null,
+        })
+    }
+
+    fn tmp(name: &str) -> std::path::PathBuf {
+        let d = std::env::temp_dir().join(format!("wallimpact-sweep-{}-{name}", std::process::id()));
+        let _ = std::fs::remove_dir_all(&d);
+        std::fs::create_dir_all(&d).unwrap();
+        d
+    }
+
+    #[test]
+    fn job_enumeration_round_trips() {
+        let s = spec();
+        assert_eq!(s.job_count(), 3 * 4 * 3 * 2);
+        let j = s.job(37);
+        let [a, b, c, d] = j.at;
+        assert_eq!(((a * 4 + b) * 3 + c) * 2 + d, 37);
+    }
+
+    #[test]
+    fn resume_redoes_nothing_and_refuses_other_specs() {
+        let d = tmp("resume");
+        let path = d.join("j.jsonl");
+        let s = spec();
+        let count = std::sync::atomic::AtomicUsize::new(0);
+        let counting = |j: &Job| {
+            count.fetch_add(1, std::sync::atomic::Ordering::SeqCst);
+            formula(j)
+        };
+        // First run only shard 1/2, then the whole sweep: only the other half runs.
+        let r1 = run(&s, &path, Shard { k: 1, n: 2 }, &counting, false).unwrap();
+        assert_eq!(r1.ran, s.job_count() / 2);
+        let r2 = run(&s, &path, Shard::ALL, &counting, false).unwrap();
+        assert_eq!(r2.resumed, s.job_count() / 2);
+        assert_eq!(r2.ran, s.job_count() / 2);
+        assert_eq!(count.load(std::sync::atomic::Ordering::SeqCst), s.job_count());
+        let r3 = run(&s, &path, Shard::ALL, &counting, false).unwrap();
+        assert_eq!(r3.ran, 0);
+        // A torn last line (a kill mid-write) loses only that job.
+        let text = std::fs::read_to_string(&path).unwrap();
+        std::fs::write(&path, &text[..text.len() - 10]).unwrap();
+        let r4 = run(&s, &path, Shard::ALL, formula, false).unwrap();
+        assert_eq!(r4.ran, 1);
+        assert_eq!(r4.results, r2.results);
+        // Different arguments: refused with a message that says what to do.
+        let mut other = s.clone();
+        other.speeds_m_s.push(4.0);
+        let e = run(&other, &path, Shard::ALL, formula, false).unwrap_err().to_string();
+        assert!(e.contains("different sweep") && e.contains("delete the journal"), "{e}");
+    }
+
+    #[test]
+    fn shards_merge_to_the_unsharded_result() {
+        let d = tmp("shards");
+        let s = spec();
+        let whole = run(&s, &d.join("all.jsonl"), Shard::ALL, formula, false).unwrap();
+        let paths: Vec<_> = (1..=3).map(|k| d.join(format!("s{k}.jsonl"))).collect();
+        for (k, p) in paths.iter().enumerate() {
+            run(&s, p, Shard { k: k + 1, n: 3 }, formula, false).unwrap();
+        }
+        let refs: Vec<&Path> = paths.iter().map(|p| p.as_path()).collect();
+        let err = merge_journals(&refs[..2]).unwrap_err();
+        assert!(err.contains("missing"), "{err}");
+        let (ms, merged) = merge_journals(&refs).unwrap();
+        assert_eq!(ms, s);
+        assert_eq!(merged, whole.results);
+        assert_eq!(aggregate(&s, &merged).unwrap(), aggregate(&s, &whole.results).unwrap());
+    }
+
+    #[test]
+    fn aggregate_means_and_spread() {
+        let s = spec();
+        let results: BTreeMap<usize, JobResult> = (0..s.job_count()).map(|j| (j, formula(&s.job(j)).unwrap())).collect();
+        let a = aggregate(&s, &results).unwrap();
+        assert_eq!(a.len(), 36);
+        assert!((a[0].detached_spread - 1e-3).abs() < 1e-12);
+        let mut partial = results.clone();
+        partial.remove(&5);
+        assert!(aggregate(&s, &partial).unwrap_err().contains("job 5"));
+    }
+
+    #[test]
+    fn shard_parsing() {
+        assert_eq!(Shard::parse("3/8").unwrap(), Shard { k: 3, n: 8 });
+        assert!(Shard::parse("0/8").is_err() && Shard::parse("9/8").is_err() && Shard::parse("x").is_err());
+    }
+
+    #[test]
+    fn failing_jobs_are_not_journalled() {
+        let d = tmp("fail");
+        let path = d.join("j.jsonl");
+        let s = spec();
+        let flaky = |j: &Job| if j.index == 7 { Err("boom".to_string()) } else { formula(j) };
+        let e = run(&s, &path, Shard::ALL, flaky, false).unwrap_err().to_string();
+        assert!(e.contains("job 7") && e.contains("boom"), "{e}");
+        let r = run(&s, &path, Shard::ALL, formula, false).unwrap();
+        assert_eq!(r.ran, 1);
+    }
+}
