@@ -302,9 +302,7 @@ fn batch_closed_form(cf: &ClosedForm, speed: &[f64], angle: &[f64], spin: Option
     if !all_valid {
         return batch(cf, speed, angle, spin, out);
     }
-    for ((o, &v), &a) in out.iter_mut().zip(speed).zip(angle) {
-        *o = cf.fraction(v, a);
-    }
+    cf.fractions(speed, angle, out);
     WI_OK
 }
 

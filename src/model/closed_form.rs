@@ -146,6 +146,45 @@ impl ClosedForm {
         }
     }
 
+    /// η for many validated impacts: `out[i] = fraction(speed[i], angle[i])`, bit-identical
+    /// to the single call. On x86-64 CPUs with AVX2 the loop runs 4 impacts per instruction
+    /// (detected once at run time; Rust never contracts a·b + c into an FMA, so the wider
+    /// code rounds exactly like the scalar one).
+    pub fn fractions(&self, speed_m_s: &[f64], angle_rad: &[f64], out: &mut [f64]) {
+        #[cfg(target_arch = "x86_64")]
+        {
+            if std::is_x86_feature_detected!("avx2") {
+                // SAFETY: the CPU supports AVX2 (checked just above).
+                unsafe { self.fractions_avx2(speed_m_s, angle_rad, out) };
+                return;
+            }
+        }
+        self.fractions_portable(speed_m_s, angle_rad, out)
+    }
+
+    #[inline(always)]
+    fn fractions_portable(&self, speed_m_s: &[f64], angle_rad: &[f64], out: &mut [f64]) {
+        let n = out.len().min(speed_m_s.len()).min(angle_rad.len());
+        let (out, speed_m_s, angle_rad) = (&mut out[..n], &speed_m_s[..n], &angle_rad[..n]);
+        if self.branch_free {
+            // The hot loop has no branch left, so it vectorises.
+            for i in 0..n {
+                let (north, south) = self.parts_branch_free(speed_m_s[i], angle_rad[i]);
+                out[i] = north + south;
+            }
+        } else {
+            for i in 0..n {
+                out[i] = self.detachment_general(speed_m_s[i], angle_rad[i]).fraction;
+            }
+        }
+    }
+
+    #[cfg(target_arch = "x86_64")]
+    #[target_feature(enable = "avx2")]
+    unsafe fn fractions_avx2(&self, speed_m_s: &[f64], angle_rad: &[f64], out: &mut [f64]) {
+        self.fractions_portable(speed_m_s, angle_rad, out)
+    }
+
     /// Both hemispheres in straight-line code (valid when both thresholds' scales are
     /// positive).
     #[inline(always)]
@@ -290,6 +329,18 @@ mod tests {
         let d = m0.detachment(20.0, FRAC_PI_2);
         assert_eq!(d.south, 0.5);
         assert!(d.fraction.is_finite() && d.fraction <= 1.0);
+    }
+
+    #[test]
+    fn batch_is_bit_identical_to_single_calls() {
+        let m = ClosedForm::table1();
+        let v: Vec<f64> = (0..1001).map(|i| i as f64 * 0.05).collect();
+        let a: Vec<f64> = (0..1001).map(|i| (i as f64 * 0.618).rem_euclid(FRAC_PI_2)).collect();
+        let mut out = vec![0.0; 1001];
+        m.fractions(&v, &a, &mut out);
+        for i in 0..1001 {
+            assert_eq!(out[i].to_bits(), m.fraction(v[i], a[i]).to_bits(), "{i}");
+        }
     }
 
     #[test]
