@@ -1,0 +1,567 @@
+#include "WallImpactDetachment.H"
+#include "wallPolyPatch.H"
+#include "Pstream.H"
+#include "OSspecific.H"
+
+#include <algorithm>
+#include <iomanip>
+#include <sstream>
+
+// * * * * * * * * * * * * * Private Member Functions  * * * * * * * * * * * //
+
+template<class CloudType>
+void Foam::WallImpactDetachment<CloudType>::readSettings()
+{
+    const dictionary& dict = this->coeffDict();
+
+    modelName_ = dict.get<word>("model");
+    apiLoad_ = dict.get<scalar>("apiLoad");
+    const scalar e = dict.lookupOrDefault<scalar>("e", 1.0);
+    const scalar mu = dict.lookupOrDefault<scalar>("mu", 0.0);
+    spinFromFriction_ = dict.lookupOrDefault<bool>("spinFromFriction", true);
+    impactLog_ = dict.lookupOrDefault<bool>("impactLog", true);
+
+    if (!(apiLoad_ >= 0))
+    {
+        FatalIOErrorInFunction(dict)
+            << "apiLoad (API mass per carrier particle, kg) must be >= 0, got "
+            << apiLoad_ << exit(FatalIOError);
+    }
+
+    const polyBoundaryMesh& bm = mesh_.boundaryMesh();
+    patches_.setSize(bm.size());
+
+    const dictionary& pd = dict.subDict("patches");
+    for (const entry& ent : pd)
+    {
+        if (!ent.isDict())
+        {
+            continue;
+        }
+        const dictionary& sd = ent.dict();
+        const labelList ids(bm.indices(ent.keyword()));
+        if (ids.empty())
+        {
+            FatalIOErrorInFunction(dict)
+                << "patches: '" << ent.keyword() << "' matches no patch. "
+                << "Patches are " << bm.names() << exit(FatalIOError);
+        }
+        const word kind(sd.get<word>("wall"));
+        if (kind != "elastic" && kind != "sticky")
+        {
+            FatalIOErrorInFunction(sd)
+                << "patches: " << ent.keyword() << ": 'wall " << kind
+                << ";' is not valid; use 'wall elastic;' (detached API goes "
+                << "to the air) or 'wall sticky;' (it deposits on the wall)."
+                << exit(FatalIOError);
+        }
+        for (const label patchi : ids)
+        {
+            if (!isA<wallPolyPatch>(bm[patchi]))
+            {
+                FatalIOErrorInFunction(sd)
+                    << "patches: " << bm[patchi].name() << " is of type "
+                    << bm[patchi].type() << ", not wall; only wall patches "
+                    << "take a wall kind (carriers leave through the others)."
+                    << exit(FatalIOError);
+            }
+            patchSettings& ps = patches_[patchi];
+            ps.configured = true;
+            ps.sticky = (kind == "sticky");
+            ps.e = sd.lookupOrDefault<scalar>("e", e);
+            ps.mu = sd.lookupOrDefault<scalar>("mu", mu);
+        }
+    }
+
+    wordList missing;
+    forAll(bm, patchi)
+    {
+        if (isA<wallPolyPatch>(bm[patchi]) && !patches_[patchi].configured)
+        {
+            missing.append(bm[patchi].name());
+        }
+    }
+    if (missing.size())
+    {
+        FatalIOErrorInFunction(dict)
+            << "wall patches " << missing << " have no entry in 'patches'. "
+            << "Add e.g. '" << missing[0] << " { wall elastic; }'."
+            << exit(FatalIOError);
+    }
+
+    bool usesKind[2] = {false, false};
+    forAll(patches_, patchi)
+    {
+        if (patches_[patchi].configured)
+        {
+            usesKind[patches_[patchi].sticky ? 1 : 0] = true;
+        }
+    }
+
+    if (modelName_ == "closedForm")
+    {
+        models_[0] = wallImpact::closedForm();
+        models_[1] = models_[0];
+    }
+    else if (modelName_ == "table")
+    {
+        const dictionary& td = dict.subDict("tables");
+        const word kinds[2] = {"elastic", "sticky"};
+        for (label k = 0; k < 2; ++k)
+        {
+            if (usesKind[k])
+            {
+                fileName path(td.get<fileName>(kinds[k]));
+                path.expand();
+                models_[k] = wallImpact::fromTable(path, kinds[k]);
+            }
+        }
+    }
+    else
+    {
+        FatalIOErrorInFunction(dict)
+            << "model " << modelName_ << " is not valid; use 'model closedForm;'"
+            << " or 'model table;' with 'tables { elastic \"<path>\"; }'."
+            << exit(FatalIOError);
+    }
+
+    Info<< "    wallImpactDetachment: model " << modelName_
+        << ", apiLoad " << apiLoad_ << " kg/carrier, e " << e << ", mu " << mu
+        << ", spinFromFriction " << spinFromFriction_ << nl;
+    for (label k = 0; k < 2; ++k)
+    {
+        if (models_[k] && (k == 0 || models_[1] != models_[0]))
+        {
+            Info<< "    libwallimpact: "
+                << wallImpact::describe(models_[k].get()).c_str() << nl;
+        }
+    }
+    forAll(patches_, patchi)
+    {
+        if (patches_[patchi].configured)
+        {
+            Info<< "    patch " << bm[patchi].name() << ": "
+                << (patches_[patchi].sticky ? "sticky" : "elastic")
+                << ", e " << patches_[patchi].e << ", mu "
+                << patches_[patchi].mu << nl;
+        }
+    }
+}
+
+
+template<class CloudType>
+void Foam::WallImpactDetachment<CloudType>::openFiles()
+{
+    const fileName dir
+    (
+        mesh_.time().globalPath()/"postProcessing"/"wallImpactDetachment"
+    );
+    mkDir(dir);
+
+    if (impactLog_)
+    {
+        impactFile_.reset(new OFstream(dir/"impacts.dat"));
+        impactFile_().precision(17);
+        impactFile_()
+            << "# time origProc origId patch kind nParticle speed_m_s "
+            << "angle_rad spin_y_rad_s fraction clamped load_before_kg "
+            << "detached_kg" << nl;
+    }
+
+    totalsFile_.reset(new OFstream(dir/"totals.dat"));
+    totalsFile_().precision(17);
+    totalsFile_()
+        << "# time nInjectedOpenFOAM nRegistered nInDomainOpenFOAM "
+        << "nInDomainModel nEscaped injected_kg released_kg deposited_kg "
+        << "onCarriersInDomain_kg onEscapedCarriers_kg residual_kg nImpacts"
+        << nl;
+}
+
+
+template<class CloudType>
+void Foam::WallImpactDetachment<CloudType>::apply(const scalar* r)
+{
+    const label type = static_cast<label>(r[0]);
+    const std::pair<label, label> key
+    (
+        static_cast<label>(r[1]), static_cast<label>(r[2])
+    );
+    const label patchi = static_cast<label>(r[3]);
+
+    auto it = parcels_.find(key);
+    if (it == parcels_.end())
+    {
+        parcelState s;
+        s.load = apiLoad_*r[5];
+        injectedLoad_ += s.load;
+        ++nRegistered_;
+        it = parcels_.insert(std::make_pair(key, s)).first;
+    }
+    parcelState& ps = it->second;
+
+    if (type == rtImpact)
+    {
+        const bool sticky = patches_[patchi].sticky;
+        const scalar before = ps.load;
+        const scalar dm = before*r[9];
+        ps.load = before - dm;
+
+        patchTotals& pt = totals_[patchi];
+        (sticky ? pt.deposited : pt.released) += dm;
+        ++pt.impacts;
+        pt.clamped += static_cast<label>(r[10]);
+        ++nImpacts_;
+
+        if (impactFile_.valid())
+        {
+            impactFile_()
+                << r[4] << ' ' << key.first << ' ' << key.second << ' '
+                << mesh_.boundaryMesh()[patchi].name() << ' '
+                << (sticky ? "sticky" : "elastic") << ' ' << r[5] << ' '
+                << r[6] << ' ' << r[7] << ' ' << r[8] << ' ' << r[9] << ' '
+                << static_cast<label>(r[10]) << ' ' << before << ' ' << dm << nl;
+        }
+    }
+    else if (type == rtEscape)
+    {
+        ps.escaped = true;
+        ++totals_[patchi].escaped;
+        totals_[patchi].escapedLoad += ps.load;
+    }
+}
+
+
+template<class CloudType>
+void Foam::WallImpactDetachment<CloudType>::writeSummary
+(
+    const label nInjectedOF,
+    const label nInDomainOF
+) const
+{
+    scalar released = 0, deposited = 0, escapedLoad = 0, inDomain = 0;
+    label nEscaped = 0, nInDomain = 0;
+    for (const auto& kv : parcels_)
+    {
+        if (!kv.second.escaped)
+        {
+            inDomain += kv.second.load;
+            ++nInDomain;
+        }
+    }
+
+    std::ostringstream js;
+    js << std::setprecision(17);
+    js << "{\n  \"time\": " << mesh_.time().value()
+       << ",\n  \"model\": \"" << modelName_ << "\""
+       << ",\n  \"apiLoad_kg_per_carrier\": " << apiLoad_
+       << ",\n  \"nProcs\": " << Pstream::nProcs()
+       << ",\n  \"patches\": {";
+    bool first = true;
+    forAll(totals_, patchi)
+    {
+        const patchTotals& pt = totals_[patchi];
+        const polyPatch& pp = mesh_.boundaryMesh()[patchi];
+        if (!patches_[patchi].configured && pt.escaped == 0)
+        {
+            continue;
+        }
+        released += pt.released;
+        deposited += pt.deposited;
+        escapedLoad += pt.escapedLoad;
+        nEscaped += pt.escaped;
+        js << (first ? "" : ",") << "\n    \"" << pp.name().c_str() << "\": {"
+           << "\"kind\": \""
+           << (patches_[patchi].configured
+               ? (patches_[patchi].sticky ? "sticky" : "elastic") : "outlet")
+           << "\", \"impacts\": " << pt.impacts
+           << ", \"clamped\": " << pt.clamped
+           << ", \"released_kg\": " << pt.released
+           << ", \"deposited_kg\": " << pt.deposited
+           << ", \"escapedCarriers\": " << pt.escaped
+           << ", \"onEscapedCarriers_kg\": " << pt.escapedLoad << "}";
+        first = false;
+    }
+    const scalar onCarriers = inDomain + escapedLoad;
+    js << "\n  },\n  \"total\": {"
+       << "\n    \"nInjectedOpenFOAM\": " << nInjectedOF
+       << ",\n    \"nRegistered\": " << nRegistered_
+       << ",\n    \"nInDomainOpenFOAM\": " << nInDomainOF
+       << ",\n    \"nInDomainModel\": " << nInDomain
+       << ",\n    \"escapedCarriers\": " << nEscaped
+       << ",\n    \"impacts\": " << nImpacts_
+       << ",\n    \"injected_kg\": " << injectedLoad_
+       << ",\n    \"released_kg\": " << released
+       << ",\n    \"deposited_kg\": " << deposited
+       << ",\n    \"onCarriersInDomain_kg\": " << inDomain
+       << ",\n    \"onEscapedCarriers_kg\": " << escapedLoad
+       << ",\n    \"onCarriers_kg\": " << onCarriers
+       << ",\n    \"residual_kg\": "
+       << (injectedLoad_ - released - deposited - onCarriers)
+       << "\n  }\n}\n";
+
+    const fileName dir
+    (
+        mesh_.time().globalPath()/"postProcessing"/"wallImpactDetachment"
+    );
+    OFstream os(dir/"summary.json");
+    os << js.str().c_str();
+}
+
+
+// * * * * * * * * * * * * * * * * Constructors  * * * * * * * * * * * * * * //
+
+template<class CloudType>
+Foam::WallImpactDetachment<CloudType>::WallImpactDetachment
+(
+    const dictionary& dict,
+    CloudType& cloud
+)
+:
+    PatchInteractionModel<CloudType>(dict, cloud, typeName),
+    mesh_(cloud.mesh()),
+    modelName_(),
+    apiLoad_(0),
+    spinFromFriction_(true),
+    impactLog_(true),
+    patches_(),
+    records_(),
+    totals_(mesh_.boundaryMesh().size()),
+    injectedLoad_(0),
+    nRegistered_(0),
+    nImpacts_(0)
+{
+    readSettings();
+    if (Pstream::master())
+    {
+        openFiles();
+    }
+}
+
+
+template<class CloudType>
+Foam::WallImpactDetachment<CloudType>::WallImpactDetachment
+(
+    const WallImpactDetachment<CloudType>& pim
+)
+:
+    PatchInteractionModel<CloudType>(pim),
+    mesh_(pim.mesh_),
+    modelName_(pim.modelName_),
+    apiLoad_(pim.apiLoad_),
+    spinFromFriction_(pim.spinFromFriction_),
+    impactLog_(false),          // a copy (cloud copy) does not write
+    patches_(pim.patches_),
+    records_(),
+    announced_(pim.announced_),
+    parcels_(pim.parcels_),
+    totals_(pim.totals_),
+    injectedLoad_(pim.injectedLoad_),
+    nRegistered_(pim.nRegistered_),
+    nImpacts_(pim.nImpacts_)
+{
+    models_[0] = pim.models_[0];
+    models_[1] = pim.models_[1];
+}
+
+
+// * * * * * * * * * * * * * * * Member Functions  * * * * * * * * * * * * * //
+
+template<class CloudType>
+bool Foam::WallImpactDetachment<CloudType>::correct
+(
+    typename CloudType::parcelType& p,
+    const polyPatch& pp,
+    bool& keepParticle
+)
+{
+    const label patchi = pp.index();
+    const Time& runTime = mesh_.time();
+    const scalar t =
+        runTime.value() - (1 - p.currentTimeFraction())*runTime.deltaTValue();
+
+    if (!isA<wallPolyPatch>(pp))
+    {
+        if (polyPatch::constraintType(pp.type()))
+        {
+            return false;       // symmetry, empty, wedge, cyclic: default
+        }
+
+        // Outlet: the carrier leaves the domain with its remaining API
+        keepParticle = false;
+        p.active(false);
+        p.U() = Zero;
+        const scalar r[recordWidth] =
+            {scalar(rtEscape), scalar(p.origProc()), scalar(p.origId()),
+             scalar(patchi), t, p.nParticle(), 0, 0, 0, 0, 0};
+        records_.append(UList<scalar>(const_cast<scalar*>(r), recordWidth));
+        return true;
+    }
+
+    const patchSettings& ps = patches_[patchi];
+
+    keepParticle = true;
+    p.active(true);
+
+    vector nw;
+    vector Up;
+    this->owner().patchData(p, pp, nw, Up);
+
+    vector U = p.U() - Up;
+
+    WiImpact impact;
+    scalar fraction = 0;
+    const bool clamped = wallImpact::detach
+    (
+        (ps.sticky ? models_[1] : models_[0]).get(),
+        U, p.omega(), nw, impact, fraction
+    );
+
+    // Rebound: standardWallInteraction's 'rebound' semantics
+    const scalar Un = U & nw;
+    const vector Ut = U - Un*nw;
+    if (Un > 0)
+    {
+        U -= (1 + ps.e)*Un*nw;
+    }
+    U -= ps.mu*Ut;
+    p.U() = U + Up;
+
+    if (spinFromFriction_)
+    {
+        // Angular impulse of the friction impulse J = -m mu Ut at the
+        // contact point (d/2) nw
+        p.angularMomentum() +=
+            (0.5*p.d()*nw) ^ (-p.mass()*ps.mu*Ut);
+    }
+
+    const scalar r[recordWidth] =
+        {scalar(rtImpact), scalar(p.origProc()), scalar(p.origId()),
+         scalar(patchi), t, p.nParticle(), impact.speed_m_s,
+         impact.angle_rad, impact.spin_y_rad_s, fraction, scalar(clamped)};
+    records_.append(UList<scalar>(const_cast<scalar*>(r), recordWidth));
+
+    return true;
+}
+
+
+template<class CloudType>
+void Foam::WallImpactDetachment<CloudType>::info(Ostream& os)
+{
+    PatchInteractionModel<CloudType>::info(os);
+
+    // Announce the parcels present on this rank that it has not announced
+    // yet, so that carriers which never hit a wall are counted too
+    for (const typename CloudType::parcelType& p : this->owner())
+    {
+        const std::pair<label, label> key(p.origProc(), p.origId());
+        if (announced_.insert(std::make_pair(key, true)).second)
+        {
+            const scalar r[recordWidth] =
+                {scalar(rtNew), scalar(key.first), scalar(key.second), -1,
+                 mesh_.time().value(), p.nParticle(), 0, 0, 0, 0, 0};
+            records_.append
+            (
+                UList<scalar>(const_cast<scalar*>(r), recordWidth)
+            );
+        }
+    }
+
+    List<scalarList> all(Pstream::nProcs());
+    all[Pstream::myProcNo()].transfer(records_);
+    records_.clear();
+    Pstream::gatherList(all);
+
+    const label nInDomainOF =
+        returnReduce(label(this->owner().size()), sumOp<label>());
+    label nInjectedOF = 0;
+    forAll(this->owner().injectors(), i)
+    {
+        nInjectedOF += this->owner().injectors()[i].parcelsAddedTotal();
+    }
+
+    if (!Pstream::master())
+    {
+        return;
+    }
+
+    // One chronological order, the same in serial and in parallel
+    std::vector<const scalar*> recs;
+    for (const scalarList& l : all)
+    {
+        for (label i = 0; i + recordWidth <= l.size(); i += recordWidth)
+        {
+            recs.push_back(&l[i]);
+        }
+    }
+    std::stable_sort
+    (
+        recs.begin(), recs.end(),
+        [](const scalar* a, const scalar* b)
+        {
+            if (a[4] != b[4]) return a[4] < b[4];
+            if (a[1] != b[1]) return a[1] < b[1];
+            if (a[2] != b[2]) return a[2] < b[2];
+            return a[0] > b[0];     // impacts/escapes before announcements
+        }
+    );
+    for (const scalar* r : recs)
+    {
+        apply(r);
+    }
+
+    scalar released = 0, deposited = 0, escapedLoad = 0, inDomain = 0;
+    label nEscaped = 0, nInDomain = 0;
+    forAll(totals_, patchi)
+    {
+        released += totals_[patchi].released;
+        deposited += totals_[patchi].deposited;
+        escapedLoad += totals_[patchi].escapedLoad;
+        nEscaped += totals_[patchi].escaped;
+    }
+    for (const auto& kv : parcels_)
+    {
+        if (!kv.second.escaped)
+        {
+            inDomain += kv.second.load;
+            ++nInDomain;
+        }
+    }
+    const scalar residual =
+        injectedLoad_ - released - deposited - inDomain - escapedLoad;
+
+    os  << "    wallImpactDetachment: impacts " << nImpacts_
+        << ", API injected " << injectedLoad_ << " kg, released "
+        << released << ", deposited " << deposited << ", on carriers "
+        << inDomain + escapedLoad << " (escaped " << escapedLoad
+        << "), residual " << residual << nl;
+
+    if (nInDomain != nInDomainOF)
+    {
+        WarningInFunction
+            << "the model tracks " << nInDomain << " carriers in the domain, "
+            << "OpenFOAM has " << nInDomainOF << " (parcels removed by "
+            << "something other than an outlet?)" << endl;
+    }
+
+    totalsFile_()
+        << mesh_.time().value() << ' ' << nInjectedOF << ' ' << nRegistered_
+        << ' ' << nInDomainOF << ' ' << nInDomain << ' ' << nEscaped << ' '
+        << injectedLoad_ << ' ' << released << ' ' << deposited << ' '
+        << inDomain << ' ' << escapedLoad << ' ' << residual << ' '
+        << nImpacts_ << nl;
+
+    const Time& runTime = mesh_.time();
+    if
+    (
+        runTime.writeTime()
+     || runTime.value() + 0.5*runTime.deltaTValue() >= runTime.endTime().value()
+    )
+    {
+        if (impactFile_.valid())
+        {
+            impactFile_().flush();
+        }
+        totalsFile_().flush();
+        writeSummary(nInjectedOF, nInDomainOF);
+    }
+}

@@ -1,0 +1,189 @@
+/*---------------------------------------------------------------------------*\
+    wallImpactDetachment: a run-time selectable PatchInteractionModel that asks
+    the wallimpact library (C ABI, include/wallimpact.h) at every wall hit what
+    fraction of the drug (API) load detaches from the carrier, and books it.
+
+    Licence: this adapter includes and links OpenFOAM (GPL-3.0-or-later), so
+    this folder is GPL-3.0-or-later; libwallimpact stays a separate library.
+
+Description
+    Selected in constant/<cloud>Properties by
+
+        patchInteractionModel wallImpactDetachment;
+
+        wallImpactDetachmentCoeffs
+        {
+            model       closedForm;     // closedForm | table
+            tables                      // only with 'model table'; one per
+            {                           // wall kind that a patch uses
+                elastic "<path>/table1-elastic.json";
+                sticky  "<path>/table1-sticky.json";
+            }
+            e           0.9;            // rebound, exactly as
+            mu          0.1;            //   standardWallInteraction 'rebound'
+            spinFromFriction true;      // optional (default true)
+            apiLoad     1e-12;          // API mass per carrier particle [kg]
+            impactLog   true;           // optional (default true)
+            patches                     // every wall patch, by name or regex
+            {
+                walls { wall elastic; }         // detached API -> air
+                plate { wall sticky; e 0.5; }   // detached API -> deposited
+            }
+        }
+
+    Rebound (OpenFOAM's semantics, relative to the wall velocity Up, nw the
+    outward patch normal, Un = U.nw > 0 towards the wall, Ut = U - Un nw):
+        U -= (1 + e) Un nw   (if Un > 0),   then   U -= mu Ut
+    i.e. e is the normal restitution coefficient and mu the fraction of the
+    tangential velocity lost.  With spinFromFriction the friction impulse
+    J = -m mu Ut, applied at the contact point (d/2) nw, also changes the
+    carrier's angular momentum by (d/2) nw ^ J, so repeated impacts carry spin.
+
+    Non-wall, non-constraint patches (outlets) remove the carrier: it escapes
+    with the API still on it.
+
+    Bookkeeping: every rank records its hits of the time step; info() (called
+    collectively once per step) gathers them on the master, which applies them
+    in time order to one table of parcels keyed by (origProc, origId), so the
+    remaining load follows a carrier across ranks and impacts. The master
+    writes postProcessing/wallImpactDetachment/{impacts.dat,totals.dat,
+    summary.json}. Each rank holds its own WiModel (tables are read once per
+    rank at start-up).
+\*---------------------------------------------------------------------------*/
+
+#ifndef WallImpactDetachment_H
+#define WallImpactDetachment_H
+
+#include "PatchInteractionModel.H"
+#include "wallImpactLibrary.H"
+#include "wordRes.H"
+#include "OFstream.H"
+
+#include <map>
+#include <utility>
+#include <vector>
+
+namespace Foam
+{
+
+template<class CloudType>
+class WallImpactDetachment
+:
+    public PatchInteractionModel<CloudType>
+{
+public:
+
+    //- Per wall patch settings
+    struct patchSettings
+    {
+        bool configured = false;
+        bool sticky = false;
+        scalar e = 1;
+        scalar mu = 0;
+    };
+
+    //- Master-side state of one parcel
+    struct parcelState
+    {
+        scalar load = 0;        // API still on the parcel [kg]
+        bool escaped = false;
+    };
+
+    //- Master-side totals of one patch
+    struct patchTotals
+    {
+        scalar released = 0;
+        scalar deposited = 0;
+        label impacts = 0;
+        label clamped = 0;
+        label escaped = 0;
+        scalar escapedLoad = 0;
+    };
+
+    //- Width of one record in the per-step exchange buffer
+    static const label recordWidth = 11;
+    enum recordType { rtNew = 0, rtImpact = 1, rtEscape = 2 };
+
+
+private:
+
+    const fvMesh& mesh_;
+
+    word modelName_;
+    scalar apiLoad_;
+    bool spinFromFriction_;
+    bool impactLog_;
+
+    List<patchSettings> patches_;
+
+    //- Library models: [0] elastic, [1] sticky (the same for closedForm)
+    wallImpact::modelPtr models_[2];
+
+    //- This rank's records of the current step
+    DynamicList<scalar> records_;
+
+    //- Keys this rank has already announced as present (rtNew)
+    std::map<std::pair<label, label>, bool> announced_;
+
+    //- Master only: parcels, per-patch totals, global totals
+    std::map<std::pair<label, label>, parcelState> parcels_;
+    List<patchTotals> totals_;
+    scalar injectedLoad_;
+    label nRegistered_;
+    label nImpacts_;
+
+    autoPtr<OFstream> impactFile_;
+    autoPtr<OFstream> totalsFile_;
+
+
+    //- Read the coefficients, load the library models
+    void readSettings();
+
+    //- Apply one gathered record (master)
+    void apply(const scalar* r);
+
+    //- Open the output files (master)
+    void openFiles();
+
+    //- Write summary.json (master)
+    void writeSummary(const label nInjectedOF, const label nInDomainOF) const;
+
+
+public:
+
+    TypeName("wallImpactDetachment");
+
+
+    WallImpactDetachment(const dictionary& dict, CloudType& cloud);
+
+    WallImpactDetachment(const WallImpactDetachment<CloudType>& pim);
+
+    virtual autoPtr<PatchInteractionModel<CloudType>> clone() const
+    {
+        return autoPtr<PatchInteractionModel<CloudType>>
+        (
+            new WallImpactDetachment<CloudType>(*this)
+        );
+    }
+
+    virtual ~WallImpactDetachment() = default;
+
+
+    virtual bool correct
+    (
+        typename CloudType::parcelType& p,
+        const polyPatch& pp,
+        bool& keepParticle
+    );
+
+    //- Collective, once per step: gather, book, report
+    virtual void info(Ostream& os);
+};
+
+} // End namespace Foam
+
+#ifdef NoRepository
+    #include "WallImpactDetachment.C"
+#endif
+
+#endif
