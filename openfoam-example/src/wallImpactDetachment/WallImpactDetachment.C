@@ -51,8 +51,8 @@ void Foam::WallImpactDetachment<CloudType>::readSettings()
         {
             FatalIOErrorInFunction(sd)
                 << "patches: " << ent.keyword() << ": 'wall " << kind
-                << ";' is not valid; use 'wall elastic;' (detached API goes "
-                << "to the air) or 'wall sticky;' (it deposits on the wall)."
+                << ";' is not valid; use 'wall elastic;' (selects the "
+                << "elastic-wall table) or 'wall sticky;' (sticky-wall table)."
                 << exit(FatalIOError);
         }
         for (const label patchi : ids)
@@ -102,6 +102,12 @@ void Foam::WallImpactDetachment<CloudType>::readSettings()
     {
         models_[0] = wallImpact::closedForm();
         models_[1] = models_[0];
+        if (usesKind[1])
+        {
+            Info<< "    wallImpactDetachment: the closed form has no wall "
+                << "deposition; sticky patches differ only with 'model table;'"
+                << nl;
+        }
     }
     else if (modelName_ == "table")
     {
@@ -164,8 +170,8 @@ void Foam::WallImpactDetachment<CloudType>::openFiles()
         impactFile_().precision(17);
         impactFile_()
             << "# time origProc origId patch kind nParticle speed_m_s "
-            << "angle_rad spin_y_rad_s fraction clamped load_before_kg "
-            << "detached_kg" << nl;
+            << "angle_rad spin_y_rad_s fraction deposited_fraction clamped "
+            << "load_before_kg released_kg deposited_kg" << nl;
     }
 
     totalsFile_.reset(new OFstream(dir/"totals.dat"));
@@ -203,13 +209,15 @@ void Foam::WallImpactDetachment<CloudType>::apply(const scalar* r)
     {
         const bool sticky = patches_[patchi].sticky;
         const scalar before = ps.load;
-        const scalar dm = before*r[9];
-        ps.load = before - dm;
+        const scalar dDep = before*r[10];
+        const scalar dRel = before*r[9] - dDep;
+        ps.load = before - dRel - dDep;
 
         patchTotals& pt = totals_[patchi];
-        (sticky ? pt.deposited : pt.released) += dm;
+        pt.released += dRel;
+        pt.deposited += dDep;
         ++pt.impacts;
-        pt.clamped += static_cast<label>(r[10]);
+        pt.clamped += static_cast<label>(r[11]);
         ++nImpacts_;
 
         if (impactFile_.valid())
@@ -219,7 +227,8 @@ void Foam::WallImpactDetachment<CloudType>::apply(const scalar* r)
                 << mesh_.boundaryMesh()[patchi].name() << ' '
                 << (sticky ? "sticky" : "elastic") << ' ' << r[5] << ' '
                 << r[6] << ' ' << r[7] << ' ' << r[8] << ' ' << r[9] << ' '
-                << static_cast<label>(r[10]) << ' ' << before << ' ' << dm << nl;
+                << r[10] << ' ' << static_cast<label>(r[11]) << ' ' << before
+                << ' ' << dRel << ' ' << dDep << nl;
         }
     }
     else if (type == rtEscape)
@@ -392,7 +401,7 @@ bool Foam::WallImpactDetachment<CloudType>::correct
         p.U() = Zero;
         const scalar r[recordWidth] =
             {scalar(rtEscape), scalar(p.origProc()), scalar(p.origId()),
-             scalar(patchi), t, p.nParticle(), 0, 0, 0, 0, 0};
+             scalar(patchi), t, p.nParticle(), 0, 0, 0, 0, 0, 0};
         records_.append(UList<scalar>(const_cast<scalar*>(r), recordWidth));
         return true;
     }
@@ -410,10 +419,11 @@ bool Foam::WallImpactDetachment<CloudType>::correct
 
     WiImpact impact;
     scalar fraction = 0;
+    scalar deposited = 0;
     const bool clamped = wallImpact::detach
     (
         (ps.sticky ? models_[1] : models_[0]).get(),
-        U, p.omega(), nw, impact, fraction
+        U, p.omega(), nw, impact, fraction, deposited
     );
 
     // Rebound: standardWallInteraction's 'rebound' semantics
@@ -437,7 +447,8 @@ bool Foam::WallImpactDetachment<CloudType>::correct
     const scalar r[recordWidth] =
         {scalar(rtImpact), scalar(p.origProc()), scalar(p.origId()),
          scalar(patchi), t, p.nParticle(), impact.speed_m_s,
-         impact.angle_rad, impact.spin_y_rad_s, fraction, scalar(clamped)};
+         impact.angle_rad, impact.spin_y_rad_s, fraction, deposited,
+         scalar(clamped)};
     records_.append(UList<scalar>(const_cast<scalar*>(r), recordWidth));
 
     return true;
@@ -458,7 +469,7 @@ void Foam::WallImpactDetachment<CloudType>::info(Ostream& os)
         {
             const scalar r[recordWidth] =
                 {scalar(rtNew), scalar(key.first), scalar(key.second), -1,
-                 mesh_.time().value(), p.nParticle(), 0, 0, 0, 0, 0};
+                 mesh_.time().value(), p.nParticle(), 0, 0, 0, 0, 0, 0};
             records_.append
             (
                 UList<scalar>(const_cast<scalar*>(r), recordWidth)

@@ -26,8 +26,8 @@ Description
             impactLog   true;           // optional (default true)
             patches                     // every wall patch, by name or regex
             {
-                walls { wall elastic; }         // detached API -> air
-                plate { wall sticky; e 0.5; }   // detached API -> deposited
+                walls { wall elastic; }         // uses tables/elastic
+                plate { wall sticky; e 0.5; }   // uses tables/sticky
             }
         }
 
@@ -38,6 +38,13 @@ Description
     tangential velocity lost.  With spinFromFriction the friction impulse
     J = -m mu Ut, applied at the contact point (d/2) nw, also changes the
     carrier's angular momentum by (d/2) nw ^ J, so repeated impacts carry spin.
+
+    Booking: of the API left on a carrier, the detached fraction goes to the
+    wall patch's 'deposited' account as far as the library says it deposits
+    (wi_detachment: WiDetachment.deposited; a sticky-wall table has it, the
+    closed form and elastic tables give 0) and to 'released' (air) for the
+    rest.  The wall kind selects the table; the closed form has one model
+    for every kind.
 
     Non-wall, non-constraint patches (outlets) remove the carrier: it escapes
     with the API still on it.
@@ -101,7 +108,7 @@ public:
     };
 
     //- Width of one record in the per-step exchange buffer
-    static const label recordWidth = 11;
+    static const label recordWidth = 12;
     enum recordType { rtNew = 0, rtImpact = 1, rtEscape = 2 };
 
 

@@ -72,7 +72,8 @@ bool Foam::wallImpact::detach
     const vector& omega,
     const vector& nw,
     WiImpact& impact,
-    scalar& fraction
+    scalar& fraction,
+    scalar& deposited
 )
 {
     // The library wants the normal pointing from the wall into the fluid
@@ -82,19 +83,19 @@ bool Foam::wallImpact::detach
 
     int32_t sFrame = WI_OK;
     int32_t sFrac = WI_OK;
-    double f = 0;
+    WiDetachment det = {0, 0, 0, 0};
     {
         fpGuard guard;
         sFrame = wi_impact_frame(v, w, n, &impact);
         if (sFrame == WI_OK || sFrame == WI_CLAMPED)
         {
-            sFrac = wi_detachment_fraction
+            sFrac = wi_detachment
             (
                 model,
                 impact.speed_m_s,
                 impact.angle_rad,
                 impact.spin_y_rad_s,
-                &f
+                &det
             );
         }
     }
@@ -111,23 +112,26 @@ bool Foam::wallImpact::detach
     if (sFrac != WI_OK && sFrac != WI_CLAMPED)
     {
         FatalErrorInFunction
-            << "wallimpact: wi_detachment_fraction failed (status " << sFrac
+            << "wallimpact: wi_detachment failed (status " << sFrac
             << "): " << lastError() << nl
             << "    speed " << impact.speed_m_s << " m/s, angle "
             << impact.angle_rad << " rad, spin_y " << impact.spin_y_rad_s
             << " rad/s" << nl
             << exit(FatalError);
     }
-    if (!(f >= 0 && f <= 1))
+    const double f = det.fraction;
+    if (!(f >= 0 && f <= 1 && det.deposited >= 0 && det.deposited <= f))
     {
         FatalErrorInFunction
             << "wallimpact: the library returned a fraction " << f
+            << " (deposited " << det.deposited << ")" 
             << " outside [0, 1] for speed " << impact.speed_m_s
             << " m/s, angle " << impact.angle_rad << " rad; this is a bug "
             << "in libwallimpact, please report it." << exit(FatalError);
     }
 
     fraction = f;
+    deposited = det.deposited;
     return sFrame == WI_CLAMPED || sFrac == WI_CLAMPED;
 }
 

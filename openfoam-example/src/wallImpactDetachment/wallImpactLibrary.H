@@ -33,7 +33,9 @@ modelPtr closedForm();
 //- A model from a table file; FatalError with the library's message
 modelPtr fromTable(const fileName& path, const word& kind);
 
-//- One impact: frame from the tracker's vectors, then the fraction.
+//- One impact: frame from the tracker's vectors, then the detachment
+//  (fraction and the part of it that deposits on the wall; tables of a
+//  sticky wall have one, the closed form has none).
 //  Returns true when an input was clamped to the model's range.
 //  FatalError (with the library's message and the inputs) on any error.
 bool detach
@@ -43,7 +45,8 @@ bool detach
     const vector& omega,        // carrier angular velocity
     const vector& nw,           // OpenFOAM's outward patch normal
     WiImpact& impact,           // out: speed, angle, spins
-    scalar& fraction            // out: detached fraction in [0, 1]
+    scalar& fraction,           // out: detached fraction in [0, 1]
+    scalar& deposited           // out: part of it deposited on the wall
 );
 
 //- The library's description of a model

@@ -1,0 +1,57 @@
+//! The OpenFOAM example, end to end: builds the adapter against Debian's OpenFOAM v1912,
+//! runs the bend case serial and with `mpirun -np 2`, and checks the totals
+//! (`openfoam-example/check.py`). Without OpenFOAM it prints SKIP and passes, unless
+//! `WALLIMPACT_REQUIRE_OPENFOAM=1` (CI), where a missing OpenFOAM is a failure.
+
+use std::path::{Path, PathBuf};
+use std::process::Command;
+
+fn on_path(cmd: &str) -> bool {
+    Command::new("sh")
+        .arg("-c")
+        .arg(format!("command -v {cmd} >/dev/null 2>&1"))
+        .status()
+        .map(|s| s.success())
+        .unwrap_or(false)
+}
+
+#[test]
+fn openfoam_bend_case_serial_and_parallel() {
+    let root = Path::new(env!("CARGO_MANIFEST_DIR"));
+    let require = std::env::var("WALLIMPACT_REQUIRE_OPENFOAM").map_or(false, |v| v == "1");
+    let source = std::env::var_os("FOAM_SOURCE")
+        .map(PathBuf::from)
+        .unwrap_or_else(|| root.join("openfoam-example/build/openfoam-1912.200626"));
+
+    let mut missing: Vec<String> = ["icoUncoupledKinematicParcelFoam", "mpirun", "g++", "make", "python3"]
+        .iter()
+        .filter(|c| !on_path(c))
+        .map(|c| c.to_string())
+        .collect();
+    if !source.join("src/OpenFOAM").is_dir() {
+        missing.push(format!("OpenFOAM v1912 source tree at {}", source.display()));
+    }
+    if !missing.is_empty() {
+        let msg = format!(
+            "missing: {}. Install with `bash .ci/openfoam.sh` (as root: apt-get install openfoam g++ make \
+             dpkg-dev python3, then openfoam-example/fetch-openfoam-source.sh)",
+            missing.join(", ")
+        );
+        if require {
+            panic!("WALLIMPACT_REQUIRE_OPENFOAM=1 and OpenFOAM is not usable: {msg}");
+        }
+        eprintln!("SKIP openfoam_bend_case_serial_and_parallel: {msg}");
+        println!("SKIP openfoam_bend_case_serial_and_parallel: OpenFOAM not installed");
+        return;
+    }
+
+    let status = Command::new("python3")
+        .arg(root.join("openfoam-example/check.py"))
+        .env("FOAM_SOURCE", &source)
+        .status()
+        .expect("could not start python3");
+    assert!(
+        status.success(),
+        "openfoam-example/check.py failed (logs in openfoam-example/build/runs/*/log.*)"
+    );
+}
