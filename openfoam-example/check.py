@@ -106,6 +106,14 @@ def check_run(name, summary, rows):
           "carriers in domain: model %d = OpenFOAM %d" % (tot["nInDomainModel"], tot["nInDomainOpenFOAM"]))
     check(tot["nInDomainModel"] + tot["escapedCarriers"] == tot["nInjectedOpenFOAM"],
           "in domain %d + escaped %d = injected" % (tot["nInDomainModel"], tot["escapedCarriers"]))
+    byrank = summary.get("impactsByRank", [])
+    check(sum(byrank) == tot["impacts"] and all(n > 0 for n in byrank),
+          "impacts booked on every rank: %s" % byrank)
+    hits = {}
+    for r in rows:
+        hits[r["key"]] = hits.get(r["key"], 0) + 1
+    check(max(hits.values()) > 1,
+          "carriers hit repeatedly: up to %d impacts per carrier, %d carriers hit" % (max(hits.values()), len(hits)))
     ones = all(r["n"] == 1 for r in rows)
     check(ones, "one carrier per parcel (nParticle 1) in the log")
     indep = api * tot["nInjectedOpenFOAM"]

@@ -264,6 +264,12 @@ void Foam::WallImpactDetachment<CloudType>::writeSummary
        << ",\n  \"model\": \"" << modelName_ << "\""
        << ",\n  \"apiLoad_kg_per_carrier\": " << apiLoad_
        << ",\n  \"nProcs\": " << Pstream::nProcs()
+       << ",\n  \"impactsByRank\": [";
+    forAll(impactsByRank_, i)
+    {
+        js << (i ? ", " : "") << impactsByRank_[i];
+    }
+    js << "]"
        << ",\n  \"patches\": {";
     bool first = true;
     forAll(totals_, patchi)
@@ -337,7 +343,8 @@ Foam::WallImpactDetachment<CloudType>::WallImpactDetachment
     totals_(mesh_.boundaryMesh().size()),
     injectedLoad_(0),
     nRegistered_(0),
-    nImpacts_(0)
+    nImpacts_(0),
+    impactsByRank_(Pstream::nProcs(), Zero)
 {
     readSettings();
     if (Pstream::master())
@@ -366,7 +373,8 @@ Foam::WallImpactDetachment<CloudType>::WallImpactDetachment
     totals_(pim.totals_),
     injectedLoad_(pim.injectedLoad_),
     nRegistered_(pim.nRegistered_),
-    nImpacts_(pim.nImpacts_)
+    nImpacts_(pim.nImpacts_),
+    impactsByRank_(pim.impactsByRank_)
 {
     models_[0] = pim.models_[0];
     models_[1] = pim.models_[1];
@@ -497,11 +505,13 @@ void Foam::WallImpactDetachment<CloudType>::info(Ostream& os)
 
     // One chronological order, the same in serial and in parallel
     std::vector<const scalar*> recs;
-    for (const scalarList& l : all)
+    forAll(all, proci)
     {
+        const scalarList& l = all[proci];
         for (label i = 0; i + recordWidth <= l.size(); i += recordWidth)
         {
             recs.push_back(&l[i]);
+            impactsByRank_[proci] += (l[i] == rtImpact);
         }
     }
     std::stable_sort

@@ -138,6 +138,7 @@ private:
     scalar injectedLoad_;
     label nRegistered_;
     label nImpacts_;
+    labelList impactsByRank_;   // evidence that ranks share the carriers
 
     autoPtr<OFstream> impactFile_;
     autoPtr<OFstream> totalsFile_;
