@@ -40,8 +40,9 @@ fn openfoam_bend_case_serial_and_parallel() {
         if require {
             panic!("WALLIMPACT_REQUIRE_OPENFOAM=1 and OpenFOAM is not usable: {msg}");
         }
-        eprintln!("SKIP openfoam_bend_case_serial_and_parallel: {msg}");
-        println!("SKIP openfoam_bend_case_serial_and_parallel: OpenFOAM not installed");
+        // written to the stream itself: the harness captures eprintln! of passing tests
+        use std::io::Write;
+        let _ = writeln!(std::io::stderr(), "SKIP openfoam_bend_case_serial_and_parallel: {msg}");
         return;
     }
 
