@@ -1,1 +1,358 @@
-//! DEM engine: scene, contact search, integrator, outcome, counters.
+//! DEM engine: one carrier–API agglomerate hitting the wall z = 0, sphere by sphere
+//! (DESIGN §3, the paper's Section 2).
+//!
+//! - [`scene`]: the agglomerate at the Eq. 12 overlap on a seeded Fibonacci lattice;
+//! - [`engine`]: contact search, force loop and velocity-Verlet integrator;
+//! - [`timestep`]: the time-step rule;
+//! - [`outcome`]: the detachment test and the recorded outcome;
+//! - [`counters`]: work counters.
+//!
+//! The entry points are [`simulate`] and [`simulate_with_dump`]. An impact is single-threaded
+//! and holds no global state: run many in parallel (the sweep does, with rayon).
+
+pub mod counters;
+pub mod engine;
+pub mod outcome;
+pub mod scene;
+pub mod timestep;
+
+use serde::{Deserialize, Serialize};
+use std::time::Instant;
+
+use crate::params::{ParamError, ParamSet};
+pub use counters::Counters;
+pub use engine::{Engine, OverlapMaxima};
+pub use outcome::{Outcome, Reading};
+pub use timestep::StepRule;
+
+/// What the wall does (DESIGN §3 "Sticky wall").
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum WallKind {
+    /// Every sphere meets the wall with the Table 1 damping (γn 0.3, γt 0.15); no wall adhesion.
+    Elastic,
+    /// An API that touches the wall is captured (fixed where it touched, still acting on the
+    /// carrier and other APIs); the carrier meets the wall with the Table 1 damping.
+    Sticky,
+    /// Table 1's literal API–wall damping (γn 6e14, γt 6e20), for comparison with the paper.
+    StickyDamping,
+}
+
+impl std::str::FromStr for WallKind {
+    type Err = String;
+    fn from_str(s: &str) -> Result<Self, String> {
+        match s {
+            "elastic" => Ok(WallKind::Elastic),
+            "sticky" => Ok(WallKind::Sticky),
+            "sticky-damping" => Ok(WallKind::StickyDamping),
+            o => Err(format!("unknown wall kind `{o}` (known: elastic, sticky, sticky-damping)")),
+        }
+    }
+}
+
+impl std::fmt::Display for WallKind {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(match self {
+            WallKind::Elastic => "elastic",
+            WallKind::Sticky => "sticky",
+            WallKind::StickyDamping => "sticky-damping",
+        })
+    }
+}
+
+/// Numerical settings of the engine. `Default` gives the documented defaults (docs/dem.md).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(default)]
+pub struct DemSettings {
+    /// η is read at t_off + settle [s] (default 2 µs).
+    pub settle_s: f64,
+    /// dt = dt_safety · τ_min (see [`timestep`]); default 0.25.
+    pub dt_safety: f64,
+    /// Hard cap on simulated time, a safeguard only (reported when hit) [s]; default 100 µs.
+    pub max_time_s: f64,
+    /// Rolling-resistance coefficient μ_r (0 = off, as in the paper).
+    pub rolling_resistance: f64,
+    /// Extra η readings after t_off [s] (default 0, 1, 2, 5 µs). The run lasts until
+    /// t_off + max(settle, largest reading); an empty list stops at t_off + settle.
+    pub readings_after_off_s: Vec<f64>,
+    /// Gap between the lowest sphere and the wall at t = 0 [m] (default 10 nm).
+    pub initial_gap_m: f64,
+    /// Verlet skin of the API–API list and margin of the wall candidate list [m] (0.25 µm).
+    pub neighbor_skin_m: f64,
+}
+
+impl Default for DemSettings {
+    fn default() -> Self {
+        DemSettings {
+            settle_s: 2e-6,
+            dt_safety: 0.25,
+            max_time_s: 100e-6,
+            rolling_resistance: 0.0,
+            readings_after_off_s: vec![0.0, 1e-6, 2e-6, 5e-6],
+            initial_gap_m: 10e-9,
+            neighbor_skin_m: 0.25e-6,
+        }
+    }
+}
+
+/// One impact: the physics, the impact in the DESIGN §2 frame, the wall and the scene.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct ImpactConfig {
+    pub params: ParamSet,
+    pub speed_m_s: f64,
+    /// From the wall plane: 0 = grazing, π/2 = head-on.
+    pub angle_rad: f64,
+    /// Spin about +y (normal to the impact plane) [rad/s].
+    pub spin_y_rad_s: f64,
+    /// Spin about the direction of motion v̂ [rad/s].
+    pub spin_par_rad_s: f64,
+    /// Spin about y × v̂ [rad/s].
+    pub spin_per_rad_s: f64,
+    pub wall: WallKind,
+    /// Number of APIs (None: the parameter set's `api_count`; 0: a bare carrier).
+    pub api_count: Option<u32>,
+    /// Seed of the lattice orientation.
+    pub seed: u64,
+    pub settings: DemSettings,
+}
+
+impl ImpactConfig {
+    /// A table1-style config with the given preset, speed and angle, no spin, elastic wall.
+    pub fn new(params: ParamSet, speed_m_s: f64, angle_rad: f64) -> Self {
+        ImpactConfig {
+            params,
+            speed_m_s,
+            angle_rad,
+            spin_y_rad_s: 0.0,
+            spin_par_rad_s: 0.0,
+            spin_per_rad_s: 0.0,
+            wall: WallKind::Elastic,
+            api_count: None,
+            seed: 0,
+            settings: DemSettings::default(),
+        }
+    }
+}
+
+/// Why an impact could not be simulated.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum DemError {
+    #[error(transparent)]
+    Params(#[from] ParamError),
+    #[error("invalid impact config: {0}")]
+    Config(String),
+    #[error("numerical failure at t = {time_s:.4e} s: {what}")]
+    Numerical { time_s: f64, what: String },
+}
+
+/// Highest impact speed the engine accepts [m/s] (the paper's range is 1–20; 50 is tested).
+pub const MAX_SPEED_M_S: f64 = 200.0;
+/// Highest spin component accepted [rad/s] (1e6 is tested; the paper uses ±1e5).
+pub const MAX_SPIN_RAD_S: f64 = 1e7;
+/// Most APIs accepted.
+pub const MAX_APIS: u32 = 20_000;
+
+pub(crate) fn validate(cfg: &ImpactConfig) -> Result<(), DemError> {
+    cfg.params.clone().validate()?;
+    let bad = |m: String| Err(DemError::Config(m));
+    if !(cfg.speed_m_s.is_finite() && (0.0..=MAX_SPEED_M_S).contains(&cfg.speed_m_s)) {
+        return bad(format!("speed_m_s must lie in [0, {MAX_SPEED_M_S}] m/s, got {}", cfg.speed_m_s));
+    }
+    if !(cfg.angle_rad.is_finite() && (0.0..=std::f64::consts::FRAC_PI_2).contains(&cfg.angle_rad)) {
+        return bad(format!("angle_rad must lie in [0, pi/2] (0 = grazing, pi/2 = head-on), got {}", cfg.angle_rad));
+    }
+    for (name, w) in [("spin_y_rad_s", cfg.spin_y_rad_s), ("spin_par_rad_s", cfg.spin_par_rad_s), ("spin_per_rad_s", cfg.spin_per_rad_s)] {
+        if !(w.is_finite() && w.abs() <= MAX_SPIN_RAD_S) {
+            return bad(format!("{name} must be finite with |w| <= {MAX_SPIN_RAD_S} rad/s, got {w}"));
+        }
+    }
+    if let Some(n) = cfg.api_count {
+        if n > MAX_APIS {
+            return bad(format!("api_count {n} exceeds {MAX_APIS}"));
+        }
+    }
+    let s = &cfg.settings;
+    if !(s.settle_s.is_finite() && s.settle_s >= 0.0) {
+        return bad(format!("settle_s must be >= 0 and finite, got {}", s.settle_s));
+    }
+    if !(s.dt_safety.is_finite() && s.dt_safety > 0.0 && s.dt_safety <= 1.0) {
+        return bad(format!("dt_safety must lie in (0, 1], got {}", s.dt_safety));
+    }
+    if !(s.max_time_s.is_finite() && s.max_time_s > 0.0) {
+        return bad(format!("max_time_s must be positive and finite, got {}", s.max_time_s));
+    }
+    if !(s.rolling_resistance.is_finite() && s.rolling_resistance >= 0.0) {
+        return bad(format!("rolling_resistance must be >= 0 and finite, got {}", s.rolling_resistance));
+    }
+    if s.readings_after_off_s.iter().any(|r| !(r.is_finite() && *r >= 0.0)) {
+        return bad("readings_after_off_s must be finite and >= 0".into());
+    }
+    if !(s.initial_gap_m.is_finite() && s.initial_gap_m >= 0.0) {
+        return bad(format!("initial_gap_m must be >= 0 and finite, got {}", s.initial_gap_m));
+    }
+    if !(s.neighbor_skin_m.is_finite() && s.neighbor_skin_m > 0.0) {
+        return bad(format!("neighbor_skin_m must be positive and finite, got {}", s.neighbor_skin_m));
+    }
+    Ok(())
+}
+
+/// Positions at one moment, for `--dump` (a picture of the impact like the paper's Fig. 2).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct Snapshot {
+    pub time_s: f64,
+    /// Sphere 0 is the carrier.
+    pub positions_m: Vec<[f64; 3]>,
+    pub velocities_m_s: Vec<[f64; 3]>,
+    pub radii_m: Vec<f64>,
+    /// Sticky wall: captured APIs.
+    pub captured: Vec<bool>,
+}
+
+fn snapshot(e: &Engine) -> Snapshot {
+    Snapshot {
+        time_s: e.t,
+        positions_m: e.pos.iter().map(|p| [p.x, p.y, p.z]).collect(),
+        velocities_m_s: e.vel.iter().map(|p| [p.x, p.y, p.z]).collect(),
+        radii_m: e.radius.clone(),
+        captured: e.captured.clone(),
+    }
+}
+
+/// Simulate one impact and read its outcome.
+pub fn simulate(cfg: &ImpactConfig) -> Result<Outcome, DemError> {
+    run(cfg, None)
+}
+
+/// As [`simulate`], calling `sink` with a snapshot every `dump_every_s` of simulated time
+/// (and at the start and the end).
+pub fn simulate_with_dump(cfg: &ImpactConfig, dump_every_s: f64, sink: &mut dyn FnMut(&Snapshot)) -> Result<Outcome, DemError> {
+    if !(dump_every_s.is_finite() && dump_every_s > 0.0) {
+        return Err(DemError::Config(format!("dump interval must be positive and finite, got {dump_every_s}")));
+    }
+    run(cfg, Some((dump_every_s, sink)))
+}
+
+fn run(cfg: &ImpactConfig, mut dump: Option<(f64, &mut dyn FnMut(&Snapshot))>) -> Result<Outcome, DemError> {
+    let clock = Instant::now();
+    let mut e = Engine::new(cfg)?;
+    let energy_initial_j = e.total_energy();
+    let s = &cfg.settings;
+
+    // Reading times after t_off: the configured ones plus settle, sorted, unique.
+    let mut marks: Vec<f64> = s.readings_after_off_s.clone();
+    marks.push(s.settle_s);
+    marks.sort_by(|a, b| a.partial_cmp(b).unwrap());
+    marks.dedup();
+
+    let mut readings: Vec<Reading> = Vec::with_capacity(marks.len());
+    let mut settle_state: Option<(Reading, [f64; 3], [f64; 3])> = None;
+    let mut next_mark = 0;
+    let mut t_off: Option<f64> = None;
+    let mut first_contact: Option<f64> = None;
+    let mut next_dump = 0.0;
+    let mut hit_cap = false;
+
+    let take = |e: &Engine| (outcome::reading(e, 0.0), [e.vel[0].x, e.vel[0].y, e.vel[0].z], [e.omega[0].x, e.omega[0].y, e.omega[0].z]);
+
+    loop {
+        if first_contact.is_none() && e.flags.any_on_wall {
+            first_contact = Some(e.t);
+        }
+        if t_off.is_none() && e.impact_over() {
+            t_off = Some(e.t);
+        }
+        if let Some(to) = t_off {
+            // Readings at the first step at or after each mark (tolerance: rounding of t).
+            while next_mark < marks.len() && e.t >= to + marks[next_mark] - 1e-3 * e.dt {
+                let mut r = outcome::reading(&e, marks[next_mark]);
+                r.after_off_s = marks[next_mark];
+                if marks[next_mark] == s.settle_s {
+                    let (_, v, w) = take(&e);
+                    settle_state = Some((r, v, w));
+                }
+                if s.readings_after_off_s.contains(&marks[next_mark]) {
+                    readings.push(r);
+                }
+                next_mark += 1;
+            }
+            if next_mark >= marks.len() {
+                break;
+            }
+        }
+        if let Some((every, sink)) = dump.as_mut() {
+            if e.t >= next_dump {
+                sink(&snapshot(&e));
+                next_dump += *every;
+            }
+        }
+        if e.t >= s.max_time_s {
+            hit_cap = true;
+            break;
+        }
+        e.step();
+        if !(e.pos[0].iter().all(|x| x.is_finite()) && e.vel[0].iter().all(|x| x.is_finite())) || (e.counters.steps % 1024 == 0 && !e.all_finite()) {
+            return Err(DemError::Numerical { time_s: e.t, what: "non-finite position or velocity".into() });
+        }
+    }
+    if !e.all_finite() {
+        return Err(DemError::Numerical { time_s: e.t, what: "non-finite position or velocity".into() });
+    }
+    if let Some((_, sink)) = dump.as_mut() {
+        sink(&snapshot(&e));
+    }
+    let (main, v, w) = match settle_state {
+        Some(x) => x,
+        None => {
+            let (mut r, v, w) = take(&e);
+            r.after_off_s = e.t - t_off.unwrap_or(e.t);
+            (r, v, w)
+        }
+    };
+    let n_api = e.api_count() as u32;
+    let speed = cfg.speed_m_s;
+    let (vx0, vz0) = (e.v0.x, e.v0.z);
+    let tiny = 1e-12 * speed.max(f64::MIN_POSITIVE);
+    let vel = nalgebra::Vector3::from(v);
+    let spin = nalgebra::Vector3::from(w);
+    let rc = e.radius[0];
+    let count = |f: f64| (f * n_api.max(1) as f64).round() as u32;
+    let energy_final_j = e.total_energy();
+    Ok(Outcome {
+        detached_fraction: main.detached_fraction,
+        north_fraction: main.north_fraction,
+        south_fraction: main.south_fraction,
+        deposited_fraction: main.deposited_fraction,
+        api_count: n_api,
+        detached_count: if n_api == 0 { 0 } else { count(main.detached_fraction) },
+        deposited_count: if n_api == 0 { 0 } else { count(main.deposited_fraction) },
+        readings,
+        wall: cfg.wall,
+        first_contact_s: first_contact,
+        t_off_s: t_off,
+        read_at_s: main.time_s,
+        contact_duration_s: match (first_contact, t_off) {
+            (Some(a), Some(b)) => b - a,
+            (Some(a), None) => e.t - a,
+            _ => 0.0,
+        },
+        carrier_velocity_m_s: v,
+        carrier_spin_rad_s: w,
+        velocity_over_speed: (speed > 0.0).then(|| [v[0] / speed, v[1] / speed, v[2] / speed]),
+        spin_radius_over_speed: (speed > 0.0).then(|| [w[0] * rc / speed, w[1] * rc / speed, w[2] * rc / speed]),
+        restitution_normal: (vz0.abs() > tiny).then(|| -v[2] / vz0),
+        restitution_tangential: (vx0.abs() > tiny).then(|| v[0] / vx0),
+        delta_k_j: 0.5 * e.mass[0] * (vel - e.v0).norm_squared(),
+        delta_a_j: 0.5 * e.inertia[0] * (spin - e.w0).norm_squared(),
+        max_overlap_over_radius: e.overlaps.max(),
+        max_overlaps: e.overlaps,
+        energy_initial_j,
+        energy_final_j,
+        dt_s: e.dt,
+        step_rule: e.rule.clone(),
+        steps: e.counters.steps,
+        simulated_time_s: e.t,
+        hit_time_cap: hit_cap,
+        counters: e.counters.clone(),
+        wall_time_s: clock.elapsed().as_secs_f64(),
+    })
+}

@@ -1,0 +1,32 @@
+//! Built-in work counters of one impact: what the engine actually did, so that "cost follows
+//! the scene" can be checked rather than assumed.
+
+use serde::{Deserialize, Serialize};
+
+#[derive(Debug, Clone, Default, PartialEq, Eq, Serialize, Deserialize)]
+pub struct Counters {
+    /// Time steps taken.
+    pub steps: u64,
+    /// Carrier–API distance tests (one per API per step).
+    pub carrier_api_tests: u64,
+    /// Carrier–API pairs inside the adhesion range or in contact, summed over steps.
+    pub carrier_api_interactions: u64,
+    /// API–API candidate pairs from the neighbour list tested, summed over steps.
+    pub api_api_pair_tests: u64,
+    /// API–API pairs inside the adhesion range or in contact, summed over steps.
+    pub api_api_interactions: u64,
+    /// Sphere–wall tests (only spheres on the wall candidate list), summed over steps.
+    pub wall_tests: u64,
+    /// Overlapping contacts (δ > 0) of all kinds, summed over steps.
+    pub contact_steps: u64,
+    /// Most overlapping contacts alive in one step.
+    pub max_live_contacts: u64,
+    /// API–API neighbour-list rebuilds.
+    pub neighbor_rebuilds: u64,
+    /// Wall candidate-list rebuilds.
+    pub wall_list_rebuilds: u64,
+    /// API–API contacts whose tangential history found no free slot (history restarted).
+    pub history_slot_overflows: u64,
+    /// APIs captured by a sticky wall.
+    pub captured: u64,
+}

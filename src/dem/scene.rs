@@ -1,0 +1,144 @@
+//! Scene builder: a carrier with N APIs on a seeded, randomly rotated Fibonacci lattice at the
+//! Eq. 12 equilibrium overlap, moving rigidly with the impact velocity and spin (DESIGN §2),
+//! its lowest sphere a stated gap above the wall z = 0.
+
+use nalgebra::{Quaternion, UnitQuaternion, Vector3};
+use std::f64::consts::PI;
+
+use super::{DemError, ImpactConfig};
+use crate::physics::mixing;
+
+type V3 = Vector3<f64>;
+
+/// Initial state: index 0 is the carrier, 1..=N the APIs.
+#[derive(Debug, Clone)]
+pub struct Scene {
+    pub pos: Vec<V3>,
+    pub vel: Vec<V3>,
+    pub omega: Vec<V3>,
+    /// Initial position relative to the carrier below its centre (DESIGN §2 "southern").
+    pub south: Vec<bool>,
+    /// Impact velocity and spin vector of the whole agglomerate.
+    pub v0: V3,
+    pub w0: V3,
+    /// Carrier–API equilibrium overlap of Eq. 12 [m].
+    pub overlap_eq_m: f64,
+}
+
+/// SplitMix64: a tiny, well-mixed deterministic generator (no global state, no crate).
+pub(crate) struct SplitMix64(u64);
+
+impl SplitMix64 {
+    pub fn new(seed: u64) -> Self {
+        SplitMix64(seed)
+    }
+    pub fn next_u64(&mut self) -> u64 {
+        self.0 = self.0.wrapping_add(0x9E37_79B9_7F4A_7C15);
+        let mut z = self.0;
+        z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
+        z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
+        z ^ (z >> 31)
+    }
+    /// Uniform in [0, 1).
+    pub fn next_f64(&mut self) -> f64 {
+        (self.next_u64() >> 11) as f64 * (1.0 / (1u64 << 53) as f64)
+    }
+}
+
+/// A uniformly distributed random rotation (Shoemake's method) from the seed.
+pub fn random_rotation(seed: u64) -> UnitQuaternion<f64> {
+    let mut rng = SplitMix64::new(seed);
+    let (u1, u2, u3) = (rng.next_f64(), rng.next_f64(), rng.next_f64());
+    let (a, b) = ((1.0 - u1).sqrt(), u1.sqrt());
+    let q = Quaternion::new(b * (2.0 * PI * u3).cos(), a * (2.0 * PI * u2).sin(), a * (2.0 * PI * u2).cos(), b * (2.0 * PI * u3).sin());
+    UnitQuaternion::from_quaternion(q)
+}
+
+/// N nearly uniform unit vectors (Fibonacci / golden-angle lattice).
+pub fn fibonacci_sphere(n: usize) -> Vec<V3> {
+    let golden = PI * (3.0 - 5f64.sqrt());
+    (0..n)
+        .map(|k| {
+            let z = 1.0 - (2.0 * k as f64 + 1.0) / n as f64;
+            let r = (1.0 - z * z).max(0.0).sqrt();
+            let phi = golden * k as f64;
+            V3::new(r * phi.cos(), r * phi.sin(), z)
+        })
+        .collect()
+}
+
+/// Unit vector of the impact velocity, v̂ = (cos θ, 0, −sin θ).
+pub fn impact_direction(angle_rad: f64) -> V3 {
+    V3::new(angle_rad.cos(), 0.0, -angle_rad.sin())
+}
+
+/// Spin vector from its components about +y, v̂ and y × v̂ (DESIGN §2).
+pub fn spin_vector(angle_rad: f64, w_y: f64, w_par: f64, w_per: f64) -> V3 {
+    let vh = impact_direction(angle_rad);
+    let y = V3::y();
+    y * w_y + vh * w_par + y.cross(&vh) * w_per
+}
+
+pub fn build(cfg: &ImpactConfig, api_count: usize) -> Result<Scene, DemError> {
+    let p = &cfg.params;
+    let (rc, ra) = (p.carrier.radius_m(), p.api.radius_m());
+    let overlap_eq_m = if p.adhesion_force_n > 0.0 {
+        let r_eff = mixing::effective_radius(rc, ra);
+        mixing::equilibrium_overlap(p.adhesion_force_n, mixing::normal_stiffness(&p.carrier, &p.api), r_eff)
+    } else {
+        0.0
+    };
+    if overlap_eq_m >= ra {
+        return Err(DemError::Config(format!(
+            "equilibrium overlap {overlap_eq_m:.3e} m (Eq. 12) is not smaller than the API radius: adhesion too strong for these moduli"
+        )));
+    }
+    let rot = random_rotation(cfg.seed);
+    let dist = rc + ra - overlap_eq_m;
+    let rel: Vec<V3> = fibonacci_sphere(api_count).into_iter().map(|u| rot * u * dist).collect();
+
+    // Lowest point of the agglomerate a stated gap above the wall.
+    let lowest_rel = rel.iter().map(|r| r.z - ra).fold(-rc, f64::min);
+    let xc = V3::new(0.0, 0.0, cfg.settings.initial_gap_m - lowest_rel);
+
+    let v0 = impact_direction(cfg.angle_rad) * cfg.speed_m_s;
+    let w0 = spin_vector(cfg.angle_rad, cfg.spin_y_rad_s, cfg.spin_par_rad_s, cfg.spin_per_rad_s);
+
+    let mut pos = Vec::with_capacity(api_count + 1);
+    let mut vel = Vec::with_capacity(api_count + 1);
+    let mut south = Vec::with_capacity(api_count + 1);
+    pos.push(xc);
+    vel.push(v0);
+    south.push(false);
+    for r in &rel {
+        pos.push(xc + r);
+        vel.push(v0 + w0.cross(r));
+        south.push(r.z < 0.0);
+    }
+    let omega = vec![w0; api_count + 1];
+    Ok(Scene { pos, vel, omega, south, v0, w0, overlap_eq_m })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn spin_axes_follow_design_frame() {
+        // Head-on: v̂ = −z, y × v̂ = −x; positive w_y moves the bottom point towards −x.
+        let w = spin_vector(std::f64::consts::FRAC_PI_2, 1.0, 0.0, 0.0);
+        let bottom = V3::new(0.0, 0.0, -1.0);
+        assert!(w.cross(&bottom).x < 0.0);
+        let per = spin_vector(std::f64::consts::FRAC_PI_2, 0.0, 0.0, 1.0);
+        assert!((per - V3::new(-1.0, 0.0, 0.0)).norm() < 1e-12);
+    }
+
+    #[test]
+    fn rotation_is_deterministic_and_unit() {
+        let a = random_rotation(7);
+        let b = random_rotation(7);
+        assert_eq!(a, b);
+        assert!((a.quaternion().norm() - 1.0).abs() < 1e-12);
+        assert_ne!(random_rotation(8), a);
+    }
+}

@@ -1,0 +1,98 @@
+//! The time-step rule: dt = dt_safety · min τ over the stiffest contacts this impact can
+//! produce, τ = √(m / k) with k the contact's tangent stiffness at the largest overlap it can
+//! reach (1/τ is the contact's angular frequency; velocity Verlet is stable for dt < 2τ).
+//!
+//! Candidates (u = impact speed + |ω| · (R_c + 2 R_API), the fastest surface point, ≥ 0.1 m/s):
+//! - each binary pair (carrier–wall, API–wall, carrier–API at u, API–API at 2u): the overlap of
+//!   an undamped head-on Hertz impact at that speed (½ m* u² = 2/5 k_n √R δ^{5/2}), capped at
+//!   the smaller radius; normal mode with m*, tangential mode (μ > 0) with the tangential
+//!   effective mass (2/7 m* for two spheres) and k_t √R √δ;
+//! - an API squeezed between the carrier and the wall: the carrier's whole kinetic energy
+//!   ½ M_c u² stored in the two Hertz contacts at a common overlap (capped at R_API); the API
+//!   (mass m, tangential 2/7 m) on both springs in parallel;
+//! - the adhesive bond at rest: Hertz stiffness at the Eq. 12 overlap plus the largest
+//!   Bradley gradient (≈ 1.03 F_c / z0), carrier–API and API–API.
+//! Damping does not enter: the dampers are implicit (see `physics::normal::implicit_damping`).
+
+use serde::{Deserialize, Serialize};
+
+use super::engine::PairLaw;
+use super::ImpactConfig;
+
+/// The step chosen for one impact and why.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct StepRule {
+    pub dt_s: f64,
+    pub dt_safety: f64,
+    /// Smallest τ = √(m/k) found [s].
+    pub tau_min_s: f64,
+    /// Which contact mode set τ_min.
+    pub limiting: String,
+    /// The speed u the binary contacts were evaluated at [m/s].
+    pub collision_speed_m_s: f64,
+    /// Hertz contact time of the carrier–wall pair at the impact speed [s] (for scale).
+    pub carrier_wall_contact_time_s: f64,
+}
+
+pub(crate) fn time_step(cfg: &ImpactConfig, ca: &PairLaw, aa: &PairLaw, cw: &PairLaw, aw: &PairLaw, n_api: usize, overlap_eq_m: f64) -> StepRule {
+    let p = &cfg.params;
+    let (rc, ra) = (p.carrier.radius_m(), p.api.radius_m());
+    let spin = crate::dem::scene::spin_vector(cfg.angle_rad, cfg.spin_y_rad_s, cfg.spin_par_rad_s, cfg.spin_per_rad_s).norm();
+    let u = (cfg.speed_m_s + spin * (rc + 2.0 * ra)).max(0.1);
+    let friction = p.friction > 0.0;
+    let mut best = (f64::INFINITY, String::new());
+    let mut consider = |tau: f64, what: String| {
+        if tau < best.0 {
+            best = (tau, what);
+        }
+    };
+    let mut binary = |name: &str, law: &PairLaw, speed: f64, r_small: f64| {
+        let d = law.normal.max_overlap(speed).min(r_small);
+        consider((law.normal.m_eff_kg / law.normal.stiffness(d)).sqrt(), format!("{name} normal at {speed:.3} m/s"));
+        if friction {
+            consider((law.tangential.m_t_kg / law.tangential.stiffness(d)).sqrt(), format!("{name} tangential at {speed:.3} m/s"));
+        }
+    };
+    binary("carrier-wall", cw, u, rc);
+    if n_api > 0 {
+        binary("api-wall", aw, u, ra);
+        binary("carrier-api", ca, u, ra);
+        binary("api-api", aa, 2.0 * u, ra);
+
+        // API squeezed between carrier and wall: bisect the common overlap.
+        let e = 0.5 * p.carrier.mass_kg * u * u;
+        let stored = |d: f64| ca.normal.energy(d) + aw.normal.energy(d);
+        let d = if stored(ra) <= e {
+            ra
+        } else {
+            let (mut lo, mut hi) = (0.0, ra);
+            for _ in 0..100 {
+                let mid = 0.5 * (lo + hi);
+                if stored(mid) < e { lo = mid } else { hi = mid }
+            }
+            hi
+        };
+        let m = p.api.mass_kg;
+        consider((m / (ca.normal.stiffness(d) + aw.normal.stiffness(d))).sqrt(), "API squeezed carrier-wall, normal".into());
+        if friction {
+            consider((m * 2.0 / 7.0 / (ca.tangential.stiffness(d) + aw.tangential.stiffness(d))).sqrt(), "API squeezed carrier-wall, tangential".into());
+        }
+
+        if let (Some(b), Some(baa)) = (&ca.adhesion, &aa.adhesion) {
+            consider((ca.normal.m_eff_kg / (ca.normal.stiffness(overlap_eq_m) + b.max_gradient())).sqrt(), "carrier-api adhesive bond".into());
+            consider((aa.normal.m_eff_kg / baa.max_gradient()).sqrt(), "api-api adhesion gradient".into());
+            if friction {
+                consider((ca.tangential.m_t_kg / ca.tangential.stiffness(overlap_eq_m)).sqrt(), "carrier-api adhesive bond, tangential".into());
+            }
+        }
+    }
+    let dt_s = cfg.settings.dt_safety * best.0;
+    StepRule {
+        dt_s,
+        dt_safety: cfg.settings.dt_safety,
+        tau_min_s: best.0,
+        limiting: best.1,
+        collision_speed_m_s: u,
+        carrier_wall_contact_time_s: cw.normal.contact_time(u),
+    }
+}
