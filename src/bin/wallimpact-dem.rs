@@ -76,7 +76,7 @@ struct RunArgs {
     #[arg(long, default_value = "0,1,2,5")]
     readings_us: String,
     /// Time-step safety factor: dt = dt_safety × τ_min of the stiffest contact [-].
-    #[arg(long, default_value_t = 0.25)]
+    #[arg(long, default_value_t = 0.5)]
     dt_safety: f64,
     /// Hard cap on simulated time, a safeguard [µs].
     #[arg(long, default_value_t = 100.0)]

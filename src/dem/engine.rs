@@ -218,6 +218,9 @@ pub struct Engine {
     cell_start: Vec<u32>,
     cell_items: Vec<u32>,
     cell_of: Vec<u32>,
+    cell_next: Vec<u32>,
+    /// Skin chosen at the last rebuild (adapts to the fastest API, see `build_pairs`).
+    skin_now_m: f64,
     // Wall candidate list.
     wall_margin_m: f64,
     wall_cand: Vec<u32>,
@@ -302,6 +305,8 @@ impl Engine {
             cell_start: Vec::new(),
             cell_items: vec![0; n],
             cell_of: vec![0; n],
+            cell_next: Vec::new(),
+            skin_now_m: cfg.settings.neighbor_skin_m,
             wall_margin_m: cfg.settings.neighbor_skin_m,
             wall_cand: Vec::with_capacity(n),
             z_ref: vec![0.0; n],
@@ -349,16 +354,23 @@ impl Engine {
     fn build_pairs(&mut self) {
         self.counters.neighbor_rebuilds += 1;
         self.pairs.clear();
-        let xc = self.pos[0];
+        let (xc, vc) = (self.pos[0], self.vel[0]);
         let n = self.n;
+        // Skin: at least the configured one, more when APIs move fast relative to the carrier
+        // (detached APIs at tens of m/s), so that a rebuild lasts ~32 steps; never more than
+        // the API radius (the list would fill with pairs that cannot touch soon).
+        let mut vmax2 = 0.0_f64;
         for i in 1..n {
             self.ref_rel[i] = self.pos[i] - xc;
+            vmax2 = vmax2.max((self.vel[i] - vc).norm_squared());
         }
+        let ra = 0.5 * self.aa.r_sum_m;
+        self.skin_now_m = (2.0 * vmax2.sqrt() * 32.0 * self.dt).clamp(self.skin_m, self.skin_m.max(ra));
         self.rebuild_pairs = false;
         if n < 3 {
             return;
         }
-        let range = self.aa.r_sum_m + self.aa.range_gap_m + self.skin_m;
+        let range = self.aa.r_sum_m + self.aa.range_gap_m + self.skin_now_m;
         let (mut lo, mut hi) = (V3::repeat(f64::INFINITY), V3::repeat(f64::NEG_INFINITY));
         for r in &self.ref_rel[1..n] {
             lo = lo.inf(r);
@@ -370,8 +382,9 @@ impl Engine {
         let ncell = dims[0] * dims[1] * dims[2];
         self.cell_start.clear();
         self.cell_start.resize(ncell + 1, 0);
+        let inv_h = 1.0 / h;
         let cell3 = |r: &V3| {
-            let c = (r - lo) / h;
+            let c = (r - lo) * inv_h;
             [(c.x as usize).min(dims[0] - 1), (c.y as usize).min(dims[1] - 1), (c.z as usize).min(dims[2] - 1)]
         };
         for i in 1..n {
@@ -384,44 +397,49 @@ impl Engine {
             self.cell_start[k + 1] += self.cell_start[k];
         }
         // Counting sort (stable, deterministic).
-        let mut fill = std::mem::take(&mut self.cell_items);
-        {
-            let mut next: Vec<u32> = self.cell_start[..ncell].to_vec();
-            for i in 1..n {
-                let c = self.cell_of[i] as usize;
-                fill[next[c] as usize] = i as u32;
-                next[c] += 1;
-            }
+        self.cell_next.clear();
+        self.cell_next.extend_from_slice(&self.cell_start[..ncell]);
+        for i in 1..n {
+            let c = self.cell_of[i] as usize;
+            self.cell_items[self.cell_next[c] as usize] = i as u32;
+            self.cell_next[c] += 1;
         }
         let r2max = range * range;
-        for i in 1..n {
-            let c = cell3(&self.ref_rel[i]);
-            for dz in -1i64..=1 {
-                let z = c[2] as i64 + dz;
-                if z < 0 || z >= dims[2] as i64 {
-                    continue;
+        // Half stencil: the own cell (j after i in it) and the 13 neighbour cells "after" it.
+        const HALF: [(i64, i64, i64); 13] = [
+            (1, 0, 0), (-1, 1, 0), (0, 1, 0), (1, 1, 0),
+            (-1, -1, 1), (0, -1, 1), (1, -1, 1), (-1, 0, 1), (0, 0, 1), (1, 0, 1), (-1, 1, 1), (0, 1, 1), (1, 1, 1),
+        ];
+        for c in 0..ncell {
+            let (s0, s1) = (self.cell_start[c] as usize, self.cell_start[c + 1] as usize);
+            if s0 == s1 {
+                continue;
+            }
+            let cx = (c % dims[0]) as i64;
+            let cy = ((c / dims[0]) % dims[1]) as i64;
+            let cz = (c / (dims[0] * dims[1])) as i64;
+            for a in s0..s1 {
+                let i = self.cell_items[a];
+                let ri = self.ref_rel[i as usize];
+                for &j in &self.cell_items[a + 1..s1] {
+                    if (ri - self.ref_rel[j as usize]).norm_squared() < r2max {
+                        self.pairs.push((i.min(j), i.max(j)));
+                    }
                 }
-                for dy in -1i64..=1 {
-                    let y = c[1] as i64 + dy;
-                    if y < 0 || y >= dims[1] as i64 {
+                for &(dx, dy, dz) in &HALF {
+                    let (x, y, z) = (cx + dx, cy + dy, cz + dz);
+                    if x < 0 || y < 0 || z < 0 || x >= dims[0] as i64 || y >= dims[1] as i64 || z >= dims[2] as i64 {
                         continue;
                     }
-                    for dx in -1i64..=1 {
-                        let x = c[0] as i64 + dx;
-                        if x < 0 || x >= dims[0] as i64 {
-                            continue;
-                        }
-                        let id = ((z as usize) * dims[1] + y as usize) * dims[0] + x as usize;
-                        for &j in &fill[self.cell_start[id] as usize..self.cell_start[id + 1] as usize] {
-                            if (j as usize) > i && (self.ref_rel[i] - self.ref_rel[j as usize]).norm_squared() < r2max {
-                                self.pairs.push((i as u32, j));
-                            }
+                    let id = ((z as usize) * dims[1] + y as usize) * dims[0] + x as usize;
+                    for &j in &self.cell_items[self.cell_start[id] as usize..self.cell_start[id + 1] as usize] {
+                        if (ri - self.ref_rel[j as usize]).norm_squared() < r2max {
+                            self.pairs.push((i.min(j), i.max(j)));
                         }
                     }
                 }
             }
         }
-        self.cell_items = fill;
     }
 
     fn build_wall_list(&mut self) {
@@ -652,20 +670,30 @@ impl Engine {
         let n = self.n;
         let dt = self.dt;
         let h = 0.5 * dt;
-        let half_skin2 = 0.25 * self.skin_m * self.skin_m;
         let margin = self.wall_margin_m;
-        let mut stale_pairs = false;
         let mut stale_wall = false;
-        // Half kick + drift, carrier first so the displacement test can use its new position.
+        // Half kick + drift.
         for i in 0..n {
             self.vel[i] += self.force[i] * (self.inv_mass[i] * h);
             self.pos[i] += self.vel[i] * dt;
         }
+        // Verlet-list validity: a pair's distance has changed by at most the sum of the two
+        // largest displacements relative to the carrier since the list was built.
         let xc = self.pos[0];
-        for i in 0..n {
-            if i > 0 && ((self.pos[i] - xc) - self.ref_rel[i]).norm_squared() > half_skin2 {
-                stale_pairs = true;
+        let (mut d1, mut d2) = (0.0_f64, 0.0_f64);
+        for i in 1..n {
+            let d = ((self.pos[i] - xc) - self.ref_rel[i]).norm_squared();
+            if d > d2 {
+                if d > d1 {
+                    d2 = d1;
+                    d1 = d;
+                } else {
+                    d2 = d;
+                }
             }
+        }
+        let stale_pairs = d1.sqrt() + d2.sqrt() > self.skin_now_m;
+        for i in 0..n {
             if self.z_ref[i] - self.pos[i].z > margin {
                 stale_wall = true;
             }

@@ -66,7 +66,8 @@ impl std::fmt::Display for WallKind {
 pub struct DemSettings {
     /// η is read at t_off + settle [s] (default 2 µs).
     pub settle_s: f64,
-    /// dt = dt_safety · τ_min (see [`timestep`]); default 0.25.
+    /// dt = dt_safety · τ_min (see [`timestep`]); default 0.5 (η identical and e_n within 1e-4
+    /// of 0.25 and 0.125 at the reference points, docs/dem.md).
     pub dt_safety: f64,
     /// Hard cap on simulated time, a safeguard only (reported when hit) [s]; default 100 µs.
     pub max_time_s: f64,
@@ -85,7 +86,7 @@ impl Default for DemSettings {
     fn default() -> Self {
         DemSettings {
             settle_s: 2e-6,
-            dt_safety: 0.25,
+            dt_safety: 0.5,
             max_time_s: 100e-6,
             rolling_resistance: 0.0,
             readings_after_off_s: vec![0.0, 1e-6, 2e-6, 5e-6],
