@@ -12,6 +12,8 @@
 //!   (mass m, tangential 2/7 m) on both springs in parallel;
 //! - the adhesive bond at rest: Hertz stiffness at the Eq. 12 overlap plus the largest
 //!   Bradley gradient (≈ 1.03 F_c / z0), carrier–API and API–API.
+//! - the carrier–wall Hertz contact time / 20 (≥ 40 steps per carrier contact at the default
+//!   safety 0.5), so that the contact duration and rebound are resolved even for a bare carrier.
 //! Damping does not enter: the dampers are implicit (see `physics::normal::implicit_damping`).
 
 use serde::{Deserialize, Serialize};
@@ -40,24 +42,20 @@ pub(crate) fn time_step(cfg: &ImpactConfig, ca: &PairLaw, aa: &PairLaw, cw: &Pai
     let spin = crate::dem::scene::spin_vector(cfg.angle_rad, cfg.spin_y_rad_s, cfg.spin_par_rad_s, cfg.spin_per_rad_s).norm();
     let u = (cfg.speed_m_s + spin * (rc + 2.0 * ra)).max(0.1);
     let friction = p.friction > 0.0;
-    let mut best = (f64::INFINITY, String::new());
-    let mut consider = |tau: f64, what: String| {
-        if tau < best.0 {
-            best = (tau, what);
-        }
-    };
-    let mut binary = |name: &str, law: &PairLaw, speed: f64, r_small: f64| {
+    let mut cands: Vec<(f64, String)> = Vec::new();
+    let mut consider = |tau: f64, what: String| cands.push((tau, what));
+    fn binary(consider: &mut dyn FnMut(f64, String), friction: bool, name: &str, law: &PairLaw, speed: f64, r_small: f64) {
         let d = law.normal.max_overlap(speed).min(r_small);
         consider((law.normal.m_eff_kg / law.normal.stiffness(d)).sqrt(), format!("{name} normal at {speed:.3} m/s"));
         if friction {
             consider((law.tangential.m_t_kg / law.tangential.stiffness(d)).sqrt(), format!("{name} tangential at {speed:.3} m/s"));
         }
-    };
-    binary("carrier-wall", cw, u, rc);
+    }
+    binary(&mut consider, friction, "carrier-wall", cw, u, rc);
     if n_api > 0 {
-        binary("api-wall", aw, u, ra);
-        binary("carrier-api", ca, u, ra);
-        binary("api-api", aa, 2.0 * u, ra);
+        binary(&mut consider, friction, "api-wall", aw, u, ra);
+        binary(&mut consider, friction, "carrier-api", ca, u, ra);
+        binary(&mut consider, friction, "api-api", aa, 2.0 * u, ra);
 
         // API squeezed between carrier and wall: bisect the common overlap.
         let e = 0.5 * p.carrier.mass_kg * u * u;
@@ -86,6 +84,10 @@ pub(crate) fn time_step(cfg: &ImpactConfig, ca: &PairLaw, aa: &PairLaw, cw: &Pai
             }
         }
     }
+    // The carrier's own wall contact is resolved by ≥ 20 / dt_safety steps, so that the contact
+    // duration and the rebound are measured finely even for a bare carrier.
+    consider(cw.normal.contact_time(u) / 20.0, format!("carrier-wall Hertz contact time / 20 at {u:.3} m/s"));
+    let best = cands.into_iter().fold((f64::INFINITY, String::new()), |b, c| if c.0 < b.0 { c } else { b });
     let dt_s = cfg.settings.dt_safety * best.0;
     StepRule {
         dt_s,
