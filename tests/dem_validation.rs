@@ -91,14 +91,19 @@ fn single_api_pull_off_needs_fc() {
 
 #[test]
 fn api_on_spinning_carrier_co_rotates() {
-    // Size ratio 20 with static friction (arXiv 2410.14798 trap): rigid rotation at 1e5 rad/s
-    // for 10 µs (~0.16 turn) must leave the API where it sat, spinning with the carrier.
+    // Size ratio 20 with static friction (arXiv 2410.14798 trap): an API on the spin equator
+    // of a carrier turning at 1e5 rad/s for 10 µs (1 rad) must stay where it sat and spin with
+    // the carrier. (Off the equator a single contact cannot supply the centripetal force
+    // without a torque on the API, so there it physically starts to roll: not a test case.)
     let mut c = cfg(0.0, 90.0, 1);
-    c.spin_y_rad_s = 1e5;
     c.settings.initial_gap_m = 20e-6; // nowhere near the wall while it turns
+    c.spin_y_rad_s = 1.0; // any spin, so that the engine integrates rotation; replaced below
     let mut e = Engine::new(&c).unwrap();
-    let w = e.omega[0];
     let r0 = e.pos[1] - e.pos[0];
+    let w = r0.cross(&Vector3::x()).normalize() * 1e5;
+    e.omega[0] = w;
+    e.omega[1] = w;
+    e.vel[1] = e.vel[0] + w.cross(&r0);
     while e.t < 10e-6 {
         e.step();
         assert!(e.gap_ca[1] < 0.0, "contact lost at t = {}", e.t);
@@ -108,8 +113,16 @@ fn api_on_spinning_carrier_co_rotates() {
     let got = e.pos[1] - e.pos[0];
     let angle_err = (expect.normalize().cross(&got.normalize())).norm();
     assert!(angle_err < 1e-4, "API lags the carrier by {angle_err:.3e} rad");
-    assert!((e.omega[1] - e.omega[0]).norm() < 1e-3 * w.norm(), "API spin {:?} vs carrier {:?}", e.omega[1], e.omega[0]);
-    assert!((e.omega[0] - w).norm() < 1e-3 * w.norm());
+    // With full radii as lever arms (the trap) the pair slips at ω δ, the history spring loads
+    // and the API's spin drifts by ≈ ω δ / R_API ≈ 6e-4 ω; with the contact point at R − δ/2
+    // nothing slips.
+    let spin_err = (e.omega[1] - w).norm() / w.norm();
+    assert!(spin_err < 1e-4, "API spin {:?} vs {:?} (relative error {spin_err:.2e})", e.omega[1], w);
+    assert!((e.omega[0] - w).norm() < 1e-4 * w.norm());
+    let k_t = e.ca.tangential.stiffness(-e.gap_ca[1]);
+    let f_t = k_t * e.carrier_api_history(1).norm();
+    eprintln!("co-rotation: spin error {spin_err:.2e}, history spring {f_t:.3e} N");
+    assert!(f_t < 1e-2 * c.params.friction * c.params.adhesion_force_n, "history spring loaded to {f_t:.3e} N");
 }
 
 #[test]

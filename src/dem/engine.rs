@@ -346,6 +346,11 @@ impl Engine {
         self.ext_force.get_or_insert_with(|| vec![V3::zeros(); n])[i] = f;
     }
 
+    /// Tangential history spring ξ of API i's contact with the carrier [m].
+    pub fn carrier_api_history(&self, i: usize) -> V3 {
+        self.hist_ca[i]
+    }
+
     /// Adhesion cut-off gap of the carrier–API pair (0 without adhesion).
     pub fn ca_range_gap(&self) -> f64 {
         self.ca.range_gap_m
