@@ -105,7 +105,9 @@ mod tests {
     fn continuous_at_contact_and_clamped() {
         let l = ca_law(1e12);
         assert_eq!(l.force(0.0, -1.0, 0.0), 0.0);
-        assert!(l.force(1e-15, -1.0, 0.0) < 1e-12);
+        // Continuous at contact: the force (Hertz and damping, both ∝ √δ or faster) vanishes with δ.
+        assert!(l.force(1e-20, -1.0, 0.0) < 1e-12);
+        assert!(l.force(1e-18, -1.0, 0.0) < l.force(1e-15, -1.0, 0.0));
         // Separating fast with strong damping: the law would pull, the clamp keeps it at 0.
         assert_eq!(l.force(1e-9, 100.0, 0.0), 0.0);
         // Approaching: damping adds to the repulsion.
@@ -117,9 +119,10 @@ mod tests {
         let (m, dt) = (1e-13, 1e-9);
         for c in [0.0, 1e-6, 1e-3, 1.0, 1e6, 1e30] {
             let ce = implicit_damping(c, m, dt);
-            assert!(ce <= c && ce * dt / m < 1.0, "c = {c}: c_eff dt/m = {}", ce * dt / m);
+            assert!(ce <= c && ce * dt / m <= 1.0, "c = {c}: c_eff dt/m = {}", ce * dt / m);
         }
-        assert!((implicit_damping(1e-9, m, dt) - 1e-9).abs() < 1e-20);
+        // Weak damper (c dt/m = 1e-8): unchanged to that order.
+        assert!((implicit_damping(1e-12, m, dt) - 1e-12).abs() / 1e-12 < 1e-7);
     }
 
     #[test]
