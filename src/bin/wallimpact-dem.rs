@@ -31,7 +31,7 @@ struct RunArgs {
     #[arg(long, value_name = "FILE")]
     params: Option<std::path::PathBuf>,
     /// Impact speed [m/s].
-    #[arg(long)]
+    #[arg(long, allow_hyphen_values = true)]
     speed: f64,
     /// Impact angle from the wall plane [degrees]: 0 = grazing, 90 = head-on.
     #[arg(long, default_value_t = 90.0)]
