@@ -1,1 +1,0 @@
-//! DEM lookup tables: format, loading, interpolation.

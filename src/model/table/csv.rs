@@ -1,0 +1,86 @@
+//! CSV export for spreadsheet users: provenance as `#` comment lines, then one row per node.
+
+use super::Table;
+use std::fmt::Write;
+
+pub(crate) const COLUMNS: &str = "speed_m_s,angle_deg,spin_y_rad_s,detached_fraction,north_fraction,south_fraction,\
+deposited_fraction,detached_spread,restitution_normal,restitution_tangential";
+
+/// Shortest round-trip text; exponent form only where plain decimals would get long.
+pub(crate) fn num(x: f64) -> String {
+    let a = x.abs();
+    if x == 0.0 || (1e-4..1e15).contains(&a) {
+        format!("{x}")
+    } else {
+        format!("{x:e}")
+    }
+}
+
+/// A comment line cannot contain a line break: escape it.
+fn one_line(s: &str) -> String {
+    s.replace('\\', "\\\\").replace('\r', "\\r").replace('\n', "\\n")
+}
+
+pub(crate) fn to_csv(t: &Table) -> String {
+    let d = &t.data;
+    let mut s = String::new();
+    let g = &d.generator;
+    let _ = writeln!(s, "# {} format_version {} (CSV export; the JSON file is the reference)", d.format, d.format_version);
+    let _ = writeln!(s, "# generator: {} {}", one_line(&g.name), one_line(&g.version));
+    let _ = writeln!(s, "# command_line: {}", one_line(&g.command_line));
+    let _ = writeln!(s, "# created_utc: {}", one_line(&d.created_utc));
+    let _ = writeln!(s, "# params: {}", one_line(&d.params.name));
+    let _ = writeln!(s, "# params_json: {}", serde_json::to_string(&d.params).unwrap_or_default());
+    let _ = writeln!(s, "# wall: {}", one_line(&d.wall));
+    let _ = writeln!(s, "# dem_settings: {}", d.dem_settings);
+    let seeds: Vec<String> = d.orientation_seeds.iter().map(u64::to_string).collect();
+    let _ = writeln!(s, "# orientation_seeds: {}", seeds.join(" "));
+    let _ = writeln!(s, "# grid_shape: {} x {} x {} (speed x angle x spin)", d.grid_shape[0], d.grid_shape[1], d.grid_shape[2]);
+    if let Some(n) = &d.notes {
+        let _ = writeln!(s, "# notes: {}", one_line(n));
+    }
+    let _ = writeln!(s, "# checksum: {}", d.checksum);
+    let _ = writeln!(s, "# detached_spread = max - min over orientation seeds; empty restitution = undefined");
+    s.push_str(COLUMNS);
+    s.push('\n');
+    let opt = |x: Option<f64>| x.map(num).unwrap_or_default();
+    let n = d.detached_fraction.len();
+    for k in 0..n {
+        let p = d.point(k);
+        let v = d.values(k);
+        let _ = writeln!(
+            s,
+            "{},{},{},{},{},{},{},{},{},{}",
+            num(p.speed_m_s),
+            num(p.angle_rad.to_degrees()),
+            num(p.spin_y_rad_s),
+            num(v.detached_fraction),
+            num(v.north_fraction),
+            num(v.south_fraction),
+            num(v.deposited_fraction),
+            num(v.detached_spread),
+            opt(v.restitution_normal),
+            opt(v.restitution_tangential),
+        );
+    }
+    s
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn numbers_round_trip_and_stay_short() {
+        for x in [0.0, 1.0, 0.25, 1e5, -5e4, 1e-12, 0.1 + 0.2, 1e300, -0.0] {
+            let t = num(x);
+            assert_eq!(t.parse::<f64>().unwrap().to_bits(), x.to_bits(), "{x} -> {t}");
+            assert!(t.len() <= 24, "{t}");
+        }
+    }
+
+    #[test]
+    fn comment_lines_stay_single() {
+        assert_eq!(one_line("a\nb\\c"), "a\\nb\\\\c");
+    }
+}

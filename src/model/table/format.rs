@@ -1,0 +1,510 @@
+//! The on-disk form (JSON, `docs/table-format.md`), its parsing in bounded memory and its
+//! validation. Everything that makes a `Table` trustworthy is checked here, once, so the
+//! interpolation can assume a well-formed grid.
+
+use super::error::{excerpt, GridPoint, Problem};
+use crate::model::{MAX_SPEED_M_S, MAX_SPIN_RAD_S};
+use crate::params::ParamSet;
+use serde::de::{self, Deserializer, IgnoredAny, SeqAccess, Visitor};
+use serde::{Deserialize, Serialize};
+use std::f64::consts::FRAC_PI_2;
+use std::fmt;
+
+/// Value of the `format` field.
+pub const FORMAT_NAME: &str = "wallimpact-table";
+/// The one `format_version` this reader reads (and the writer writes).
+pub const FORMAT_VERSION: u32 = 1;
+/// Files larger than this are refused before they are read.
+pub const MAX_FILE_BYTES: u64 = 64 * 1024 * 1024;
+/// Declared grids with more points than this are refused before the values are parsed.
+pub const MAX_GRID_POINTS: u64 = 10_000_000;
+/// Longest list of orientation seeds accepted.
+pub const MAX_SEEDS: usize = 1_000_000;
+/// Tolerance of `north + south = detached` and `deposited <= detached` (absolute): the
+/// sweep averages each over orientations separately, so they agree to rounding only.
+pub const FRACTION_SUM_TOL: f64 = 1e-9;
+/// Smallest spacing of neighbouring axis nodes, relative to max(1, |node|): closer nodes
+/// would make the precomputed inverse spacing ill-conditioned (or overflow).
+pub const MIN_REL_SPACING: f64 = 1e-9;
+/// Sanity bounds of restitution coefficients (not physics: they refuse garbage).
+/// e_n = −v_n'/v_n ∈ [0, 2]; e_t = v_t'/v_t ∈ [−2, 2] (negative: tangential reversal).
+pub const RESTITUTION_NORMAL_RANGE: (f64, f64) = (0.0, 2.0);
+pub const RESTITUTION_TANGENTIAL_RANGE: (f64, f64) = (-2.0, 2.0);
+/// Angle nodes may exceed π/2 by this much (unit-conversion rounding), never more.
+const ANGLE_TOP_TOL: f64 = 1e-12;
+
+/// Which program made the table.
+#[derive(Debug, Clone, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Generator {
+    /// Program name, e.g. `wallimpact-dem`.
+    pub name: String,
+    /// Its version, e.g. the crate version `0.1.0` (plus a git hash if known).
+    pub version: String,
+    /// The exact command line that made the table (re-running it regenerates the table).
+    pub command_line: String,
+}
+
+/// The serialized table, field order = file order = `docs/table-format.md`.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub(crate) struct TableData {
+    pub format: String,
+    pub format_version: u32,
+    pub generator: Generator,
+    pub created_utc: String,
+    pub params: ParamSet,
+    pub wall: String,
+    pub dem_settings: serde_json::Value,
+    #[serde(deserialize_with = "de_seeds")]
+    pub orientation_seeds: Vec<u64>,
+    /// [n_speed, n_angle, n_spin], redundant with the axes so that a reader can bound the
+    /// memory before parsing any array.
+    pub grid_shape: [u64; 3],
+    #[serde(deserialize_with = "de_f64s")]
+    pub speed_m_s: Vec<f64>,
+    #[serde(deserialize_with = "de_f64s")]
+    pub angle_rad: Vec<f64>,
+    #[serde(deserialize_with = "de_f64s")]
+    pub spin_y_rad_s: Vec<f64>,
+    #[serde(deserialize_with = "de_f64s")]
+    pub detached_fraction: Vec<f64>,
+    #[serde(deserialize_with = "de_f64s")]
+    pub north_fraction: Vec<f64>,
+    #[serde(deserialize_with = "de_f64s")]
+    pub south_fraction: Vec<f64>,
+    #[serde(deserialize_with = "de_f64s")]
+    pub deposited_fraction: Vec<f64>,
+    #[serde(deserialize_with = "de_f64s")]
+    pub detached_spread: Vec<f64>,
+    #[serde(deserialize_with = "de_opt_f64s")]
+    pub restitution_normal: Vec<Option<f64>>,
+    #[serde(deserialize_with = "de_opt_f64s")]
+    pub restitution_tangential: Vec<Option<f64>>,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub notes: Option<String>,
+    pub checksum: String,
+}
+
+// ---------------------------------------------------------------------------------------
+// Bounded arrays: refuse an array longer than a limit while parsing it, so that no array
+// can grow past the limit, whatever the file says.
+
+struct BoundedVec<T>(usize, std::marker::PhantomData<T>);
+
+impl<'de, T: Deserialize<'de>> Visitor<'de> for BoundedVec<T> {
+    type Value = Vec<T>;
+    fn expecting(&self, f: &mut fmt::Formatter) -> fmt::Result {
+        write!(f, "an array of at most {} entries", self.0)
+    }
+    fn visit_seq<A: SeqAccess<'de>>(self, mut seq: A) -> Result<Vec<T>, A::Error> {
+        // No size hint is trusted: grow as entries actually arrive.
+        let mut v = Vec::with_capacity(seq.size_hint().unwrap_or(0).min(4096));
+        while let Some(x) = seq.next_element()? {
+            if v.len() == self.0 {
+                return Err(de::Error::custom(format_args!("array longer than the limit of {} entries", self.0)));
+            }
+            v.push(x);
+        }
+        Ok(v)
+    }
+}
+
+fn de_f64s<'de, D: Deserializer<'de>>(d: D) -> Result<Vec<f64>, D::Error> {
+    d.deserialize_seq(BoundedVec::<f64>(MAX_GRID_POINTS as usize, Default::default()))
+}
+fn de_opt_f64s<'de, D: Deserializer<'de>>(d: D) -> Result<Vec<Option<f64>>, D::Error> {
+    d.deserialize_seq(BoundedVec::<Option<f64>>(MAX_GRID_POINTS as usize, Default::default()))
+}
+fn de_seeds<'de, D: Deserializer<'de>>(d: D) -> Result<Vec<u64>, D::Error> {
+    d.deserialize_seq(BoundedVec::<u64>(MAX_SEEDS, Default::default()))
+}
+
+/// First pass: only what decides whether to read further. Other fields are skipped
+/// without being stored (serde ignores unknown fields here).
+#[derive(Deserialize)]
+struct Probe {
+    format: Option<serde_json::Value>,
+    format_version: Option<serde_json::Value>,
+    grid_shape: Option<serde_json::Value>,
+}
+
+fn json_problem(e: &serde_json::Error, data_stage: bool) -> Problem {
+    use serde_json::error::Category;
+    match e.classify() {
+        Category::Eof => Problem::Truncated { line: e.line(), column: e.column() },
+        Category::Syntax => Problem::NotJson { line: e.line(), column: e.column(), detail: strip_position(e) },
+        Category::Io => Problem::Unreadable(e.to_string()),
+        Category::Data if data_stage => Problem::Malformed(hint(e)),
+        Category::Data => Problem::NotATable(hint(e)),
+    }
+}
+
+fn strip_position(e: &serde_json::Error) -> String {
+    let s = e.to_string();
+    match s.rfind(" at line ") {
+        Some(i) => s[..i].to_string(),
+        None => s,
+    }
+}
+
+/// serde_json's message, with a hint for the case people meet: JSON has no NaN/inf.
+fn hint(e: &serde_json::Error) -> String {
+    let s = e.to_string();
+    if s.contains("number out of range") {
+        format!("{s} (a number too large for f64, e.g. 1e999: JSON cannot hold NaN or infinity, and a table must not)")
+    } else {
+        s
+    }
+}
+
+/// Parse bytes into validated table data. Memory: the bytes (≤ [`MAX_FILE_BYTES`]) plus
+/// at most 8–16 bytes per number actually in them, every array capped at
+/// [`MAX_GRID_POINTS`] entries; nothing is allocated from a declared size.
+pub(crate) fn parse(bytes: &[u8]) -> Result<TableData, Problem> {
+    if bytes.len() as u64 > MAX_FILE_BYTES {
+        return Err(Problem::FileTooLarge { bytes: bytes.len() as u64, limit: MAX_FILE_BYTES });
+    }
+    let first = bytes.iter().find(|b| !b.is_ascii_whitespace());
+    match first {
+        None => return Err(Problem::Empty),
+        Some(b'{') => {}
+        Some(_) => {
+            // Distinguish "some other JSON" from "not JSON at all" for the message.
+            return Err(match serde_json::from_slice::<IgnoredAny>(bytes) {
+                Ok(_) => Problem::NotATable("the top level is not a JSON object".into()),
+                Err(e) => json_problem(&e, false),
+            });
+        }
+    }
+    let probe: Probe = serde_json::from_slice(bytes).map_err(|e| json_problem(&e, false))?;
+    match &probe.format {
+        Some(serde_json::Value::String(s)) if s == FORMAT_NAME => {}
+        Some(v) => {
+            return Err(Problem::NotATable(format!(
+                "field `format` is {}, expected \"{FORMAT_NAME}\"",
+                excerpt(&v.to_string())
+            )))
+        }
+        None => return Err(Problem::NotATable(format!("no field `format` (expected \"{FORMAT_NAME}\")"))),
+    }
+    match &probe.format_version {
+        Some(v) if v.as_u64() == Some(FORMAT_VERSION as u64) => {}
+        Some(v) => {
+            return Err(Problem::UnsupportedVersion { found: excerpt(&v.to_string()), supported: FORMAT_VERSION })
+        }
+        None => return Err(Problem::Malformed("missing field `format_version`".into())),
+    }
+    check_declared_shape(probe.grid_shape.as_ref())?;
+    serde_json::from_slice::<TableData>(bytes).map_err(|e| json_problem(&e, true))
+}
+
+fn check_declared_shape(v: Option<&serde_json::Value>) -> Result<(), Problem> {
+    let v = v.ok_or_else(|| Problem::Malformed("missing field `grid_shape`".into()))?;
+    let bad = || Problem::Malformed(format!("`grid_shape` must be [n_speed, n_angle, n_spin], got {}", excerpt(&v.to_string())));
+    let a = v.as_array().ok_or_else(bad)?;
+    if a.len() != 3 {
+        return Err(bad());
+    }
+    let mut n: u64 = 1;
+    for x in a {
+        let k = x.as_u64().ok_or_else(bad)?;
+        n = n.checked_mul(k).unwrap_or(u64::MAX);
+    }
+    if n > MAX_GRID_POINTS {
+        return Err(Problem::GridTooLarge { declared: excerpt(&v.to_string()), limit: MAX_GRID_POINTS });
+    }
+    Ok(())
+}
+
+// ---------------------------------------------------------------------------------------
+// Validation
+
+impl TableData {
+    pub fn n(&self) -> (usize, usize, usize) {
+        (self.speed_m_s.len(), self.angle_rad.len(), self.spin_y_rad_s.len())
+    }
+    pub fn flat(&self, i_s: usize, i_a: usize, i_w: usize) -> usize {
+        let (_, na, nw) = self.n();
+        (i_s * na + i_a) * nw + i_w
+    }
+    pub fn point(&self, k: usize) -> GridPoint {
+        let (_, na, nw) = self.n();
+        let (i_s, i_a, i_w) = (k / (na * nw), (k / nw) % na, k % nw);
+        GridPoint {
+            i_speed: i_s,
+            i_angle: i_a,
+            i_spin: i_w,
+            speed_m_s: self.speed_m_s[i_s],
+            angle_rad: self.angle_rad[i_a],
+            spin_y_rad_s: self.spin_y_rad_s[i_w],
+        }
+    }
+}
+
+fn check_axis(axis: &'static str, v: &[f64], min_len: usize, lo: f64, hi: f64) -> Result<(), Problem> {
+    let e = |detail: String| Err(Problem::Axis { axis, detail });
+    if v.len() < min_len {
+        return e(format!("has {} nodes, needs at least {min_len}", v.len()));
+    }
+    for (i, &x) in v.iter().enumerate() {
+        if !x.is_finite() {
+            return e(format!("node {i} is not finite"));
+        }
+        if !(lo..=hi).contains(&x) {
+            return e(format!("node {i} = {x} outside the accepted range [{lo}, {hi}]"));
+        }
+    }
+    for (i, w) in v.windows(2).enumerate() {
+        if !(w[1] > w[0]) {
+            return e(format!("not strictly increasing: node {} = {} follows node {i} = {}", i + 1, w[1], w[0]));
+        }
+        let scale = 1f64.max(w[0].abs()).max(w[1].abs());
+        if w[1] - w[0] < MIN_REL_SPACING * scale {
+            return e(format!("nodes {i} and {} ({} and {}) are closer than {MIN_REL_SPACING} (relative)", i + 1, w[0], w[1]));
+        }
+    }
+    Ok(())
+}
+
+/// Check everything a model relies on. The checksum is checked last, so that a file with
+/// a recognisable problem gets the specific message.
+pub(crate) fn validate(t: &TableData) -> Result<(), Problem> {
+    validate_header(t)?;
+    validate_values(t)?;
+    let computed = checksum(t);
+    if t.checksum != computed {
+        return Err(Problem::ChecksumMismatch { stored: excerpt(&t.checksum), computed });
+    }
+    Ok(())
+}
+
+/// Format, metadata, parameters and axes: everything but the value grids.
+pub(crate) fn validate_header(t: &TableData) -> Result<(), Problem> {
+    if t.format != FORMAT_NAME {
+        return Err(Problem::NotATable(format!("field `format` is \"{}\"", excerpt(&t.format))));
+    }
+    if t.format_version != FORMAT_VERSION {
+        return Err(Problem::UnsupportedVersion { found: t.format_version.to_string(), supported: FORMAT_VERSION });
+    }
+    t.params.clone().validate().map_err(|e| Problem::Params(e.to_string()))?;
+    if t.generator.name.trim().is_empty() {
+        return Err(Problem::Metadata("`generator.name` is empty".into()));
+    }
+    if t.wall.trim().is_empty() {
+        return Err(Problem::Metadata("`wall` is empty".into()));
+    }
+    if t.orientation_seeds.is_empty() {
+        return Err(Problem::Metadata("`orientation_seeds` is empty (a table averages over at least one orientation)".into()));
+    }
+    let mut seeds = t.orientation_seeds.clone();
+    seeds.sort_unstable();
+    if let Some(w) = seeds.windows(2).find(|w| w[0] == w[1]) {
+        return Err(Problem::Metadata(format!("orientation seed {} appears twice", w[0])));
+    }
+
+    check_axis("speed_m_s", &t.speed_m_s, 2, 0.0, MAX_SPEED_M_S)?;
+    check_axis("angle_rad", &t.angle_rad, 2, 0.0, FRAC_PI_2 + ANGLE_TOP_TOL)?;
+    check_axis("spin_y_rad_s", &t.spin_y_rad_s, 1, -MAX_SPIN_RAD_S, MAX_SPIN_RAD_S)?;
+    if t.speed_m_s[0] != 0.0 {
+        return Err(Problem::MissingBoundary { axis: "speed_m_s", first: t.speed_m_s[0] });
+    }
+    if t.angle_rad[0] != 0.0 {
+        return Err(Problem::MissingBoundary { axis: "angle_rad", first: t.angle_rad[0] });
+    }
+    let (ns, na, nw) = t.n();
+    if t.grid_shape != [ns as u64, na as u64, nw as u64] {
+        return Err(Problem::ShapeMismatch(format!(
+            "grid_shape {:?} but the axes have {ns}, {na}, {nw} nodes",
+            t.grid_shape
+        )));
+    }
+    let n = (ns as u64).saturating_mul(na as u64).saturating_mul(nw as u64);
+    if n > MAX_GRID_POINTS {
+        return Err(Problem::GridTooLarge { declared: format!("{:?}", t.grid_shape), limit: MAX_GRID_POINTS });
+    }
+    Ok(())
+}
+
+/// The values at one grid point, as the builder takes them and the reader checks them.
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct PointValues {
+    /// Detached fraction η (mean over orientations).
+    pub detached_fraction: f64,
+    /// Part of η from APIs initially on the northern hemisphere.
+    pub north_fraction: f64,
+    /// Part of η from APIs initially on the southern hemisphere.
+    pub south_fraction: f64,
+    /// Part of η that ended on the wall.
+    pub deposited_fraction: f64,
+    /// max − min of η over the orientation seeds (0 with one seed).
+    pub detached_spread: f64,
+    /// Carrier e_n = −v_n'/v_n; `None` where undefined (no impact).
+    pub restitution_normal: Option<f64>,
+    /// Carrier e_t = v_t'/v_t; `None` where undefined (no tangential velocity, or no impact).
+    pub restitution_tangential: Option<f64>,
+}
+
+impl PointValues {
+    /// What a boundary row holds: nothing detached, rebound undefined.
+    pub const BOUNDARY: PointValues = PointValues {
+        detached_fraction: 0.0,
+        north_fraction: 0.0,
+        south_fraction: 0.0,
+        deposited_fraction: 0.0,
+        detached_spread: 0.0,
+        restitution_normal: None,
+        restitution_tangential: None,
+    };
+}
+
+/// Check one point's values; `boundary`: the point lies on the speed-0 or angle-0 row.
+pub(crate) fn check_point(v: &PointValues, at: GridPoint, boundary: bool) -> Result<(), Problem> {
+    let fractions = [
+        ("detached_fraction", v.detached_fraction),
+        ("north_fraction", v.north_fraction),
+        ("south_fraction", v.south_fraction),
+        ("deposited_fraction", v.deposited_fraction),
+        ("detached_spread", v.detached_spread),
+    ];
+    for (grid, x) in fractions {
+        if !x.is_finite() {
+            return Err(Problem::NotFinite { grid, at });
+        }
+        if !(0.0..=1.0).contains(&x) {
+            return Err(Problem::ValueOutOfRange { grid, at, value: x, range: "[0, 1]" });
+        }
+    }
+    let rest = [
+        ("restitution_normal", v.restitution_normal, RESTITUTION_NORMAL_RANGE, "[0, 2]"),
+        ("restitution_tangential", v.restitution_tangential, RESTITUTION_TANGENTIAL_RANGE, "[-2, 2]"),
+    ];
+    for (grid, x, (lo, hi), range) in rest {
+        if let Some(x) = x {
+            if !x.is_finite() {
+                return Err(Problem::NotFinite { grid, at });
+            }
+            if !(lo..=hi).contains(&x) {
+                return Err(Problem::ValueOutOfRange { grid, at, value: x, range });
+            }
+        }
+    }
+    let (f, no, so, de) = (v.detached_fraction, v.north_fraction, v.south_fraction, v.deposited_fraction);
+    if (no + so - f).abs() > FRACTION_SUM_TOL {
+        return Err(Problem::Inconsistent {
+            at,
+            detail: format!("north {no} + south {so} = {} differs from detached {f} by more than {FRACTION_SUM_TOL}", no + so),
+        });
+    }
+    if de > f + FRACTION_SUM_TOL {
+        return Err(Problem::Inconsistent { at, detail: format!("deposited {de} exceeds detached {f}") });
+    }
+    // Boundary rows: no impact (speed 0) or no normal velocity (angle 0) detaches nothing.
+    if boundary {
+        for (grid, x) in &fractions[..4] {
+            if *x != 0.0 {
+                return Err(Problem::BoundaryNotZero { grid, at, value: *x });
+            }
+        }
+    }
+    Ok(())
+}
+
+/// The value grids: lengths, then every point. Needs a valid header.
+pub(crate) fn validate_values(t: &TableData) -> Result<(), Problem> {
+    let (ns, na, nw) = t.n();
+    let n = ns * na * nw;
+    let lens = [
+        ("detached_fraction", t.detached_fraction.len()),
+        ("north_fraction", t.north_fraction.len()),
+        ("south_fraction", t.south_fraction.len()),
+        ("deposited_fraction", t.deposited_fraction.len()),
+        ("detached_spread", t.detached_spread.len()),
+        ("restitution_normal", t.restitution_normal.len()),
+        ("restitution_tangential", t.restitution_tangential.len()),
+    ];
+    for (name, len) in lens {
+        if len != n {
+            return Err(Problem::ShapeMismatch(format!("`{name}` has {len} values, the grid {ns}×{na}×{nw} needs {n}")));
+        }
+    }
+    for k in 0..n {
+        let at = t.point(k);
+        check_point(&t.values(k), at, at.i_speed == 0 || at.i_angle == 0)?;
+    }
+    Ok(())
+}
+
+impl TableData {
+    pub fn values(&self, k: usize) -> PointValues {
+        PointValues {
+            detached_fraction: self.detached_fraction[k],
+            north_fraction: self.north_fraction[k],
+            south_fraction: self.south_fraction[k],
+            deposited_fraction: self.deposited_fraction[k],
+            detached_spread: self.detached_spread[k],
+            restitution_normal: self.restitution_normal[k],
+            restitution_tangential: self.restitution_tangential[k],
+        }
+    }
+    pub fn put(&mut self, k: usize, v: &PointValues) {
+        self.detached_fraction[k] = v.detached_fraction;
+        self.north_fraction[k] = v.north_fraction;
+        self.south_fraction[k] = v.south_fraction;
+        self.deposited_fraction[k] = v.deposited_fraction;
+        self.detached_spread[k] = v.detached_spread;
+        self.restitution_normal[k] = v.restitution_normal;
+        self.restitution_tangential[k] = v.restitution_tangential;
+    }
+}
+
+// ---------------------------------------------------------------------------------------
+// Checksum: FNV-1a 64 over the numbers the model uses, in a form any language reproduces
+// (see docs/table-format.md). It catches a bit flip that leaves valid JSON and in-range
+// values behind; it is an integrity check, not a signature.
+
+const FNV_OFFSET: u64 = 0xcbf2_9ce4_8422_2325;
+const FNV_PRIME: u64 = 0x0000_0100_0000_01b3;
+/// Stands for `null` in the checksum stream: a NaN bit pattern, never a valid value.
+const NULL_BITS: u64 = u64::MAX;
+
+struct Fnv(u64);
+impl Fnv {
+    fn bytes(&mut self, b: &[u8]) {
+        for &x in b {
+            self.0 ^= x as u64;
+            self.0 = self.0.wrapping_mul(FNV_PRIME);
+        }
+    }
+    fn u64(&mut self, x: u64) {
+        self.bytes(&x.to_le_bytes());
+    }
+}
+
+pub(crate) fn checksum(t: &TableData) -> String {
+    let mut h = Fnv(FNV_OFFSET);
+    for k in t.grid_shape {
+        h.u64(k);
+    }
+    let plain = [
+        &t.speed_m_s,
+        &t.angle_rad,
+        &t.spin_y_rad_s,
+        &t.detached_fraction,
+        &t.north_fraction,
+        &t.south_fraction,
+        &t.deposited_fraction,
+        &t.detached_spread,
+    ];
+    for a in plain {
+        for &x in a.iter() {
+            h.u64(x.to_bits());
+        }
+    }
+    for a in [&t.restitution_normal, &t.restitution_tangential] {
+        for x in a.iter() {
+            h.u64(x.map_or(NULL_BITS, f64::to_bits));
+        }
+    }
+    format!("fnv1a64:{:016x}", h.0)
+}

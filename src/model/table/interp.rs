@@ -1,0 +1,289 @@
+//! Trilinear interpolation in a [`Table`], the per-collision path of the table model.
+//!
+//! Per call: three brackets, eight corner loads, seven lerps per quantity. No allocation,
+//! no lock, no division (inverse spacings are precomputed), no float→int conversion of an
+//! out-of-range value (inputs are clamped to the axis before the index map is read), so no
+//! floating-point exception flag is raised for a validated impact.
+
+use super::{Table, TableError};
+use crate::model::{Detachment, DetachmentModel, Evaluation, Impact};
+
+/// How an input is bracketed between two axis nodes.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Bracketing {
+    /// A precomputed uniform-cell map gives the node interval in O(1) (one correction
+    /// step). Falls back to binary search on an axis too irregular for a small map.
+    IndexMap,
+    /// Binary search over the nodes (kept for comparison and as the fallback).
+    BinarySearch,
+}
+
+/// Largest index map per axis; a more irregular axis is bracketed by binary search.
+const MAX_MAP_CELLS: usize = 1 << 16;
+
+/// One node interval: its ends and 1/(x1 − x0).
+#[derive(Debug, Clone, Copy)]
+struct Cell {
+    x0: f64,
+    x1: f64,
+    inv_dx: f64,
+}
+
+#[derive(Debug, Clone)]
+struct Axis {
+    nodes: Box<[f64]>,
+    /// n − 1 cells (one degenerate cell when the axis has one node).
+    cells: Box<[Cell]>,
+    lo: f64,
+    hi: f64,
+    /// Offset of this axis' index in the flat grid.
+    stride: usize,
+    /// Offset between neighbouring nodes in the flat grid; 0 on a one-node axis so that
+    /// the "upper" corner is the node itself.
+    step: usize,
+    /// Uniform map: cell c = ⌊(x − lo)·inv_map⌋ → interval index at that cell's start.
+    map: Box<[u32]>,
+    inv_map: f64,
+}
+
+impl Axis {
+    fn new(nodes: &[f64], stride: usize, bracketing: Bracketing) -> Axis {
+        let n = nodes.len();
+        let (lo, hi) = (nodes[0], nodes[n - 1]);
+        let cells: Box<[Cell]> = if n == 1 {
+            Box::new([Cell { x0: lo, x1: lo, inv_dx: 0.0 }])
+        } else {
+            // Validation guarantees x1 − x0 ≥ 1e-9·max(1,|x|): the inverse is finite.
+            nodes.windows(2).map(|w| Cell { x0: w[0], x1: w[1], inv_dx: 1.0 / (w[1] - w[0]) }).collect()
+        };
+        let step = if n == 1 { 0 } else { stride };
+        let mut axis = Axis { nodes: nodes.into(), cells, lo, hi, stride, step, map: Box::new([]), inv_map: 0.0 };
+        if bracketing == Bracketing::IndexMap {
+            if n == 1 {
+                axis.map = Box::new([0]);
+            } else {
+                let min_gap = nodes.windows(2).map(|w| w[1] - w[0]).fold(f64::INFINITY, f64::min);
+                // Map cells of at most a third of the smallest gap: whatever the rounding of
+                // ⌊(x − lo)·inv_map⌋, the true interval is the mapped one or a neighbour.
+                let m = (3.0 * (hi - lo) / min_gap).ceil();
+                if m.is_finite() && m >= 1.0 && m <= MAX_MAP_CELLS as f64 {
+                    let m = m as usize;
+                    let w = (hi - lo) / m as f64;
+                    let last = n - 2;
+                    axis.map = (0..m)
+                        .map(|c| {
+                            let x = lo + c as f64 * w;
+                            (nodes.partition_point(|&v| v <= x).saturating_sub(1).min(last)) as u32
+                        })
+                        .collect();
+                    axis.inv_map = m as f64 / (hi - lo);
+                }
+            }
+        }
+        axis
+    }
+
+    /// Interval index, weight of the upper node in [0, 1], and whether x was clamped.
+    #[inline(always)]
+    fn locate(&self, x: f64) -> (usize, f64, bool) {
+        let clamped = x < self.lo || x > self.hi;
+        let x = x.max(self.lo).min(self.hi);
+        let last = self.cells.len() - 1;
+        let i = if !self.map.is_empty() {
+            // x ∈ [lo, hi], so the product is in [0, m]: the conversion is exact and safe.
+            let c = (((x - self.lo) * self.inv_map) as usize).min(self.map.len() - 1);
+            let mut i = self.map[c] as usize;
+            if i > 0 && x < self.cells[i].x0 {
+                i -= 1;
+            }
+            if i < last && x >= self.cells[i].x1 {
+                i += 1;
+            }
+            i
+        } else {
+            self.nodes.partition_point(|&v| v <= x).saturating_sub(1).min(last)
+        };
+        let c = self.cells[i];
+        // The upper node is hit exactly (t = 1), not through (x1 − x0)·inv_dx ≈ 1.
+        let t = if x >= c.x1 { 1.0 } else { ((x - c.x0) * c.inv_dx).clamp(0.0, 1.0) };
+        (i, t, clamped)
+    }
+}
+
+/// a + t (b − a): exact at t = 0, monotone in t; t = 1 gives b exactly.
+#[inline(always)]
+fn lerp(a: f64, b: f64, t: f64) -> f64 {
+    if t >= 1.0 {
+        b
+    } else {
+        a + t * (b - a)
+    }
+}
+
+#[inline(always)]
+fn lerp4(a: [f64; 4], b: [f64; 4], t: f64) -> [f64; 4] {
+    [lerp(a[0], b[0], t), lerp(a[1], b[1], t), lerp(a[2], b[2], t), lerp(a[3], b[3], t)]
+}
+
+/// Interpolated rebound of the carrier; `None` where a contributing node has it undefined.
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct Rebound {
+    /// e_n = −v_n'/v_n.
+    pub normal: Option<f64>,
+    /// e_t = v_t'/v_t.
+    pub tangential: Option<f64>,
+    pub clamped: bool,
+}
+
+/// The table model: trilinear interpolation in (speed, angle, w_y), clamped to the axes.
+#[derive(Debug, Clone)]
+pub struct TableModel {
+    table: Table,
+    speed: Axis,
+    angle: Axis,
+    spin: Axis,
+    /// Per node, interleaved for one load per corner: [detached, north, south, deposited].
+    values: Box<[[f64; 4]]>,
+    spread: Box<[f64]>,
+    /// Per node [e_n, e_t], NaN where undefined (never used in arithmetic: see `rebound`).
+    rebound: Box<[[f64; 2]]>,
+    bracketing: Bracketing,
+}
+
+impl TableModel {
+    /// Build the model from a validated table, bracketing by index maps.
+    pub fn new(table: Table) -> TableModel {
+        Self::with_bracketing(table, Bracketing::IndexMap)
+    }
+
+    pub fn with_bracketing(table: Table, bracketing: Bracketing) -> TableModel {
+        let [_, na, nw] = table.shape();
+        let d = &table.data;
+        let speed = Axis::new(&d.speed_m_s, na * nw, bracketing);
+        let angle = Axis::new(&d.angle_rad, nw, bracketing);
+        let spin = Axis::new(&d.spin_y_rad_s, 1, bracketing);
+        let n = d.detached_fraction.len();
+        let values = (0..n)
+            .map(|k| [d.detached_fraction[k], d.north_fraction[k], d.south_fraction[k], d.deposited_fraction[k]])
+            .collect();
+        let rebound = (0..n)
+            .map(|k| [d.restitution_normal[k].unwrap_or(f64::NAN), d.restitution_tangential[k].unwrap_or(f64::NAN)])
+            .collect();
+        let spread = d.detached_spread.clone().into_boxed_slice();
+        TableModel { speed, angle, spin, values, spread, rebound, bracketing, table }
+    }
+
+    /// Load a table file and build its model (errors as [`Table::load`]).
+    pub fn load(path: impl AsRef<std::path::Path>) -> Result<TableModel, TableError> {
+        Table::load(path).map(TableModel::new)
+    }
+
+    pub fn table(&self) -> &Table {
+        &self.table
+    }
+
+    pub fn bracketing(&self) -> Bracketing {
+        self.bracketing
+    }
+
+    /// Base flat index, weights and the three steps for an impact.
+    #[inline(always)]
+    fn corners(&self, impact: &Impact) -> (usize, [f64; 3], [usize; 3], bool) {
+        let (is, ts, cs) = self.speed.locate(impact.speed_m_s);
+        let (ia, ta, ca) = self.angle.locate(impact.angle_rad);
+        let (iw, tw, cw) = self.spin.locate(impact.spin_y_rad_s);
+        let base = is * self.speed.stride + ia * self.angle.stride + iw * self.spin.stride;
+        (base, [ts, ta, tw], [self.speed.step, self.angle.step, self.spin.step], cs || ca || cw)
+    }
+
+    /// Interpolated spread of η over orientations (max − min), clamped like `evaluate`.
+    pub fn spread(&self, impact: &Impact) -> f64 {
+        let (b, [ts, ta, tw], [ds, da, dw], _) = self.corners(impact);
+        let v = &self.spread;
+        let s0 = lerp(lerp(v[b], v[b + dw], tw), lerp(v[b + da], v[b + da + dw], tw), ta);
+        let s1 = lerp(lerp(v[b + ds], v[b + ds + dw], tw), lerp(v[b + ds + da], v[b + ds + da + dw], tw), ta);
+        lerp(s0, s1, ts).clamp(0.0, 1.0)
+    }
+
+    /// Interpolated carrier restitution e_n, e_t. A quantity is `None` when any node with
+    /// a non-zero weight has it undefined (e.g. next to the angle-0 row).
+    pub fn rebound(&self, impact: &Impact) -> Rebound {
+        let (b, [ts, ta, tw], [ds, da, dw], clamped) = self.corners(impact);
+        let mut acc = [0.0f64; 2];
+        let mut defined = [true; 2];
+        for (ks, ws) in [(0, 1.0 - ts), (ds, ts)] {
+            for (ka, wa) in [(0, 1.0 - ta), (da, ta)] {
+                for (kw, ww) in [(0, 1.0 - tw), (dw, tw)] {
+                    let w = ws * wa * ww;
+                    if w == 0.0 {
+                        continue;
+                    }
+                    let r = self.rebound[b + ks + ka + kw];
+                    for q in 0..2 {
+                        // `is_nan` is an unordered compare: no FE_INVALID on a quiet NaN.
+                        if r[q].is_nan() {
+                            defined[q] = false;
+                        } else {
+                            acc[q] += w * r[q];
+                        }
+                    }
+                }
+            }
+        }
+        Rebound {
+            normal: defined[0].then_some(acc[0]),
+            tangential: defined[1].then_some(acc[1]),
+            clamped,
+        }
+    }
+}
+
+impl DetachmentModel for TableModel {
+    #[inline]
+    fn evaluate(&self, impact: &Impact) -> Evaluation {
+        let (b, [ts, ta, tw], [ds, da, dw], clamped) = self.corners(impact);
+        let v = &self.values;
+        // Spin innermost, speed outermost: along speed (the axis users sweep most) the
+        // result is exactly monotone when the data are.
+        let a0 = lerp4(lerp4(v[b], v[b + dw], tw), lerp4(v[b + da], v[b + da + dw], tw), ta);
+        let a1 = lerp4(lerp4(v[b + ds], v[b + ds + dw], tw), lerp4(v[b + ds + da], v[b + ds + da + dw], tw), ta);
+        let r = lerp4(a0, a1, ts);
+        Evaluation {
+            detachment: Detachment {
+                fraction: r[0].clamp(0.0, 1.0),
+                north: r[1].clamp(0.0, 1.0),
+                south: r[2].clamp(0.0, 1.0),
+                deposited: r[3].clamp(0.0, 1.0),
+            },
+            clamped,
+        }
+    }
+
+    fn describe(&self) -> String {
+        let t = &self.table;
+        let [ns, na, nw] = t.shape();
+        let (s, a, w) = (t.speed_m_s(), t.angle_rad(), t.spin_y_rad_s());
+        let g = t.generator();
+        format!(
+            "DEM lookup table `{}` ({} v{}, {}): parameter set `{}`, wall `{}`, generated by {} {} on {}; \
+             grid {ns} speeds [{}, {}] m/s × {na} angles [{}, {}]° × {nw} spins [{}, {}] rad/s, \
+             {} orientation seed(s); trilinear interpolation, inputs outside the axes clamped and flagged.",
+            t.display_name(),
+            super::FORMAT_NAME,
+            super::FORMAT_VERSION,
+            t.checksum(),
+            t.params().name,
+            t.wall(),
+            g.name,
+            g.version,
+            t.created_utc(),
+            s[0],
+            s[ns - 1],
+            a[0].to_degrees(),
+            a[na - 1].to_degrees(),
+            w[0],
+            w[nw - 1],
+            t.orientation_seeds().len(),
+        )
+    }
+}

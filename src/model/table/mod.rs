@@ -1,0 +1,179 @@
+//! DEM lookup tables: format, loading, interpolation (DESIGN §5, `docs/table-format.md`).
+//!
+//! - [`Table`]: a validated table in memory. Made only by [`Table::load`] /
+//!   [`Table::from_slice`] (which refuse anything malformed, with the file and the problem)
+//!   or by [`TableBuilder::finish`], so holding a `Table` means holding a well-formed grid.
+//! - [`TableBuilder`]: what the sweep fills point by point.
+//! - [`TableModel`]: trilinear interpolation in (speed, angle, w_y), a [`DetachmentModel`].
+//!
+//! [`DetachmentModel`]: crate::model::DetachmentModel
+
+mod builder;
+mod csv;
+mod error;
+mod format;
+mod interp;
+
+pub use builder::{utc_now_iso8601, Axes, TableBuilder, TableMeta};
+pub use error::{GridPoint, Problem, TableError};
+pub use format::{
+    Generator, PointValues, FORMAT_NAME, FORMAT_VERSION, FRACTION_SUM_TOL, MAX_FILE_BYTES, MAX_GRID_POINTS,
+};
+pub use interp::{Bracketing, Rebound, TableModel};
+
+use format::TableData;
+use std::io::{Read, Write};
+use std::path::{Path, PathBuf};
+
+const MEMORY: &str = "<memory>";
+
+/// A validated lookup table. Equality compares content, not where it was read from.
+#[derive(Debug, Clone)]
+pub struct Table {
+    data: TableData,
+    source: Option<PathBuf>,
+}
+
+impl PartialEq for Table {
+    fn eq(&self, other: &Self) -> bool {
+        self.data == other.data
+    }
+}
+
+impl Table {
+    /// Read and validate a table file. Refuses files over [`MAX_FILE_BYTES`] before reading
+    /// them and declared grids over [`MAX_GRID_POINTS`] before parsing their values.
+    pub fn load(path: impl AsRef<Path>) -> Result<Table, TableError> {
+        let path = path.as_ref();
+        let name = path.display().to_string();
+        let err = |p| TableError::new(name.clone(), p);
+        let io = |e: std::io::Error| match e.kind() {
+            std::io::ErrorKind::NotFound => Problem::NotFound,
+            _ => Problem::Unreadable(e.to_string()),
+        };
+        let file = std::fs::File::open(path).map_err(|e| err(io(e)))?;
+        if let Ok(m) = file.metadata() {
+            if m.is_dir() {
+                return Err(err(Problem::Unreadable("it is a directory".into())));
+            }
+            if m.len() > MAX_FILE_BYTES {
+                return Err(err(Problem::FileTooLarge { bytes: m.len(), limit: MAX_FILE_BYTES }));
+            }
+        }
+        // The size may lie (a pipe, a growing file): never read more than the limit + 1.
+        let mut bytes = Vec::new();
+        file.take(MAX_FILE_BYTES + 1).read_to_end(&mut bytes).map_err(|e| err(io(e)))?;
+        let data = format::parse(&bytes).and_then(|d| format::validate(&d).map(|()| d)).map_err(err)?;
+        Ok(Table { data, source: Some(path.to_path_buf()) })
+    }
+
+    /// Parse and validate a table from bytes (errors name the file `<memory>`).
+    pub fn from_slice(bytes: &[u8]) -> Result<Table, TableError> {
+        let data = format::parse(bytes)
+            .and_then(|d| format::validate(&d).map(|()| d))
+            .map_err(|p| TableError::new(MEMORY, p))?;
+        Ok(Table { data, source: None })
+    }
+
+    /// The table as pretty-printed JSON (floats in shortest round-trip form).
+    pub fn to_json_vec(&self) -> Vec<u8> {
+        let mut v = serde_json::to_vec_pretty(&self.data).expect("a validated table serializes");
+        v.push(b'\n');
+        v
+    }
+
+    /// Write the JSON file atomically (temporary file in the same directory, then rename),
+    /// so a reader never sees half a table and a failed write leaves the old file.
+    pub fn write_json(&self, path: impl AsRef<Path>) -> Result<(), TableError> {
+        write_atomic(path.as_ref(), &self.to_json_vec())
+    }
+
+    /// Write the CSV export atomically (see [`Table::to_csv_string`]).
+    pub fn write_csv(&self, path: impl AsRef<Path>) -> Result<(), TableError> {
+        write_atomic(path.as_ref(), self.to_csv_string().as_bytes())
+    }
+
+    /// One row per grid point: speed_m_s, angle_deg, spin_y_rad_s and every value; `#`
+    /// comment lines with the provenance first. Undefined restitution is an empty cell.
+    pub fn to_csv_string(&self) -> String {
+        csv::to_csv(self)
+    }
+
+    /// The file it was loaded from, if any.
+    pub fn source(&self) -> Option<&Path> {
+        self.source.as_deref()
+    }
+    pub fn generator(&self) -> &Generator {
+        &self.data.generator
+    }
+    pub fn created_utc(&self) -> &str {
+        &self.data.created_utc
+    }
+    pub fn params(&self) -> &crate::params::ParamSet {
+        &self.data.params
+    }
+    pub fn wall(&self) -> &str {
+        &self.data.wall
+    }
+    pub fn dem_settings(&self) -> &serde_json::Value {
+        &self.data.dem_settings
+    }
+    pub fn orientation_seeds(&self) -> &[u64] {
+        &self.data.orientation_seeds
+    }
+    pub fn notes(&self) -> Option<&str> {
+        self.data.notes.as_deref()
+    }
+    pub fn checksum(&self) -> &str {
+        &self.data.checksum
+    }
+    pub fn speed_m_s(&self) -> &[f64] {
+        &self.data.speed_m_s
+    }
+    pub fn angle_rad(&self) -> &[f64] {
+        &self.data.angle_rad
+    }
+    pub fn spin_y_rad_s(&self) -> &[f64] {
+        &self.data.spin_y_rad_s
+    }
+    /// [n_speed, n_angle, n_spin].
+    pub fn shape(&self) -> [usize; 3] {
+        let (a, b, c) = self.data.n();
+        [a, b, c]
+    }
+    /// The values at a grid node, `None` outside the grid.
+    pub fn values_at(&self, i_speed: usize, i_angle: usize, i_spin: usize) -> Option<PointValues> {
+        let [ns, na, nw] = self.shape();
+        (i_speed < ns && i_angle < na && i_spin < nw).then(|| self.data.values(self.data.flat(i_speed, i_angle, i_spin)))
+    }
+    /// Name for messages: the source path or `<memory>`.
+    pub(crate) fn display_name(&self) -> String {
+        self.source.as_ref().map_or_else(|| MEMORY.to_string(), |p| p.display().to_string())
+    }
+}
+
+fn write_atomic(path: &Path, bytes: &[u8]) -> Result<(), TableError> {
+    let name = path.display().to_string();
+    let err = |what: &str, e: std::io::Error| TableError::new(name.clone(), Problem::Write(format!("{what}: {e}")));
+    let file_name = path
+        .file_name()
+        .ok_or_else(|| TableError::new(name.clone(), Problem::Write("the path names no file".into())))?;
+    let dir = match path.parent() {
+        Some(d) if !d.as_os_str().is_empty() => d.to_path_buf(),
+        _ => PathBuf::from("."),
+    };
+    // Unique per process and call, so concurrent writers never share a temporary.
+    static COUNTER: std::sync::atomic::AtomicU64 = std::sync::atomic::AtomicU64::new(0);
+    let n = COUNTER.fetch_add(1, std::sync::atomic::Ordering::Relaxed);
+    let tmp = dir.join(format!(".{}.tmp-{}-{n}", file_name.to_string_lossy(), std::process::id()));
+    let result = (|| {
+        let mut f = std::fs::File::create(&tmp).map_err(|e| err("create temporary file", e))?;
+        f.write_all(bytes).map_err(|e| err("write temporary file", e))?;
+        f.sync_all().map_err(|e| err("flush temporary file", e))?;
+        std::fs::rename(&tmp, path).map_err(|e| err("rename temporary file into place", e))
+    })();
+    if result.is_err() {
+        let _ = std::fs::remove_file(&tmp);
+    }
+    result
+}
