@@ -13,6 +13,7 @@ mod csv;
 mod error;
 mod format;
 mod interp;
+pub mod synthetic;
 
 pub use builder::{utc_now_iso8601, Axes, TableBuilder, TableMeta};
 pub use error::{GridPoint, Problem, TableError};

@@ -1,0 +1,68 @@
+//! A SYNTHETIC table made from a formula, for tests, fixtures and benchmarks of the table
+//! machinery before (and independently of) DEM tables. Its values are NOT DEM results and
+//! say nothing about the physics; the table says so in its generator, wall and notes.
+
+use super::{Axes, Generator, PointValues, Table, TableBuilder, TableMeta};
+use crate::params::ParamSet;
+
+/// Generator name of synthetic tables: a reader can tell them apart from DEM tables.
+pub const SYNTHETIC_GENERATOR: &str = "wallimpact-synthetic";
+
+/// The formula (v [m/s], θ [rad], w [rad/s]):
+/// η = (1 − e^(−v/8)) · sin θ · (1 + w/1e6) / 1.1 (for |w| ≤ 1e5: η ∈ [0, 1), 0 on the
+/// boundary rows, increasing in v, θ and w); south = min(η, 0.5), north = η − south
+/// (south fills first, as in the DEM); deposited = 0.1·south; spread = 0.02·η;
+/// e_n = 0.5 + 0.4·e^(−v/10), e_t = 0.8·cos θ; both undefined on the boundary rows, e_t
+/// also at θ = π/2.
+pub fn synthetic_values(v: f64, theta: f64, w: f64) -> PointValues {
+    if v == 0.0 || theta == 0.0 {
+        return PointValues::BOUNDARY;
+    }
+    let eta = (1.0 - (-v / 8.0).exp()) * theta.sin() * (1.0 + w / 1e6) / 1.1;
+    let eta = eta.clamp(0.0, 1.0);
+    let south = eta.min(0.5);
+    let north = eta - south;
+    PointValues {
+        detached_fraction: north + south,
+        north_fraction: north,
+        south_fraction: south,
+        deposited_fraction: 0.1 * south,
+        detached_spread: 0.02 * eta,
+        restitution_normal: Some(0.5 + 0.4 * (-v / 10.0).exp()),
+        restitution_tangential: (theta < std::f64::consts::FRAC_PI_2).then(|| 0.8 * theta.cos()),
+    }
+}
+
+/// A synthetic table on the given axes (e.g. [`Axes::paper_default`]), values from
+/// [`synthetic_values`], parameters `table1`, wall `synthetic`, a fixed creation date so
+/// the file is reproducible byte for byte.
+pub fn synthetic_table(axes: Axes) -> Table {
+    let meta = TableMeta {
+        generator: Generator {
+            name: SYNTHETIC_GENERATOR.into(),
+            version: env!("CARGO_PKG_VERSION").into(),
+            command_line: "wallimpact::model::table::synthetic::synthetic_table (formula, not DEM)".into(),
+        },
+        created_utc: "2000-01-01T00:00:00Z".into(),
+        params: ParamSet::table1(),
+        wall: "synthetic".into(),
+        dem_settings: serde_json::json!({ "synthetic": true }),
+        orientation_seeds: vec![0],
+        notes: Some(
+            "SYNTHETIC TABLE made from a formula for testing the table machinery; NOT DEM data. \
+             eta = (1 - exp(-v/8)) sin(theta) (1 + w/1e6) / 1.1."
+                .into(),
+        ),
+    };
+    let mut b = TableBuilder::new(axes, meta).expect("synthetic axes are valid");
+    let [ns, na, nw] = b.shape();
+    for i in 0..ns {
+        for j in 0..na {
+            for k in 0..nw {
+                let (v, th, w) = b.coordinates(i, j, k).expect("inside the grid");
+                b.set(i, j, k, synthetic_values(v, th, w)).expect("synthetic values are valid");
+            }
+        }
+    }
+    b.finish().expect("a synthetic table is complete")
+}
