@@ -129,11 +129,25 @@ struct Probe {
     grid_shape: Option<serde_json::Value>,
 }
 
-fn json_problem(e: &serde_json::Error, data_stage: bool) -> Problem {
+/// Line and column (1-based) of the last byte, as serde_json counts them.
+fn end_position(bytes: &[u8]) -> (usize, usize) {
+    let line = 1 + bytes.iter().filter(|&&b| b == b'\n').count();
+    let column = bytes.len() - bytes.iter().rposition(|&b| b == b'\n').map_or(0, |i| i + 1);
+    (line, column)
+}
+
+fn json_problem(bytes: &[u8], e: &serde_json::Error, data_stage: bool) -> Problem {
     use serde_json::error::Category;
+    // A syntax error at the very end of the input (e.g. a number cut after its `.`) is a
+    // truncation too.
+    let at_end = {
+        let (line, column) = end_position(bytes);
+        e.line() == line && e.column() >= column
+    };
     match e.classify() {
         Category::Eof => Problem::Truncated { line: e.line(), column: e.column() },
-        Category::Syntax => Problem::NotJson { line: e.line(), column: e.column(), detail: strip_position(e) },
+        Category::Syntax if at_end => Problem::Truncated { line: e.line(), column: e.column() },
+        Category::Syntax => Problem::NotJson { line: e.line(), column: e.column(), detail: with_hint(strip_position(e)) },
         Category::Io => Problem::Unreadable(e.to_string()),
         Category::Data if data_stage => Problem::Malformed(hint(e)),
         Category::Data => Problem::NotATable(hint(e)),
@@ -148,9 +162,12 @@ fn strip_position(e: &serde_json::Error) -> String {
     }
 }
 
-/// serde_json's message, with a hint for the case people meet: JSON has no NaN/inf.
 fn hint(e: &serde_json::Error) -> String {
-    let s = e.to_string();
+    with_hint(e.to_string())
+}
+
+/// serde_json's message, with a hint for the case people meet: JSON has no NaN/inf.
+fn with_hint(s: String) -> String {
     if s.contains("number out of range") {
         format!("{s} (a number too large for f64, e.g. 1e999: JSON cannot hold NaN or infinity, and a table must not)")
     } else {
@@ -173,11 +190,11 @@ pub(crate) fn parse(bytes: &[u8]) -> Result<TableData, Problem> {
             // Distinguish "some other JSON" from "not JSON at all" for the message.
             return Err(match serde_json::from_slice::<IgnoredAny>(bytes) {
                 Ok(_) => Problem::NotATable("the top level is not a JSON object".into()),
-                Err(e) => json_problem(&e, false),
+                Err(e) => json_problem(bytes, &e, false),
             });
         }
     }
-    let probe: Probe = serde_json::from_slice(bytes).map_err(|e| json_problem(&e, false))?;
+    let probe: Probe = serde_json::from_slice(bytes).map_err(|e| json_problem(bytes, &e, false))?;
     match &probe.format {
         Some(serde_json::Value::String(s)) if s == FORMAT_NAME => {}
         Some(v) => {
@@ -196,7 +213,7 @@ pub(crate) fn parse(bytes: &[u8]) -> Result<TableData, Problem> {
         None => return Err(Problem::Malformed("missing field `format_version`".into())),
     }
     check_declared_shape(probe.grid_shape.as_ref())?;
-    serde_json::from_slice::<TableData>(bytes).map_err(|e| json_problem(&e, true))
+    serde_json::from_slice::<TableData>(bytes).map_err(|e| json_problem(bytes, &e, true))
 }
 
 fn check_declared_shape(v: Option<&serde_json::Value>) -> Result<(), Problem> {
