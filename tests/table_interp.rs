@@ -193,7 +193,7 @@ fn no_floating_point_exception_flags() {
         synthetic_table(a)
     }];
     let mut xs = vec![0.0, 5e-324, f64::MIN_POSITIVE, 1e-300, 0.5, 1.0, 3.0, 19.999999999999996, 20.0, 20.000000000000004, 1e6];
-    xs.extend([FRAC_PI_2, FRAC_PI_2 - 1e-16, 0.087266462599716474]);
+    xs.extend([FRAC_PI_2, FRAC_PI_2 - 1e-16, 0.087_266_462_599_716_47]);
     let ws = [-1e12, -1e5, -5e-324, -0.0, 0.0, 5e-324, 4.9e4, 1e5, 1e12];
     for t in tables {
         for m in both(&t) {
@@ -256,6 +256,7 @@ fn arb_axes() -> impl Strategy<Value = Axes> {
 }
 
 /// A table monotone non-decreasing in every axis: cumulative products of node weights.
+#[allow(clippy::needless_range_loop)] // indices name grid positions
 fn monotone_table(axes: Axes, seed: u64) -> Table {
     let mut rng = seed | 1;
     let mut next = move || {

@@ -226,7 +226,7 @@ fn check_declared_shape(v: Option<&serde_json::Value>) -> Result<(), Problem> {
     let mut n: u64 = 1;
     for x in a {
         let k = x.as_u64().ok_or_else(bad)?;
-        n = n.checked_mul(k).unwrap_or(u64::MAX);
+        n = n.saturating_mul(k);
     }
     if n > MAX_GRID_POINTS {
         return Err(Problem::GridTooLarge { declared: excerpt(&v.to_string()), limit: MAX_GRID_POINTS });
@@ -273,7 +273,8 @@ fn check_axis(axis: &'static str, v: &[f64], min_len: usize, lo: f64, hi: f64) -
         }
     }
     for (i, w) in v.windows(2).enumerate() {
-        if !(w[1] > w[0]) {
+        // NaN was refused above, so `<=` is the negation of strictly increasing.
+        if w[1] <= w[0] {
             return e(format!("not strictly increasing: node {} = {} follows node {i} = {}", i + 1, w[1], w[0]));
         }
         let scale = 1f64.max(w[0].abs()).max(w[1].abs());
