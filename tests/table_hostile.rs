@@ -173,6 +173,7 @@ fn every_committed_hostile_file_is_refused_with_file_and_problem() {
         assert!(path.exists(), "fixture {} not committed", s.file);
         let e = Table::load(&path).expect_err(s.file);
         let msg = e.to_string();
+        println!("{msg}"); // the catalogue of messages, with --nocapture
         assert!(msg.contains(&path.display().to_string()), "{}: message does not name the file: {msg}", s.file);
         for want in s.expect {
             assert!(msg.contains(want), "{}: `{want}` missing from: {msg}", s.file);

@@ -411,7 +411,7 @@ pub(crate) fn check_point(v: &PointValues, at: GridPoint, boundary: bool) -> Res
     if (no + so - f).abs() > FRACTION_SUM_TOL {
         return Err(Problem::Inconsistent {
             at,
-            detail: format!("north {no} + south {so} = {} differs from detached {f} by more than {FRACTION_SUM_TOL}", no + so),
+            detail: format!("north {no} + south {so} = {} differs from detached {f} by more than {FRACTION_SUM_TOL:e}", no + so),
         });
     }
     if de > f + FRACTION_SUM_TOL {
