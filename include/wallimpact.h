@@ -162,11 +162,11 @@ struct WiModel *wi_model_closed_form_preset(const char *preset);
 
 /**
  * A table-interpolation model loaded from a wallimpact table file (JSON, see
- * docs/table-format.md). Returns NULL on failure with a message naming the file and the
- * problem in wi_last_error; never a partial model.
- *
- * Table support is not built yet in this version: every call returns NULL with the
- * message "table support not built yet".
+ * docs/table-format.md): trilinear in (speed, angle, spin_y), inputs outside the table's
+ * axes clamped to them (status WI_CLAMPED). Returns NULL on failure (missing, unreadable,
+ * truncated or corrupt file, not a table, wrong version, bad axes or values) with a message
+ * naming the file and the problem in wi_last_error; never a partial model. Reading a table
+ * is the only file access of the library; do it once per process (or rank), not per impact.
  *
  * # Safety
  * `path` must be NULL or a NUL-terminated string.

@@ -53,6 +53,7 @@ fn c_abi_program_passes() {
     } else {
         Command::new(&exe)
     };
+    cmd.arg(root.join("tests/data/tables"));
     let out = cmd.output().expect("run abi_test");
     let text = format!("{}{}", String::from_utf8_lossy(&out.stdout), String::from_utf8_lossy(&out.stderr));
     println!("{text}");

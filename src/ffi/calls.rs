@@ -6,6 +6,7 @@ use super::panic::{guard, guard_ptr};
 use super::ptr::{try_mut, try_ref, try_slice, try_slice_mut, try_vec3};
 use crate::frame;
 use crate::model::closed_form::ClosedForm;
+use crate::model::table::TableModel;
 use crate::model::{Detachment, DetachmentModel, Evaluation, Impact};
 use crate::params::ParamSet;
 use std::ffi::{c_char, CStr, CString};
@@ -19,12 +20,14 @@ pub struct WiModel {
 
 enum ModelKind {
     ClosedForm(ClosedForm),
+    Table(TableModel),
 }
 
 impl WiModel {
     fn new(kind: ModelKind) -> Self {
         let text = match &kind {
             ModelKind::ClosedForm(m) => m.describe(),
+            ModelKind::Table(m) => m.describe(),
         };
         WiModel { kind, description: CString::new(text.replace('\0', " ")).unwrap_or_default() }
     }
@@ -33,6 +36,7 @@ impl WiModel {
     fn evaluate(&self, impact: &Impact) -> Evaluation {
         match &self.kind {
             ModelKind::ClosedForm(m) => m.evaluate(impact),
+            ModelKind::Table(m) => m.evaluate(impact),
         }
     }
 }
@@ -125,22 +129,28 @@ pub unsafe extern "C" fn wi_model_closed_form_preset(preset: *const c_char) -> *
 }
 
 /// A table-interpolation model loaded from a wallimpact table file (JSON, see
-/// docs/table-format.md). Returns NULL on failure with a message naming the file and the
-/// problem in wi_last_error; never a partial model.
-///
-/// Table support is not built yet in this version: every call returns NULL with the
-/// message "table support not built yet".
+/// docs/table-format.md): trilinear in (speed, angle, spin_y), inputs outside the table's
+/// axes clamped to them (status WI_CLAMPED). Returns NULL on failure (missing, unreadable,
+/// truncated or corrupt file, not a table, wrong version, bad axes or values) with a message
+/// naming the file and the problem in wi_last_error; never a partial model. Reading a table
+/// is the only file access of the library; do it once per process (or rank), not per impact.
 ///
 /// # Safety
 /// `path` must be NULL or a NUL-terminated string.
 #[no_mangle]
 pub unsafe extern "C" fn wi_model_from_table(path: *const c_char) -> *mut WiModel {
     guard_ptr(|| {
-        if c_str(path, "path").is_err() {
-            return std::ptr::null_mut();
+        let path = match c_str(path, "path") {
+            Ok(p) => p,
+            Err(_) => return std::ptr::null_mut(),
+        };
+        match TableModel::load(path) {
+            Ok(m) => Box::into_raw(Box::new(WiModel::new(ModelKind::Table(m)))),
+            Err(e) => {
+                fail(WI_ERR_TABLE, e.to_string());
+                std::ptr::null_mut()
+            }
         }
-        fail(WI_ERR_TABLE, "table support not built yet");
-        std::ptr::null_mut()
     })
 }
 
@@ -279,6 +289,7 @@ pub unsafe extern "C" fn wi_detachment_fraction_batch(
         let spin: Option<&[f64]> = if spin_y_rad_s.is_null() { None } else { Some(std::slice::from_raw_parts(spin_y_rad_s, n)) };
         match &m.kind {
             ModelKind::ClosedForm(cf) => batch_closed_form(cf, speed, angle, spin, out),
+            ModelKind::Table(t) => batch(t, speed, angle, spin, out),
         }
     })
 }

@@ -119,10 +119,58 @@ static void test_bad_inputs(void) {
     CHECK(wi_detachment_fraction(m, 1, 1, 0, &eta) == WI_OK && strstr(wi_last_error(), "NaN") != NULL,
           "message kept: %s", wi_last_error());
 
-    /* tables: not built yet, must fail cleanly */
     CHECK(wi_model_from_table(NULL) == NULL && has_message(), "NULL path");
-    CHECK(wi_model_from_table("/nonexistent/table.json") == NULL && has_message(), "missing table: %s", wi_last_error());
+    CHECK(wi_model_from_table("/nonexistent/table.json") == NULL && strstr(wi_last_error(), "/nonexistent/table.json") != NULL,
+          "missing table names the file: %s", wi_last_error());
     wi_model_free(m);
+}
+
+/* Tables: the committed fixtures of tests/data/tables (a synthetic valid table, hostile ones). */
+static const char *g_tables = NULL;
+
+static void test_tables(void) {
+    char path[4096];
+    const char *bad[] = {"truncated.json", "bit-flipped.json", "huge-axis.json", "non-monotone-axis.json", "nan-overflow.json",
+                         "nan-string.json", "wrong-version.json", "not-a-table.json", "values-above-one.json", "empty.json"};
+    for (size_t i = 0; i < sizeof bad / sizeof bad[0]; i++) {
+        snprintf(path, sizeof path, "%s/%s", g_tables, bad[i]);
+        WiModel *t = wi_model_from_table(path);
+        CHECK(t == NULL, "%s refused", bad[i]);
+        CHECK(strstr(wi_last_error(), bad[i]) != NULL, "message names the file: %s", wi_last_error());
+        wi_model_free(t);
+    }
+    snprintf(path, sizeof path, "%s/synthetic-small.json", g_tables);
+    WiModel *t = wi_model_from_table(path);
+    CHECK(t != NULL, "synthetic table loads: %s", wi_last_error());
+    if (!t) return;
+    CHECK(strstr(wi_model_describe(t), "synthetic-small.json") != NULL, "describe names the table: %s", wi_model_describe(t));
+    double e = -1, e2 = -1;
+    CHECK(wi_detachment_fraction(t, 0.0, 1.0, 0.0, &e) == WI_OK && e == 0.0, "speed 0 row: %g", e);
+    CHECK(wi_detachment_fraction(t, 5.0, 0.0, 0.0, &e) == WI_OK && e == 0.0, "angle 0 row: %g", e);
+    int s = wi_detachment_fraction(t, 900.0, 1.0, 0.0, &e);
+    CHECK(s == WI_CLAMPED && e >= 0.0 && e <= 1.0, "clamped above the speed axis: %d %g", s, e);
+    s = wi_detachment_fraction(t, 1.0, 1.0, 1e11, &e2);
+    CHECK(s == WI_CLAMPED && e2 >= 0.0 && e2 <= 1.0, "clamped spin: %d %g", s, e2);
+    WiDetachment d;
+    CHECK(wi_detachment(t, 3.0, 0.8, 0.0, &d) == WI_OK && fabs(d.north + d.south - d.fraction) < 1e-12, "table breakdown");
+    double out[N_IMPACTS > 256 ? 256 : N_IMPACTS];
+    s = wi_detachment_fraction_batch(t, 256, g_speed, g_angle, g_spin, out);
+    CHECK(s == WI_OK || s == WI_CLAMPED, "table batch: %d", s);
+    for (int i = 0; i < 256; i++) {
+        double one;
+        wi_detachment_fraction(t, g_speed[i], g_angle[i], g_spin[i], &one);
+        CHECK(one == out[i], "table batch element %d", i);
+    }
+    /* FP traps around table calls */
+    feclearexcept(FE_ALL_EXCEPT);
+    feenableexcept(FE_INVALID | FE_DIVBYZERO | FE_OVERFLOW);
+    for (int i = 0; i < N_IMPACTS; i++) wi_detachment_fraction(t, g_speed[i], g_angle[i], g_spin[i], &e);
+    wi_detachment_fraction(t, 1e6, PI_2, -1e12, &e);
+    wi_detachment_fraction(t, 5e-324, 5e-324, 5e-324, &e);
+    int raised = fetestexcept(FE_INVALID | FE_DIVBYZERO | FE_OVERFLOW);
+    fedisableexcept(FE_ALL_EXCEPT);
+    CHECK(raised == 0, "table: FP flags raised %#x", raised);
+    wi_model_free(t);
 }
 
 static void test_batch(void) {
@@ -259,7 +307,8 @@ static void test_fp_traps(void) {
     wi_model_free(m);
 }
 
-int main(void) {
+int main(int argc, char **argv) {
+    g_tables = argc > 1 ? argv[1] : "tests/data/tables";
     make_impacts();
     test_basic();
     test_bad_inputs();
@@ -267,6 +316,7 @@ int main(void) {
     test_frame();
     test_threads();
     test_fp_traps();
+    test_tables();
     if (failures) {
         fprintf(stderr, "%d check(s) failed\n", failures);
         return 1;
