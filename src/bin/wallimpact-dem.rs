@@ -20,6 +20,215 @@ struct Cli {
 enum Commands {
     /// Simulate one impact and print its outcome (η, its parts, restitution, cost).
     Run(RunArgs),
+    /// Run a grid of impacts in parallel and write a lookup table (resumable, shardable).
+    ///
+    /// Example (the paper's grid, the default): wallimpact-dem sweep --preset table1 --wall elastic --out tables/table1-elastic.json
+    ///
+    /// Results are appended to a journal (default: OUT.journal.jsonl) as they finish: a killed
+    /// sweep started again with the same arguments redoes nothing that finished. With
+    /// --shard K/N only every N-th impact runs (a SLURM array task); join the shards' journals
+    /// with `wallimpact-dem merge`.
+    Sweep(SweepArgs),
+    /// Join the journals of a sharded sweep into one table.
+    ///
+    /// Example: wallimpact-dem merge --out table.json table.json.shard-*-of-8.journal.jsonl
+    Merge(MergeArgs),
+}
+
+#[derive(Args, Debug)]
+struct SweepArgs {
+    /// Parameter preset: table1 or tong2015.
+    #[arg(long, default_value = "table1")]
+    preset: String,
+    /// JSON file with a full parameter set (a serialised `ParamSet`); overrides --preset.
+    #[arg(long, value_name = "FILE")]
+    params: Option<std::path::PathBuf>,
+    /// Wall kind: elastic, sticky or sticky-damping.
+    #[arg(long, default_value = "elastic")]
+    wall: WallKind,
+    /// Impact speeds [m/s]: comma list and/or start:stop:step ranges.
+    #[arg(long, default_value = "1:20:1", allow_hyphen_values = true)]
+    speeds: String,
+    /// Impact angles from the wall plane [degrees], comma list and/or ranges.
+    #[arg(long, default_value = "5,10,20,30,45,60,75,90", allow_hyphen_values = true)]
+    angles_deg: String,
+    /// Spins about +y [rad/s], comma list and/or ranges.
+    #[arg(long, default_value = "-1e5,-5e4,0,5e4,1e5", allow_hyphen_values = true)]
+    spins_y: String,
+    /// Fixed spin about v̂ for every impact [rad/s].
+    #[arg(long, default_value_t = 0.0, allow_hyphen_values = true)]
+    spin_par: f64,
+    /// Fixed spin about y × v̂ for every impact [rad/s].
+    #[arg(long, default_value_t = 0.0, allow_hyphen_values = true)]
+    spin_per: f64,
+    /// Lattice orientation seeds averaged at every point (comma list of integers).
+    #[arg(long, default_value = "1")]
+    seeds: String,
+    /// Number of APIs [count]; default: the preset's full monolayer.
+    #[arg(long)]
+    apis: Option<u32>,
+    /// Coulomb friction coefficient μ [-] (default: the preset's).
+    #[arg(long)]
+    friction: Option<f64>,
+    /// η is read at t_off + settle [µs].
+    #[arg(long, default_value_t = 2.0)]
+    settle_us: f64,
+    /// Extra η readings after t_off [µs], comma list; none by default (each reading beyond
+    /// settle lengthens every impact).
+    #[arg(long, default_value = "")]
+    readings_us: String,
+    /// Time-step safety factor [-].
+    #[arg(long, default_value_t = 0.5)]
+    dt_safety: f64,
+    /// Output table (JSON). Written only when every impact of the sweep is done.
+    #[arg(long, value_name = "FILE")]
+    out: std::path::PathBuf,
+    /// Also write the table as CSV.
+    #[arg(long, value_name = "FILE")]
+    csv: Option<std::path::PathBuf>,
+    /// Journal file [default: OUT.journal.jsonl, or OUT.shard-K-of-N.journal.jsonl].
+    #[arg(long, value_name = "FILE")]
+    journal: Option<std::path::PathBuf>,
+    /// Run only shard K of N (1-based), e.g. 3/8; the table is then made by `merge`.
+    #[arg(long, value_name = "K/N")]
+    shard: Option<String>,
+    /// Worker threads [count] (default: all cores).
+    #[arg(long)]
+    threads: Option<usize>,
+    /// No progress bar.
+    #[arg(long)]
+    quiet: bool,
+}
+
+#[derive(Args, Debug)]
+struct MergeArgs {
+    /// Output table (JSON).
+    #[arg(long, value_name = "FILE")]
+    out: std::path::PathBuf,
+    /// Also write the table as CSV.
+    #[arg(long, value_name = "FILE")]
+    csv: Option<std::path::PathBuf>,
+    /// The shard journals (all of one sweep).
+    #[arg(required = true, value_name = "JOURNAL")]
+    journals: Vec<std::path::PathBuf>,
+}
+
+fn load_params(preset: &str, file: &Option<std::path::PathBuf>) -> Result<ParamSet, String> {
+    let p = match file {
+        Some(path) => {
+            let text = std::fs::read_to_string(path).map_err(|e| format!("cannot read {}: {e}", path.display()))?;
+            serde_json::from_str::<ParamSet>(&text).map_err(|e| format!("bad parameter file {}: {e}", path.display()))?
+        }
+        None => ParamSet::preset(preset).map_err(|e| e.to_string())?,
+    };
+    Ok(p)
+}
+
+fn parse_readings_us(s: &str) -> Result<Vec<f64>, String> {
+    s.split(',')
+        .map(str::trim)
+        .filter(|s| !s.is_empty())
+        .map(|s| s.parse::<f64>().map(|x| x * 1e-6).map_err(|e| format!("bad readings entry `{s}`: {e}")))
+        .collect()
+}
+
+fn command_line() -> String {
+    std::env::args()
+        .map(|a| if a.contains(' ') || a.is_empty() { format!("'{a}'") } else { a })
+        .collect::<Vec<_>>()
+        .join(" ")
+}
+
+fn sweep_cmd(a: &SweepArgs) -> Result<(), String> {
+    use wallimpact::sweep::{self, axis::parse_axis, Shard, SweepSpec};
+    let mut params = load_params(&a.preset, &a.params)?;
+    if let Some(mu) = a.friction {
+        params.friction = mu;
+    }
+    let params = params.validate().map_err(|e| e.to_string())?;
+    let seeds = a
+        .seeds
+        .split(',')
+        .map(str::trim)
+        .filter(|s| !s.is_empty())
+        .map(|s| s.parse::<u64>().map_err(|_| format!("--seeds: `{s}` is not an integer")))
+        .collect::<Result<Vec<_>, _>>()?;
+    let settings = DemSettings {
+        settle_s: a.settle_us * 1e-6,
+        dt_safety: a.dt_safety,
+        readings_after_off_s: parse_readings_us(&a.readings_us)?,
+        ..DemSettings::default()
+    };
+    let spec = SweepSpec {
+        params,
+        wall: a.wall.to_string(),
+        speeds_m_s: parse_axis(&a.speeds).map_err(|e| format!("--speeds: {e}"))?,
+        angles_rad: parse_axis(&a.angles_deg).map_err(|e| format!("--angles-deg: {e}"))?.iter().map(|d| d.to_radians()).collect(),
+        spins_y_rad_s: parse_axis(&a.spins_y).map_err(|e| format!("--spins-y: {e}"))?,
+        spin_par_rad_s: a.spin_par,
+        spin_per_rad_s: a.spin_per,
+        seeds,
+        api_count: a.apis,
+        dem_settings: serde_json::to_value(&settings).map_err(|e| e.to_string())?,
+        generator_version: sweep::dem_runner::generator_version(),
+    };
+    spec.validate().map_err(|e| format!("bad sweep: {e}"))?;
+    let shard = match &a.shard {
+        Some(s) => Shard::parse(s)?,
+        None => Shard::ALL,
+    };
+    let journal = a.journal.clone().unwrap_or_else(|| {
+        let mut p = a.out.clone().into_os_string();
+        if shard == Shard::ALL {
+            p.push(".journal.jsonl");
+        } else {
+            p.push(format!(".shard-{}-of-{}.journal.jsonl", shard.k, shard.n));
+        }
+        p.into()
+    });
+    if let Some(t) = a.threads {
+        rayon::ThreadPoolBuilder::new().num_threads(t).build_global().map_err(|e| e.to_string())?;
+    }
+    let runner = sweep::dem_runner(&spec);
+    let report = sweep::run(&spec, &journal, shard, runner, !a.quiet).map_err(|e| e.to_string())?;
+    eprintln!(
+        "wallimpact-dem sweep: {} impacts ({} resumed from {}, {} run now) in {:.1} s",
+        report.results.len(),
+        report.resumed,
+        journal.display(),
+        report.ran,
+        report.wall_time_s
+    );
+    if shard != Shard::ALL {
+        eprintln!(
+            "shard {}/{} done; when all shards are done: wallimpact-dem merge --out {} <the {} journals>",
+            shard.k,
+            shard.n,
+            a.out.display(),
+            shard.n
+        );
+        return Ok(());
+    }
+    let table = sweep::to_table(&spec, &report.results, &command_line(), None)?;
+    write_table(&table, &a.out, &a.csv)
+}
+
+fn write_table(table: &wallimpact::model::table::Table, out: &std::path::Path, csv: &Option<std::path::PathBuf>) -> Result<(), String> {
+    table.write_json(out).map_err(|e| e.to_string())?;
+    eprintln!("wrote {}", out.display());
+    if let Some(c) = csv {
+        table.write_csv(c).map_err(|e| e.to_string())?;
+        eprintln!("wrote {}", c.display());
+    }
+    Ok(())
+}
+
+fn merge_cmd(a: &MergeArgs) -> Result<(), String> {
+    let paths: Vec<&std::path::Path> = a.journals.iter().map(|p| p.as_path()).collect();
+    let (spec, results) = wallimpact::sweep::merge_journals(&paths)?;
+    let notes = format!("merged from {} shard journals", paths.len());
+    let table = wallimpact::sweep::to_table(&spec, &results, &command_line(), Some(notes))?;
+    write_table(&table, &a.out, &a.csv)
 }
 
 #[derive(Args, Debug)]
@@ -96,13 +305,7 @@ struct RunArgs {
 }
 
 fn build_config(a: &RunArgs) -> Result<ImpactConfig, String> {
-    let mut params = match &a.params {
-        Some(path) => {
-            let text = std::fs::read_to_string(path).map_err(|e| format!("cannot read {}: {e}", path.display()))?;
-            serde_json::from_str::<ParamSet>(&text).map_err(|e| format!("bad parameter file {}: {e}", path.display()))?
-        }
-        None => ParamSet::preset(&a.preset).map_err(|e| e.to_string())?,
-    };
+    let mut params = load_params(&a.preset, &a.params)?;
     if let Some(mu) = a.friction {
         params.friction = mu;
     }
@@ -126,13 +329,7 @@ fn build_config(a: &RunArgs) -> Result<ImpactConfig, String> {
         Some(c) => Some(params.api_count_for_coverage(c)),
         None => a.apis,
     };
-    let readings_after_off_s = a
-        .readings_us
-        .split(',')
-        .map(str::trim)
-        .filter(|s| !s.is_empty())
-        .map(|s| s.parse::<f64>().map(|x| x * 1e-6).map_err(|e| format!("bad --readings-us entry `{s}`: {e}")))
-        .collect::<Result<Vec<_>, _>>()?;
+    let readings_after_off_s = parse_readings_us(&a.readings_us)?;
     let settings = DemSettings {
         settle_s: a.settle_us * 1e-6,
         dt_safety: a.dt_safety,
@@ -213,6 +410,8 @@ fn main() -> ExitCode {
     let cli = Cli::parse();
     let result = match &cli.command {
         Commands::Run(a) => run(a),
+        Commands::Sweep(a) => sweep_cmd(a),
+        Commands::Merge(a) => merge_cmd(a),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,

@@ -6,7 +6,11 @@
 //! ([`dem_runner`] is the DEM one). That keeps the resumable, sharded bookkeeping testable
 //! on its own and the DEM engine free of any sweep logic.
 
+pub mod axis;
+pub mod dem_runner;
 pub mod journal;
+
+pub use dem_runner::{dem_runner, to_table};
 
 use serde::{Deserialize, Serialize};
 use std::collections::BTreeMap;

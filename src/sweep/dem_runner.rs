@@ -1,0 +1,94 @@
+//! The glue between a sweep job and the DEM engine, and from sweep results to a table.
+
+use super::{aggregate, Job, JobResult, SweepSpec};
+use crate::dem::{self, DemSettings, ImpactConfig, WallKind};
+use crate::model::table::{utc_now_iso8601, Axes, Generator, PointValues, Table, TableBuilder, TableMeta};
+use std::collections::BTreeMap;
+
+/// The generator version tables record (the crate version).
+pub fn generator_version() -> String {
+    env!("CARGO_PKG_VERSION").to_string()
+}
+
+/// The DEM impact of one job.
+pub fn impact_config(spec: &SweepSpec, job: &Job) -> Result<ImpactConfig, String> {
+    let wall: WallKind = spec.wall.parse()?;
+    let settings: DemSettings =
+        serde_json::from_value(spec.dem_settings.clone()).map_err(|e| format!("sweep DEM settings: {e}"))?;
+    Ok(ImpactConfig {
+        params: spec.params.clone(),
+        speed_m_s: job.speed_m_s,
+        angle_rad: job.angle_rad,
+        spin_y_rad_s: job.spin_y_rad_s,
+        spin_par_rad_s: spec.spin_par_rad_s,
+        spin_per_rad_s: spec.spin_per_rad_s,
+        wall,
+        api_count: spec.api_count,
+        seed: job.seed,
+        settings,
+    })
+}
+
+/// A runner for [`super::run`] that simulates each job with the DEM engine.
+pub fn dem_runner(spec: &SweepSpec) -> impl Fn(&Job) -> Result<JobResult, String> + Sync + '_ {
+    move |job: &Job| {
+        let cfg = impact_config(spec, job)?;
+        let out = dem::simulate(&cfg).map_err(|e| e.to_string())?;
+        let mut outcome = serde_json::to_value(&out).map_err(|e| e.to_string())?;
+        // Keep the journal a function of the spec alone (wall time is in the progress bar).
+        if let Some(o) = outcome.as_object_mut() {
+            o.remove("wall_time_s");
+        }
+        Ok(JobResult {
+            detached_fraction: out.detached_fraction,
+            north_fraction: out.north_fraction,
+            south_fraction: out.south_fraction,
+            deposited_fraction: out.deposited_fraction,
+            restitution_normal: out.restitution_normal,
+            restitution_tangential: out.restitution_tangential,
+            outcome,
+        })
+    }
+}
+
+/// A table from a complete sweep: the boundary rows speed 0 and angle 0 (η = 0) are added
+/// in front of the swept axes; every other node is the mean over the orientation seeds.
+pub fn to_table(spec: &SweepSpec, results: &BTreeMap<usize, JobResult>, command_line: &str, notes: Option<String>) -> Result<Table, String> {
+    let stats = aggregate(spec, results)?;
+    let mut speeds = vec![0.0];
+    speeds.extend(&spec.speeds_m_s);
+    let mut angles = vec![0.0];
+    angles.extend(&spec.angles_rad);
+    let axes = Axes { speed_m_s: speeds, angle_rad: angles, spin_y_rad_s: spec.spins_y_rad_s.clone() };
+    let mut settings = spec.dem_settings.clone();
+    if let Some(o) = settings.as_object_mut() {
+        o.insert("spin_par_rad_s".into(), spec.spin_par_rad_s.into());
+        o.insert("spin_per_rad_s".into(), spec.spin_per_rad_s.into());
+        o.insert("api_count".into(), spec.api_count.unwrap_or(spec.params.api_count).into());
+    }
+    let meta = TableMeta {
+        generator: Generator { name: "wallimpact-dem".into(), version: spec.generator_version.clone(), command_line: command_line.into() },
+        created_utc: utc_now_iso8601(),
+        params: spec.params.clone(),
+        wall: spec.wall.clone(),
+        dem_settings: settings,
+        orientation_seeds: spec.seeds.clone(),
+        notes,
+    };
+    let mut b = TableBuilder::new(axes, meta).map_err(|e| e.to_string())?;
+    let [_, na, nw, _] = spec.grid_shape();
+    for (p, s) in stats.iter().enumerate() {
+        let (i_s, i_a, i_w) = (p / (na * nw), (p / nw) % na, p % nw);
+        let v = PointValues {
+            detached_fraction: s.detached_fraction,
+            north_fraction: s.north_fraction,
+            south_fraction: s.south_fraction,
+            deposited_fraction: s.deposited_fraction,
+            detached_spread: s.detached_spread,
+            restitution_normal: s.restitution_normal,
+            restitution_tangential: s.restitution_tangential,
+        };
+        b.set(i_s + 1, i_a + 1, i_w, v).map_err(|e| e.to_string())?;
+    }
+    b.finish().map_err(|e| e.to_string())
+}

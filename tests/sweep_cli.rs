@@ -1,0 +1,93 @@
+//! `wallimpact-dem sweep` / `merge` end to end on a small grid: a sharded sweep merged gives
+//! the unsharded table, a killed sweep resumes without redoing finished impacts, and a
+//! journal from other arguments is refused.
+
+use std::path::{Path, PathBuf};
+use std::process::Command;
+use wallimpact::model::table::Table;
+
+fn bin() -> Command {
+    Command::new(env!("CARGO_BIN_EXE_wallimpact-dem"))
+}
+
+fn tmpdir(name: &str) -> PathBuf {
+    let d = std::env::temp_dir().join(format!("wallimpact-sweep-cli-{}-{name}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&d);
+    std::fs::create_dir_all(&d).unwrap();
+    d
+}
+
+const GRID: [&str; 12] = [
+    "--speeds", "2,6", "--angles-deg", "20,90", "--spins-y", "-5e4,0", "--apis", "120", "--seeds", "1,2", "--threads", "2",
+];
+
+fn sweep(out: &Path, extra: &[&str]) -> std::process::Output {
+    let o = bin().arg("sweep").args(GRID).arg("--quiet").arg("--out").arg(out).args(extra).output().unwrap();
+    o
+}
+
+fn values(t: &Table) -> String {
+    // Everything but creation time and the command line (which names different files).
+    let mut v: serde_json::Value = serde_json::from_slice(&t.to_json_vec()).unwrap();
+    let o = v.as_object_mut().unwrap();
+    o.remove("created_utc");
+    o.remove("generator");
+    o.remove("notes");
+    v.to_string()
+}
+
+#[test]
+fn shards_merge_to_the_unsharded_table_and_sweeps_resume() {
+    let d = tmpdir("shards");
+    let whole = d.join("whole.json");
+    let o = sweep(&whole, &[]);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let t_whole = Table::load(&whole).unwrap();
+    assert!(t_whole.generator().command_line.contains("sweep"));
+
+    let part = d.join("part.json");
+    let mut journals = Vec::new();
+    for k in 1..=3 {
+        let o = sweep(&part, &["--shard", &format!("{k}/3")]);
+        assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+        assert!(!part.exists(), "a shard must not write the table");
+        journals.push(d.join(format!("part.json.shard-{k}-of-3.journal.jsonl")));
+    }
+    // Two of three shards: refused, naming what is missing.
+    let o = bin().args(["merge", "--out"]).arg(&part).args(&journals[..2]).output().unwrap();
+    assert!(!o.status.success() && String::from_utf8_lossy(&o.stderr).contains("missing"));
+    let o = bin().args(["merge", "--out"]).arg(&part).args(&journals).output().unwrap();
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    assert_eq!(values(&Table::load(&part).unwrap()), values(&t_whole), "merged shards differ from the unsharded sweep");
+
+    // Kill simulation: cut the journal mid-line, drop the table, rerun: only the cut job runs.
+    let journal = d.join("whole.json.journal.jsonl");
+    let text = std::fs::read_to_string(&journal).unwrap();
+    std::fs::write(&journal, &text[..text.len() - 20]).unwrap();
+    std::fs::remove_file(&whole).unwrap();
+    let o = sweep(&whole, &[]);
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert!(o.status.success(), "{err}");
+    assert!(err.contains("15 resumed") && err.contains("1 run now"), "{err}");
+    assert_eq!(values(&Table::load(&whole).unwrap()), values(&t_whole));
+
+    // Other arguments against the same journal: refused with what to do.
+    let o = bin()
+        .arg("sweep")
+        .args(GRID)
+        .args(["--quiet", "--settle-us", "3", "--out"])
+        .arg(&whole)
+        .output()
+        .unwrap();
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert!(!o.status.success() && err.contains("different sweep"), "{err}");
+}
+
+#[test]
+fn bad_arguments_say_what_is_wrong() {
+    let d = tmpdir("bad");
+    let o = bin().args(["sweep", "--speeds", "3,2", "--out"]).arg(d.join("x.json")).output().unwrap();
+    assert!(!o.status.success() && String::from_utf8_lossy(&o.stderr).contains("strictly increasing"));
+    let o = bin().args(["sweep", "--shard", "4/3", "--out"]).arg(d.join("x.json")).output().unwrap();
+    assert!(!o.status.success() && String::from_utf8_lossy(&o.stderr).contains("K <= N"));
+}
