@@ -15,4 +15,5 @@ pub mod frame;
 pub mod model;
 pub mod params;
 pub mod physics;
+pub mod report;
 pub mod sweep;
