@@ -33,6 +33,35 @@ enum Commands {
     ///
     /// Example: wallimpact-dem merge --out table.json table.json.shard-*-of-8.journal.jsonl
     Merge(MergeArgs),
+    /// Measure each model against DEM at points NOT on the table grids, with its cost per call.
+    ///
+    /// For each table: cell midpoints and random points (fixed seed) are simulated with the
+    /// DEM under the table's own parameters, wall, settings and orientation seeds (cached in
+    /// --cache, so a rerun redoes nothing); closed form, table and a coarsened table are
+    /// evaluated there. Prints a markdown table (mean / p95 / max |Δη| by speed band).
+    Accuracy(AccuracyArgs),
+}
+
+#[derive(Args, Debug)]
+struct AccuracyArgs {
+    /// Tables to check (comma list of files).
+    #[arg(long, default_value = "tables/table1-elastic.json,tables/table1-sticky.json,tables/tong2015-elastic.json")]
+    tables: String,
+    /// Cell midpoints per table [count].
+    #[arg(long, default_value_t = 60)]
+    midpoints: usize,
+    /// Uniformly random points per table [count].
+    #[arg(long, default_value_t = 60)]
+    random: usize,
+    /// Seed of the point placement.
+    #[arg(long, default_value_t = 7)]
+    seed: u64,
+    /// Cache of DEM reference results (JSON lines).
+    #[arg(long, default_value = "target/accuracy-cache.jsonl")]
+    cache: std::path::PathBuf,
+    /// No progress bar.
+    #[arg(long)]
+    quiet: bool,
 }
 
 #[derive(Args, Debug)]
@@ -220,6 +249,22 @@ fn write_table(table: &wallimpact::model::table::Table, out: &std::path::Path, c
         table.write_csv(c).map_err(|e| e.to_string())?;
         eprintln!("wrote {}", c.display());
     }
+    Ok(())
+}
+
+fn accuracy_cmd(a: &AccuracyArgs) -> Result<(), String> {
+    use wallimpact::report::accuracy;
+    let opts = accuracy::AccuracyOptions {
+        tables: a.tables.split(',').map(str::trim).filter(|s| !s.is_empty()).map(Into::into).collect(),
+        midpoints: a.midpoints,
+        random: a.random,
+        seed: a.seed,
+        cache: a.cache.clone(),
+        progress: !a.quiet,
+    };
+    let rows = accuracy::run(&opts)?;
+    println!("<!-- printed by: {} -->", command_line());
+    print!("{}", accuracy::markdown(&rows));
     Ok(())
 }
 
@@ -412,6 +457,7 @@ fn main() -> ExitCode {
         Commands::Run(a) => run(a),
         Commands::Sweep(a) => sweep_cmd(a),
         Commands::Merge(a) => merge_cmd(a),
+        Commands::Accuracy(a) => accuracy_cmd(a),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,

@@ -1,4 +1,5 @@
 //! Reports made from tables and DEM runs: figures (plotters) and accuracy / cost-vs-error
 //! tables. Used by the `wallimpact-dem` binary only; nothing here is on the per-call path.
 
+pub mod accuracy;
 pub mod figures;

@@ -1,0 +1,346 @@
+//! Accuracy of the models against DEM at points that are NOT on a table grid, beside the
+//! cost of each model per call (DESIGN §7: "time per call against error").
+//!
+//! For each table: reference points (cell midpoints and uniformly random points, from a fixed
+//! seed) are simulated with the DEM under exactly the table's own parameters, wall, DEM
+//! settings and orientation seeds; every model is evaluated at the same points. DEM results
+//! are cached in a JSON-lines file so that a rerun (or a killed run) redoes nothing.
+
+use crate::dem::{self, DemSettings, ImpactConfig, WallKind};
+use crate::model::closed_form::ClosedForm;
+use crate::model::table::{Axes, Generator, Table, TableBuilder, TableMeta, TableModel};
+use crate::model::{DetachmentModel, Impact};
+use serde::{Deserialize, Serialize};
+use std::collections::BTreeMap;
+use std::io::{BufRead, Write};
+use std::path::{Path, PathBuf};
+
+/// One off-grid reference impact and its DEM answer (mean over the table's seeds).
+#[derive(Debug, Clone, Serialize, Deserialize, PartialEq)]
+pub struct Reference {
+    pub kind: String,
+    pub speed_m_s: f64,
+    pub angle_rad: f64,
+    pub spin_y_rad_s: f64,
+    pub detached_fraction: f64,
+}
+
+#[derive(Debug, Clone, Serialize, Deserialize)]
+struct CacheLine {
+    table_checksum: String,
+    index: usize,
+    reference: Reference,
+}
+
+/// SplitMix64: small, deterministic, good enough to place points.
+struct Rng(u64);
+impl Rng {
+    fn next_f64(&mut self) -> f64 {
+        self.0 = self.0.wrapping_add(0x9e37_79b9_7f4a_7c15);
+        let mut z = self.0;
+        z = (z ^ (z >> 30)).wrapping_mul(0xbf58_476d_1ce4_e5b9);
+        z = (z ^ (z >> 27)).wrapping_mul(0x94d0_49bb_1331_11eb);
+        z ^= z >> 31;
+        (z >> 11) as f64 / (1u64 << 53) as f64
+    }
+    fn index(&mut self, n: usize) -> usize {
+        ((self.next_f64() * n as f64) as usize).min(n - 1)
+    }
+}
+
+/// Off-grid points inside the swept part of a table (boundary rows excluded): `n_mid` cell
+/// midpoints (midway between neighbouring nodes on all three axes) and `n_random` uniform
+/// points. Deterministic for a seed.
+pub fn reference_points(table: &Table, n_mid: usize, n_random: usize, seed: u64) -> Vec<(String, f64, f64, f64)> {
+    let (s, a, w) = (table.speed_m_s(), table.angle_rad(), table.spin_y_rad_s());
+    // Swept part: skip the speed-0 and angle-0 boundary nodes.
+    let (s, a) = (&s[1..], &a[1..]);
+    let mut rng = Rng(seed);
+    let mid = |v: &[f64], rng: &mut Rng| {
+        if v.len() < 2 {
+            v[0]
+        } else {
+            let i = rng.index(v.len() - 1);
+            0.5 * (v[i] + v[i + 1])
+        }
+    };
+    let mut pts = Vec::new();
+    for _ in 0..n_mid {
+        pts.push(("midpoint".to_string(), mid(s, &mut rng), mid(a, &mut rng), mid(w, &mut rng)));
+    }
+    let span = |v: &[f64], u: f64| v[0] + u * (v[v.len() - 1] - v[0]);
+    for _ in 0..n_random {
+        let (u1, u2, u3) = (rng.next_f64(), rng.next_f64(), rng.next_f64());
+        pts.push(("random".to_string(), span(s, u1), span(a, u2), span(w, u3)));
+    }
+    pts
+}
+
+/// The DEM answer at the points, with the table's own physics; cached in `cache`.
+pub fn dem_references(
+    table: &Table,
+    points: &[(String, f64, f64, f64)],
+    cache: &Path,
+    progress: bool,
+) -> Result<Vec<Reference>, String> {
+    use rayon::prelude::*;
+    let key = table.checksum().to_string();
+    let mut done: BTreeMap<usize, Reference> = BTreeMap::new();
+    if let Ok(f) = std::fs::File::open(cache) {
+        for line in std::io::BufReader::new(f).lines().map_while(Result::ok) {
+            if let Ok(c) = serde_json::from_str::<CacheLine>(&line) {
+                if c.table_checksum == key && c.index < points.len() && c.reference.speed_m_s == points[c.index].1 {
+                    done.insert(c.index, c.reference);
+                }
+            }
+        }
+    }
+    let wall: WallKind = table.wall().parse()?;
+    let settings: DemSettings =
+        serde_json::from_value(table.dem_settings().clone()).map_err(|e| format!("table DEM settings: {e}"))?;
+    let extra = table.dem_settings();
+    let api_count = extra.get("api_count").and_then(|v| v.as_u64()).map(|n| n as u32);
+    let spin_par = extra.get("spin_par_rad_s").and_then(|v| v.as_f64()).unwrap_or(0.0);
+    let spin_per = extra.get("spin_per_rad_s").and_then(|v| v.as_f64()).unwrap_or(0.0);
+    let seeds = table.orientation_seeds().to_vec();
+    let todo: Vec<usize> = (0..points.len()).filter(|i| !done.contains_key(i)).collect();
+    let bar = if progress {
+        let b = indicatif::ProgressBar::new((todo.len() * seeds.len()) as u64);
+        b.set_style(
+            indicatif::ProgressStyle::with_template("{prefix} [{elapsed_precise}] {wide_bar} {pos}/{len} DEM impacts  ETA {eta}")
+                .unwrap(),
+        );
+        b.set_prefix(format!("accuracy {}", table.source().map(|p| p.display().to_string()).unwrap_or_default()));
+        b
+    } else {
+        indicatif::ProgressBar::hidden()
+    };
+    let file = std::fs::OpenOptions::new().create(true).append(true).open(cache).map_err(|e| format!("{}: {e}", cache.display()))?;
+    let file = std::sync::Mutex::new(file);
+    let fresh: Vec<Result<(usize, Reference), String>> = todo
+        .par_iter()
+        .map(|&i| {
+            let (kind, v, th, w) = points[i].clone();
+            let mut sum = 0.0;
+            for &seed in &seeds {
+                let cfg = ImpactConfig {
+                    params: table.params().clone(),
+                    speed_m_s: v,
+                    angle_rad: th,
+                    spin_y_rad_s: w,
+                    spin_par_rad_s: spin_par,
+                    spin_per_rad_s: spin_per,
+                    wall,
+                    api_count,
+                    seed,
+                    settings: settings.clone(),
+                };
+                sum += dem::simulate(&cfg).map_err(|e| e.to_string())?.detached_fraction;
+                bar.inc(1);
+            }
+            let r = Reference { kind, speed_m_s: v, angle_rad: th, spin_y_rad_s: w, detached_fraction: sum / seeds.len() as f64 };
+            let line = serde_json::to_string(&CacheLine { table_checksum: key.clone(), index: i, reference: r.clone() }).unwrap();
+            let mut f = file.lock().unwrap();
+            writeln!(f, "{line}").map_err(|e| e.to_string())?;
+            Ok((i, r))
+        })
+        .collect();
+    bar.finish_and_clear();
+    for r in fresh {
+        let (i, r) = r?;
+        done.insert(i, r);
+    }
+    Ok((0..points.len()).map(|i| done[&i].clone()).collect())
+}
+
+/// |Δη| statistics of one model over a set of references.
+#[derive(Debug, Clone, Copy, Default, PartialEq)]
+pub struct ErrorStats {
+    pub n: usize,
+    pub mean: f64,
+    pub p95: f64,
+    pub max: f64,
+}
+
+pub fn error_stats(errors: &[f64]) -> ErrorStats {
+    if errors.is_empty() {
+        return ErrorStats::default();
+    }
+    let mut e: Vec<f64> = errors.to_vec();
+    e.sort_by(|a, b| a.total_cmp(b));
+    let p95 = e[((0.95 * (e.len() - 1) as f64).round() as usize).min(e.len() - 1)];
+    ErrorStats { n: e.len(), mean: e.iter().sum::<f64>() / e.len() as f64, p95, max: e[e.len() - 1] }
+}
+
+/// Cost per call [ns] of a model over the given impacts: the median of 7 timed passes of
+/// enough repetitions to take ~20 ms each (a measurement command, not a test assertion).
+pub fn cost_per_call_ns(model: &dyn DetachmentModel, impacts: &[Impact]) -> f64 {
+    let reps = (200_000 / impacts.len().max(1)).max(1);
+    let mut samples = Vec::new();
+    for _ in 0..7 {
+        let t = std::time::Instant::now();
+        let mut acc = 0.0;
+        for _ in 0..reps {
+            for i in impacts {
+                let i = std::hint::black_box(i);
+                if i.validate().is_ok() {
+                    acc += model.evaluate(i).detachment.fraction;
+                }
+            }
+        }
+        std::hint::black_box(acc);
+        samples.push(t.elapsed().as_secs_f64() * 1e9 / (reps * impacts.len()) as f64);
+    }
+    samples.sort_by(|a, b| a.total_cmp(b));
+    samples[3]
+}
+
+/// A coarser table: every other swept speed and angle node (the boundary rows and the last
+/// node kept), all spin nodes. For measuring what grid density buys.
+pub fn coarsen(table: &Table) -> Result<Table, String> {
+    let pick = |v: &[f64]| -> Vec<usize> {
+        let mut idx = vec![0];
+        idx.extend((1..v.len()).filter(|i| (i - 1) % 2 == 0 || *i == v.len() - 1));
+        idx
+    };
+    let (is, ia) = (pick(table.speed_m_s()), pick(table.angle_rad()));
+    let nw = table.spin_y_rad_s().len();
+    let axes = Axes {
+        speed_m_s: is.iter().map(|&i| table.speed_m_s()[i]).collect(),
+        angle_rad: ia.iter().map(|&i| table.angle_rad()[i]).collect(),
+        spin_y_rad_s: table.spin_y_rad_s().to_vec(),
+    };
+    let g = table.generator();
+    let meta = TableMeta {
+        generator: Generator { name: g.name.clone(), version: g.version.clone(), command_line: format!("coarsened from: {}", g.command_line) },
+        created_utc: table.created_utc().to_string(),
+        params: table.params().clone(),
+        wall: table.wall().to_string(),
+        dem_settings: table.dem_settings().clone(),
+        orientation_seeds: table.orientation_seeds().to_vec(),
+        notes: Some("every other speed and angle node of the source table".into()),
+    };
+    let mut b = TableBuilder::new(axes, meta).map_err(|e| e.to_string())?;
+    for (js, &i_s) in is.iter().enumerate().skip(1) {
+        for (ja, &i_a) in ia.iter().enumerate().skip(1) {
+            for w in 0..nw {
+                let v = table.values_at(i_s, i_a, w).ok_or("coarsen: node outside the table")?;
+                b.set(js, ja, w, v).map_err(|e| e.to_string())?;
+            }
+        }
+    }
+    b.finish().map_err(|e| e.to_string())
+}
+
+/// One row of the report: a model variant on one table's references.
+#[derive(Debug, Clone)]
+pub struct Row {
+    pub table: String,
+    pub model: String,
+    pub cost_ns: f64,
+    pub low: ErrorStats,
+    pub high: ErrorStats,
+    pub all: ErrorStats,
+}
+
+/// Speed band boundary of the report [m/s] (the closed form claims validity above ~7 m/s).
+pub const BAND_M_S: f64 = 7.0;
+
+pub fn evaluate_rows(table_name: &str, refs: &[Reference], variants: &[(String, &dyn DetachmentModel)]) -> Vec<Row> {
+    let impacts: Vec<Impact> =
+        refs.iter().map(|r| Impact { speed_m_s: r.speed_m_s, angle_rad: r.angle_rad, spin_y_rad_s: r.spin_y_rad_s }).collect();
+    variants
+        .iter()
+        .map(|(name, m)| {
+            let err: Vec<(f64, f64)> = refs
+                .iter()
+                .zip(&impacts)
+                .map(|(r, i)| (r.speed_m_s, (m.evaluate(i).detachment.fraction - r.detached_fraction).abs()))
+                .collect();
+            let band = |f: &dyn Fn(f64) -> bool| error_stats(&err.iter().filter(|e| f(e.0)).map(|e| e.1).collect::<Vec<_>>());
+            Row {
+                table: table_name.to_string(),
+                model: name.clone(),
+                cost_ns: cost_per_call_ns(*m, &impacts),
+                low: band(&|v| v < BAND_M_S),
+                high: band(&|v| v >= BAND_M_S),
+                all: band(&|_| true),
+            }
+        })
+        .collect()
+}
+
+/// Options of the `accuracy` command.
+pub struct AccuracyOptions {
+    pub tables: Vec<PathBuf>,
+    pub midpoints: usize,
+    pub random: usize,
+    pub seed: u64,
+    pub cache: PathBuf,
+    pub progress: bool,
+}
+
+/// Run everything and return the rows (one per table × model variant).
+pub fn run(opts: &AccuracyOptions) -> Result<Vec<Row>, String> {
+    let mut rows = Vec::new();
+    for path in &opts.tables {
+        let table = Table::load(path).map_err(|e| e.to_string())?;
+        let name = path.file_name().map(|n| n.to_string_lossy().to_string()).unwrap_or_default();
+        let pts = reference_points(&table, opts.midpoints, opts.random, opts.seed);
+        let refs = dem_references(&table, &pts, &opts.cache, opts.progress)?;
+        let closed = ClosedForm::new(table.params().clone()).map_err(|e| e.to_string())?;
+        let full = TableModel::new(table.clone());
+        let coarse = TableModel::new(coarsen(&table)?);
+        let variants: Vec<(String, &dyn DetachmentModel)> = vec![
+            (format!("closed form ({})", table.params().name), &closed),
+            (format!("table {name}"), &full),
+            (format!("table {name}, coarsened ×2"), &coarse),
+        ];
+        rows.extend(evaluate_rows(&name, &refs, &variants));
+    }
+    Ok(rows)
+}
+
+/// The rows as a markdown table.
+pub fn markdown(rows: &[Row]) -> String {
+    let mut s = String::from(
+        "| table (DEM reference) | model | cost/call [ns] | n | mean abs err, v < 7 m/s | max, v < 7 | mean, v ≥ 7 m/s | max, v ≥ 7 | mean (all) | p95 (all) | max (all) |\n\
+         |---|---|---|---|---|---|---|---|---|---|---|\n",
+    );
+    for r in rows {
+        s.push_str(&format!(
+            "| {} | {} | {:.1} | {} | {:.3} | {:.3} | {:.3} | {:.3} | {:.3} | {:.3} | {:.3} |\n",
+            r.table, r.model, r.cost_ns, r.all.n, r.low.mean, r.low.max, r.high.mean, r.high.max, r.all.mean, r.all.p95, r.all.max
+        ));
+    }
+    s
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::model::table::synthetic::synthetic_table;
+
+    #[test]
+    fn points_are_off_grid_and_deterministic() {
+        let t = synthetic_table(Axes::paper_default());
+        let p = reference_points(&t, 20, 20, 3);
+        assert_eq!(p, reference_points(&t, 20, 20, 3));
+        for (_, v, a, w) in &p {
+            let on = |x: f64, ax: &[f64]| ax.iter().any(|n| (n - x).abs() < 1e-9);
+            assert!(!(on(*v, t.speed_m_s()) && on(*a, t.angle_rad()) && on(*w, t.spin_y_rad_s())), "{v} {a} {w}");
+            assert!((1.0..=20.0).contains(v) && *a >= 5f64.to_radians() - 1e-12);
+        }
+    }
+
+    #[test]
+    fn stats_and_coarsening() {
+        let s = error_stats(&[0.1, 0.3, 0.2]);
+        assert!((s.mean - 0.2).abs() < 1e-15 && s.max == 0.3 && s.n == 3);
+        let t = synthetic_table(Axes::paper_default());
+        let c = coarsen(&t).unwrap();
+        assert_eq!(c.speed_m_s(), &[0.0, 1.0, 3.0, 5.0, 7.0, 9.0, 11.0, 13.0, 15.0, 17.0, 19.0, 20.0]);
+        // Coarse nodes carry the source's values exactly.
+        assert_eq!(c.values_at(2, 1, 0), t.values_at(3, 1, 0));
+    }
+}
