@@ -2,9 +2,10 @@
 //! table ≤ 15 ns, batch ≤ 5 ns per impact). Run: `cargo bench --bench per_call`.
 //! The inputs cycle through 1024 pre-generated impacts so that nothing is constant-folded.
 
-use criterion::{black_box, criterion_group, criterion_main, BatchSize, Criterion, Throughput};
+use criterion::{black_box, criterion_group, criterion_main, Criterion, Throughput};
 use wallimpact::ffi;
 use wallimpact::model::closed_form::ClosedForm;
+use wallimpact::model::table::{synthetic::synthetic_table, Axes, TableModel};
 use wallimpact::model::{DetachmentModel, Impact};
 
 const N: usize = 1024;
@@ -57,17 +58,52 @@ fn bench(c: &mut Criterion) {
     g.throughput(Throughput::Elements(N as u64));
     let mut outv = vec![0.0; N];
     g.bench_function("c_abi_batch_1024", |b| {
-        b.iter_batched_ref(
-            || (),
-            |_| unsafe {
-                ffi::wi_detachment_fraction_batch(m, N, v.as_ptr(), a.as_ptr(), w.as_ptr(), outv.as_mut_ptr());
-                black_box(outv[7])
-            },
-            BatchSize::SmallInput,
-        )
+        b.iter(|| unsafe {
+            ffi::wi_detachment_fraction_batch(m, N, v.as_ptr(), a.as_ptr(), w.as_ptr(), outv.as_mut_ptr());
+            black_box(outv[7])
+        })
     });
     g.finish();
     unsafe { ffi::wi_model_free(m) };
+
+    // Table model on the paper's grid shape (21 × 9 × 5 nodes). Interpolation cost does not
+    // depend on the values, so the synthetic fixture stands in for a DEM table here.
+    let table = synthetic_table(Axes::paper_default());
+    let path = std::env::temp_dir().join(format!("wallimpact-bench-{}.json", std::process::id()));
+    table.write_json(&path).unwrap();
+    let tm = TableModel::new(table);
+    let mut g = c.benchmark_group("table");
+    g.throughput(Throughput::Elements(1));
+    g.bench_function("rust_fraction", |b| {
+        b.iter(|| {
+            i = (i + 1) & (N - 1);
+            let imp = Impact { speed_m_s: v[i], angle_rad: a[i], spin_y_rad_s: w[i] };
+            black_box(imp.validate().is_ok());
+            black_box(tm.fraction(black_box(&imp)).0)
+        })
+    });
+    let cpath = std::ffi::CString::new(path.to_str().unwrap()).unwrap();
+    let mt = unsafe { ffi::wi_model_from_table(cpath.as_ptr()) };
+    assert!(!mt.is_null());
+    g.bench_function("c_abi_single", |b| {
+        b.iter(|| {
+            i = (i + 1) & (N - 1);
+            unsafe { ffi::wi_detachment_fraction(black_box(mt), v[i], a[i], w[i], &mut out) };
+            black_box(out)
+        })
+    });
+    g.finish();
+    let mut g = c.benchmark_group("table_batch");
+    g.throughput(Throughput::Elements(N as u64));
+    g.bench_function("c_abi_batch_1024", |b| {
+        b.iter(|| unsafe {
+            ffi::wi_detachment_fraction_batch(mt, N, v.as_ptr(), a.as_ptr(), w.as_ptr(), outv.as_mut_ptr());
+            black_box(outv[7])
+        })
+    });
+    g.finish();
+    unsafe { ffi::wi_model_free(mt) };
+    let _ = std::fs::remove_file(&path);
 }
 
 criterion_group!(benches, bench);

@@ -39,6 +39,14 @@ impl WiModel {
             ModelKind::Table(m) => m.evaluate(impact),
         }
     }
+
+    #[inline]
+    fn fraction(&self, impact: &Impact) -> (f64, bool) {
+        match &self.kind {
+            ModelKind::ClosedForm(m) => DetachmentModel::fraction(m, impact),
+            ModelKind::Table(m) => m.fraction(impact),
+        }
+    }
 }
 
 /// A wall impact in the frame of the wall (DESIGN section 2): the wall is z = 0, its normal +z
@@ -224,9 +232,13 @@ pub unsafe extern "C" fn wi_detachment_fraction(
             Ok(i) => i,
             Err(s) => return s,
         };
-        let e = m.evaluate(&impact);
-        *out = e.detachment.fraction;
-        status_of(&e)
+        let (fraction, clamped) = m.fraction(&impact);
+        *out = fraction;
+        if clamped {
+            WI_CLAMPED
+        } else {
+            WI_OK
+        }
     })
 }
 
@@ -326,9 +338,9 @@ fn batch<M: DetachmentModel>(model: &M, speed: &[f64], angle: &[f64], spin: Opti
         let impact = Impact { speed_m_s: speed[i], angle_rad: angle[i], spin_y_rad_s: spin.map_or(0.0, |s| s[i]) };
         match impact.validate() {
             Ok(()) => {
-                let e = model.evaluate(&impact);
-                any_clamped |= e.clamped;
-                out[i] = e.detachment.fraction;
+                let (fraction, clamped) = model.fraction(&impact);
+                any_clamped |= clamped;
+                out[i] = fraction;
             }
             Err(err) => {
                 out[i] = 0.0;

@@ -228,6 +228,11 @@ impl ClosedForm {
 
 impl DetachmentModel for ClosedForm {
     #[inline]
+    fn fraction(&self, impact: &Impact) -> (f64, bool) {
+        (ClosedForm::fraction(self, impact.speed_m_s, impact.angle_rad), false)
+    }
+
+    #[inline]
     fn evaluate(&self, impact: &Impact) -> Evaluation {
         Evaluation { detachment: self.detachment(impact.speed_m_s, impact.angle_rad), clamped: false }
     }

@@ -97,6 +97,13 @@ impl Impact {
 /// for one.
 pub trait DetachmentModel: Send + Sync {
     fn evaluate(&self, impact: &Impact) -> Evaluation;
+    /// η alone and whether the impact was clamped; models override it with a leaner path
+    /// that must give exactly `evaluate(impact).detachment.fraction`.
+    #[inline]
+    fn fraction(&self, impact: &Impact) -> (f64, bool) {
+        let e = self.evaluate(impact);
+        (e.detachment.fraction, e.clamped)
+    }
     /// A one-paragraph human description: which model, which parameters or table.
     fn describe(&self) -> String;
 }

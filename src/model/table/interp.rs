@@ -144,6 +144,8 @@ pub struct TableModel {
     spin: Axis,
     /// Per node, interleaved for one load per corner: [detached, north, south, deposited].
     values: Box<[[f64; 4]]>,
+    /// Per node, η alone: the C ABI's single-value call touches 8 doubles, not 32.
+    fraction: Box<[f64]>,
     spread: Box<[f64]>,
     /// Per node [e_n, e_t], NaN where undefined (never used in arithmetic: see `rebound`).
     rebound: Box<[[f64; 2]]>,
@@ -170,7 +172,8 @@ impl TableModel {
             .map(|k| [d.restitution_normal[k].unwrap_or(f64::NAN), d.restitution_tangential[k].unwrap_or(f64::NAN)])
             .collect();
         let spread = d.detached_spread.clone().into_boxed_slice();
-        TableModel { speed, angle, spin, values, spread, rebound, bracketing, table }
+        let fraction = d.detached_fraction.clone().into_boxed_slice();
+        TableModel { speed, angle, spin, values, fraction, spread, rebound, bracketing, table }
     }
 
     /// Load a table file and build its model (errors as [`Table::load`]).
@@ -239,6 +242,16 @@ impl TableModel {
 }
 
 impl DetachmentModel for TableModel {
+    /// η alone, bit-identical to `evaluate(..).detachment.fraction` (same lerp order).
+    #[inline]
+    fn fraction(&self, impact: &Impact) -> (f64, bool) {
+        let (b, [ts, ta, tw], [ds, da, dw], clamped) = self.corners(impact);
+        let v = &self.fraction;
+        let a0 = lerp(lerp(v[b], v[b + dw], tw), lerp(v[b + da], v[b + da + dw], tw), ta);
+        let a1 = lerp(lerp(v[b + ds], v[b + ds + dw], tw), lerp(v[b + ds + da], v[b + ds + da + dw], tw), ta);
+        (lerp(a0, a1, ts).clamp(0.0, 1.0), clamped)
+    }
+
     #[inline]
     fn evaluate(&self, impact: &Impact) -> Evaluation {
         let (b, [ts, ta, tw], [ds, da, dw], clamped) = self.corners(impact);
@@ -285,5 +298,28 @@ impl DetachmentModel for TableModel {
             w[nw - 1],
             t.orientation_seeds().len(),
         )
+    }
+}
+
+#[cfg(test)]
+mod fraction_tests {
+    use super::*;
+    use crate::model::table::{synthetic::synthetic_table, Axes};
+
+    #[test]
+    fn fraction_path_is_bit_identical_to_evaluate() {
+        let m = TableModel::new(synthetic_table(Axes::paper_default()));
+        for i in 0..20_000 {
+            let x = i as f64;
+            let imp = Impact {
+                speed_m_s: (x * 0.37) % 25.0,
+                angle_rad: (x * 0.0123) % std::f64::consts::FRAC_PI_2,
+                spin_y_rad_s: ((x * 977.0) % 3e5) - 1.5e5,
+            };
+            let e = m.evaluate(&imp);
+            let (f, c) = m.fraction(&imp);
+            assert_eq!(f.to_bits(), e.detachment.fraction.to_bits());
+            assert_eq!(c, e.clamped);
+        }
     }
 }
