@@ -1,0 +1,69 @@
+//! The shipped tables load, carry their provenance, and their values are what the DEM gives
+//! now: a few grid points per table are re-simulated with the table's own parameters, wall,
+//! DEM settings and orientation seeds and must match the stored mean.
+
+use std::path::Path;
+use wallimpact::dem::{self, DemSettings, ImpactConfig, WallKind};
+use wallimpact::model::table::{Table, TableModel};
+use wallimpact::model::{DetachmentModel, Impact};
+
+const TABLES: [&str; 3] = ["tables/table1-elastic.json", "tables/table1-sticky.json", "tables/tong2015-elastic.json"];
+
+fn load(name: &str) -> Table {
+    Table::load(Path::new(env!("CARGO_MANIFEST_DIR")).join(name)).unwrap_or_else(|e| panic!("{e}"))
+}
+
+#[test]
+fn shipped_tables_load_with_provenance_on_the_paper_grid() {
+    for name in TABLES {
+        let t = load(name);
+        assert_eq!(t.speed_m_s().len(), 21, "{name}: speeds 0, 1..20");
+        assert_eq!(t.angle_rad().len(), 9, "{name}: angles 0, 5..90 deg");
+        assert_eq!(t.spin_y_rad_s().len(), 5, "{name}: five spins");
+        assert!(t.generator().command_line.contains("sweep"), "{name}: command line recorded");
+        assert!(!t.orientation_seeds().is_empty());
+        let m = TableModel::new(t);
+        assert!(m.describe().contains(name.rsplit('/').next().unwrap()));
+    }
+}
+
+#[test]
+fn grid_points_regenerate_to_the_stored_values() {
+    for (k, name) in TABLES.iter().enumerate() {
+        let t = load(name);
+        let settings: DemSettings = serde_json::from_value(t.dem_settings().clone()).unwrap();
+        let wall: WallKind = t.wall().parse().unwrap();
+        let api_count = t.dem_settings().get("api_count").and_then(|v| v.as_u64()).map(|n| n as u32);
+        // Three nodes per table, spread over the grid (boundary rows excluded).
+        for (i_s, i_a, i_w) in [(3 + k, 5, 2), (12, 2 + k, 4), (20 - k, 8, 0)] {
+            let stored = t.values_at(i_s, i_a, i_w).unwrap();
+            let (v, th, w) = (t.speed_m_s()[i_s], t.angle_rad()[i_a], t.spin_y_rad_s()[i_w]);
+            let mut sum = 0.0;
+            for &seed in t.orientation_seeds() {
+                let cfg = ImpactConfig {
+                    params: t.params().clone(),
+                    speed_m_s: v,
+                    angle_rad: th,
+                    spin_y_rad_s: w,
+                    spin_par_rad_s: 0.0,
+                    spin_per_rad_s: 0.0,
+                    wall,
+                    api_count,
+                    seed,
+                    settings: settings.clone(),
+                };
+                sum += dem::simulate(&cfg).unwrap().detached_fraction;
+            }
+            let mean = sum / t.orientation_seeds().len() as f64;
+            assert!(
+                (mean - stored.detached_fraction).abs() < 1e-12,
+                "{name} at {v} m/s, {:.0} deg, w_y {w}: DEM now {mean}, table {}",
+                th.to_degrees(),
+                stored.detached_fraction
+            );
+            let model = TableModel::new(t.clone());
+            let e = model.evaluate(&Impact { speed_m_s: v, angle_rad: th, spin_y_rad_s: w });
+            assert_eq!(e.detachment.fraction, stored.detached_fraction, "interpolation is exact at a node");
+        }
+    }
+}
