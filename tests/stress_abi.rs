@@ -1,0 +1,133 @@
+//! Stability stress test of the C ABI (issue 6): 10^7 generated inputs per model — random
+//! valid impacts, boundaries, NaN/±inf, subnormals, negatives, huge values, angles one ulp
+//! outside [0, π/2], random bit patterns. No crash, no NaN out of an OK call, every OK result
+//! in [0, 1], the output untouched on error, and the documented monotonicity held:
+//! the closed form is non-decreasing in speed and angle; a table value lies between the
+//! values of its cell's eight corner nodes (multilinear interpolation cannot overshoot).
+
+use std::f64::consts::FRAC_PI_2;
+use std::ffi::CString;
+use wallimpact::ffi::{self, WI_CLAMPED, WI_OK};
+use wallimpact::model::table::Table;
+
+const N: usize = 10_000_000;
+
+struct Rng(u64);
+impl Rng {
+    fn u64(&mut self) -> u64 {
+        self.0 = self.0.wrapping_add(0x9e37_79b9_7f4a_7c15);
+        let mut z = self.0;
+        z = (z ^ (z >> 30)).wrapping_mul(0xbf58_476d_1ce4_e5b9);
+        z = (z ^ (z >> 27)).wrapping_mul(0x94d0_49bb_1331_11eb);
+        z ^ (z >> 31)
+    }
+    fn f(&mut self) -> f64 {
+        (self.u64() >> 11) as f64 / (1u64 << 53) as f64
+    }
+    /// A value for an input whose valid range is [lo, hi].
+    fn input(&mut self, lo: f64, hi: f64) -> f64 {
+        const SPECIAL: [f64; 12] =
+            [0.0, -0.0, f64::NAN, f64::INFINITY, f64::NEG_INFINITY, 5e-324, -5e-324, f64::MIN_POSITIVE, f64::MAX, -f64::MAX, 1e300, -1.0];
+        match self.u64() % 10 {
+            0..=4 => lo + (hi - lo) * self.f(),
+            5 => SPECIAL[(self.u64() % 12) as usize],
+            6 => f64::from_bits(self.u64()),
+            7 => {
+                // one ulp around the ends of the valid range
+                let e = if self.u64() % 2 == 0 { lo } else { hi };
+                match self.u64() % 3 {
+                    0 => e,
+                    1 => f64::from_bits(e.to_bits().wrapping_add(1)),
+                    _ => f64::from_bits(e.to_bits().wrapping_sub(1)),
+                }
+            }
+            8 => hi * (1.0 + 10.0 * self.f()),
+            _ => -hi * self.f(),
+        }
+    }
+}
+
+fn valid(v: f64, a: f64, w: f64) -> bool {
+    v.is_finite() && a.is_finite() && w.is_finite() && (0.0..=1e6).contains(&v) && (0.0..=FRAC_PI_2).contains(&a) && w.abs() <= 1e12
+}
+
+fn hammer(model: *const ffi::WiModel, spin_lo: f64, spin_hi: f64, mut on_ok: impl FnMut(f64, f64, f64, f64)) -> (usize, usize) {
+    let mut rng = Rng(2024);
+    let (mut ok, mut refused) = (0, 0);
+    for _ in 0..N {
+        let v = rng.input(0.0, 30.0);
+        let a = rng.input(0.0, FRAC_PI_2);
+        let w = rng.input(spin_lo, spin_hi);
+        let mut out = -7.0;
+        let s = unsafe { ffi::wi_detachment_fraction(model, v, a, w, &mut out) };
+        if s == WI_OK || s == WI_CLAMPED {
+            assert!(valid(v, a, w), "accepted invalid input {v} {a} {w}");
+            assert!(out.is_finite() && (0.0..=1.0).contains(&out), "{v} {a} {w} -> {out}");
+            on_ok(v, a, w, out);
+            ok += 1;
+        } else {
+            assert!(!valid(v, a, w), "refused valid input {v} {a} {w}: status {s}");
+            assert_eq!(out, -7.0, "output written on error");
+            refused += 1;
+        }
+    }
+    (ok, refused)
+}
+
+#[test]
+fn closed_form_survives_ten_million_inputs_and_stays_monotone() {
+    let m = ffi::wi_model_closed_form();
+    let (ok, refused) = hammer(m, -2e5, 2e5, |v, a, w, out| {
+        // monotone: a little more speed or angle never detaches less
+        let mut up = 0.0;
+        let v2 = (v * 1.001).min(1e6);
+        let a2 = (a * 1.001).min(FRAC_PI_2);
+        assert_eq!(unsafe { ffi::wi_detachment_fraction(m, v2, a2, w, &mut up) }, WI_OK);
+        assert!(up >= out, "not monotone: ({v}, {a}) -> {out}, ({v2}, {a2}) -> {up}");
+    });
+    println!("closed form: {ok} accepted, {refused} refused");
+    assert!(ok > N / 3 && refused > N / 10);
+    unsafe { ffi::wi_model_free(m) };
+}
+
+#[test]
+fn table_survives_ten_million_inputs_and_never_overshoots_its_cell() {
+    let path = concat!(env!("CARGO_MANIFEST_DIR"), "/tables/table1-elastic.json");
+    let t = Table::load(path).unwrap();
+    let c = CString::new(path).unwrap();
+    let m = unsafe { ffi::wi_model_from_table(c.as_ptr()) };
+    assert!(!m.is_null());
+    let (s_ax, a_ax, w_ax) = (t.speed_m_s().to_vec(), t.angle_rad().to_vec(), t.spin_y_rad_s().to_vec());
+    let cell = |ax: &[f64], x: f64| -> (usize, usize) {
+        let x = x.clamp(ax[0], ax[ax.len() - 1]);
+        let i = ax.partition_point(|&n| n <= x).saturating_sub(1).min(ax.len() - 1);
+        let j = if ax[i] == x || i + 1 == ax.len() { i } else { i + 1 };
+        (i, j)
+    };
+    let (lo_w, hi_w) = (w_ax[0] * 1.5, w_ax[w_ax.len() - 1] * 1.5);
+    let mut checked = 0usize;
+    let (ok, refused) = hammer(m, lo_w, hi_w, |v, a, w, out| {
+        checked += 1;
+        if checked % 16 != 0 {
+            return; // the corner check is slower than the call; sample it
+        }
+        let (s0, s1) = cell(&s_ax, v);
+        let (a0, a1) = cell(&a_ax, a);
+        let (w0, w1) = cell(&w_ax, w);
+        let mut lo = f64::INFINITY;
+        let mut hi = f64::NEG_INFINITY;
+        for is in [s0, s1] {
+            for ia in [a0, a1] {
+                for iw in [w0, w1] {
+                    let e = t.values_at(is, ia, iw).unwrap().detached_fraction;
+                    lo = lo.min(e);
+                    hi = hi.max(e);
+                }
+            }
+        }
+        assert!(out >= lo - 1e-15 && out <= hi + 1e-15, "({v}, {a}, {w}) -> {out} outside its corners [{lo}, {hi}]");
+    });
+    println!("table: {ok} accepted, {refused} refused");
+    assert!(ok > N / 3 && refused > N / 10);
+    unsafe { ffi::wi_model_free(m) };
+}
