@@ -130,8 +130,8 @@ fn fixture_specs() -> Vec<Spec> {
         },
         Spec {
             file: "restitution-garbage.json",
-            bytes: edit(|v| v["restitution_normal"][k(1, 1, 1)] = json!(50.0)),
-            expect: &["`restitution_normal`", "outside [0, 2]"],
+            bytes: edit(|v| v["restitution_normal"][k(1, 1, 1)] = json!(5.0e4)),
+            expect: &["`restitution_normal`", "outside [-1000, 1000]"],
         },
         Spec {
             file: "unknown-field.json",

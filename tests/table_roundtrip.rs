@@ -124,7 +124,7 @@ fn builder_refuses_bad_points_and_incomplete_grids() {
     assert!(matches!(e.problem, Problem::Inconsistent { .. }), "{e}");
     let e = b.set(1, 1, 0, PointValues { detached_fraction: f64::NAN, ..ok }).unwrap_err();
     assert!(matches!(e.problem, Problem::NotFinite { .. }), "{e}");
-    let e = b.set(1, 1, 0, PointValues { restitution_normal: Some(3.0), ..ok }).unwrap_err();
+    let e = b.set(1, 1, 0, PointValues { restitution_normal: Some(3.0e3), ..ok }).unwrap_err();
     assert!(matches!(e.problem, Problem::ValueOutOfRange { grid: "restitution_normal", .. }), "{e}");
     b.set(1, 1, 0, ok).unwrap();
     assert_eq!(b.missing(), 59);

@@ -27,9 +27,12 @@ pub const FRACTION_SUM_TOL: f64 = 1e-9;
 /// would make the precomputed inverse spacing ill-conditioned (or overflow).
 pub const MIN_REL_SPACING: f64 = 1e-9;
 /// Sanity bounds of restitution coefficients (not physics: they refuse garbage).
-/// e_n = −v_n'/v_n ∈ [0, 2]; e_t = v_t'/v_t ∈ [−2, 2] (negative: tangential reversal).
-pub const RESTITUTION_NORMAL_RANGE: (f64, f64) = (0.0, 2.0);
-pub const RESTITUTION_TANGENTIAL_RANGE: (f64, f64) = (-2.0, 2.0);
+/// e_n = −v_n'/v_n, e_t = v_t'/v_t. Both may leave [0, 1] physically: at grazing angles
+/// spin energy turns into normal motion (the DEM gives e_n up to 6 at 1 m/s, 5°, w_y = ±1e5
+/// on the sticky wall), a carrier held by APIs captured on a sticky wall can still move
+/// towards it at the reading (e_n slightly < 0), and e_t < 0 is a tangential reversal.
+pub const RESTITUTION_NORMAL_RANGE: (f64, f64) = (-1e3, 1e3);
+pub const RESTITUTION_TANGENTIAL_RANGE: (f64, f64) = (-1e3, 1e3);
 /// Angle nodes may exceed π/2 by this much (unit-conversion rounding), never more.
 const ANGLE_TOP_TOL: f64 = 1e-12;
 
@@ -394,8 +397,8 @@ pub(crate) fn check_point(v: &PointValues, at: GridPoint, boundary: bool) -> Res
         }
     }
     let rest = [
-        ("restitution_normal", v.restitution_normal, RESTITUTION_NORMAL_RANGE, "[0, 2]"),
-        ("restitution_tangential", v.restitution_tangential, RESTITUTION_TANGENTIAL_RANGE, "[-2, 2]"),
+        ("restitution_normal", v.restitution_normal, RESTITUTION_NORMAL_RANGE, "[-1000, 1000]"),
+        ("restitution_tangential", v.restitution_tangential, RESTITUTION_TANGENTIAL_RANGE, "[-1000, 1000]"),
     ];
     for (grid, x, (lo, hi), range) in rest {
         if let Some(x) = x {
