@@ -29,4 +29,7 @@ pub struct Counters {
     pub history_slot_overflows: u64,
     /// APIs captured by a sticky wall.
     pub captured: u64,
+    /// Steps that did the spin arithmetic (0 when nothing can spin: the skip at work).
+    #[serde(default)]
+    pub spin_steps: u64,
 }

@@ -11,13 +11,16 @@
 //!   rebuilt when some sphere has dropped by more than the margin;
 //! - adhesion is evaluated only inside its cut-off; friction only for μ > 0;
 //! - no spin arithmetic when nothing can spin (no initial spin, μ = 0, no rolling resistance).
+//!
+//! Each skip can be switched off with a developer flag ([`DevFlags`], also the environment
+//! variable `WALLIMPACT_DEM_DEV`), to measure what it saves (docs/dem-performance.md).
 
 use nalgebra::Vector3;
 
 use super::counters::Counters;
 use super::scene::{self, Scene};
 use super::timestep::{self, StepRule};
-use super::{DemError, ImpactConfig, WallKind};
+use super::{DemError, DevFlags, ImpactConfig, WallKind};
 use crate::physics::adhesion::Bradley;
 use crate::physics::mixing;
 use crate::physics::normal::NormalLaw;
@@ -229,6 +232,10 @@ pub struct Engine {
     rebuild_wall: bool,
 
     pub flags: WallFlags,
+    /// Developer switches in effect (settings OR environment), fixed at construction.
+    pub dev: DevFlags,
+    /// `dev.all_api_pairs`: marks of the pairs already on the Verlet list (bit i·n + j).
+    pair_marks: Vec<u64>,
     pub counters: Counters,
     pub overlaps: OverlapMaxima,
 }
@@ -263,7 +270,8 @@ impl Engine {
         let inv_mass = mass.iter().map(|m| 1.0 / m).collect();
         let inv_inertia = inertia.iter().map(|i| 1.0 / i).collect();
         let mu_roll = cfg.settings.rolling_resistance;
-        let rotation = sc.w0.norm() > 0.0 || p.friction > 0.0 || mu_roll > 0.0;
+        let dev = cfg.settings.dev.or(DevFlags::from_env().map_err(DemError::Config)?);
+        let rotation = dev.always_spin || sc.w0.norm() > 0.0 || p.friction > 0.0 || mu_roll > 0.0;
 
         let mut e = Engine {
             n,
@@ -313,6 +321,8 @@ impl Engine {
             rebuild_pairs: true,
             rebuild_wall: true,
             flags: WallFlags::default(),
+            dev,
+            pair_marks: Vec::new(),
             counters: Counters::default(),
             overlaps: OverlapMaxima::default(),
         };
@@ -445,6 +455,30 @@ impl Engine {
                 }
             }
         }
+        if self.dev.all_api_pairs {
+            self.append_all_other_pairs();
+        }
+    }
+
+    /// `dev.all_api_pairs`: append every API–API pair not on the list, after it (those pairs
+    /// are beyond range + skin, so they stay out of range until the next rebuild and the live
+    /// pairs keep their order: same forces, bit for bit, at the cost of testing all pairs).
+    fn append_all_other_pairs(&mut self) {
+        let n = self.n;
+        self.pair_marks.clear();
+        self.pair_marks.resize((n * n).div_ceil(64), 0);
+        for &(i, j) in &self.pairs {
+            let b = i as usize * n + j as usize;
+            self.pair_marks[b / 64] |= 1 << (b % 64);
+        }
+        for i in 1..n {
+            for j in i + 1..n {
+                let b = i * n + j;
+                if self.pair_marks[b / 64] & (1 << (b % 64)) == 0 {
+                    self.pairs.push((i as u32, j as u32));
+                }
+            }
+        }
     }
 
     fn build_wall_list(&mut self) {
@@ -452,7 +486,7 @@ impl Engine {
         self.wall_cand.clear();
         for i in 0..self.n {
             self.z_ref[i] = self.pos[i].z;
-            if !self.captured[i] && self.pos[i].z - self.radius[i] < self.wall_margin_m {
+            if !self.captured[i] && (self.dev.all_wall || self.pos[i].z - self.radius[i] < self.wall_margin_m) {
                 self.wall_cand.push(i as u32);
             }
         }
@@ -527,6 +561,12 @@ impl Engine {
                 if r2 > reach2 {
                     self.gap_ca[i] = f64::INFINITY;
                     self.hist_ca[i] = V3::zeros();
+                    if self.dev.beyond_cutoff {
+                        let r = r2.sqrt();
+                        let mut h = V3::zeros();
+                        let o = pair_force(&law, &(d / r), r - law.r_sum_m, self.radius[i], rc, &self.vel[i], &vc, &self.omega[i], &wc, &mut h, dt, rotation, mu_roll);
+                        std::hint::black_box(&o);
+                    }
                     continue;
                 }
                 interactions += 1;
@@ -578,6 +618,12 @@ impl Engine {
                 if r2 > reach2 {
                     if self.slot_count[iu] > 0 {
                         self.slot_remove(iu, j);
+                    }
+                    if self.dev.beyond_cutoff {
+                        let r = r2.sqrt();
+                        let mut h = V3::zeros();
+                        let o = pair_force(&law, &(d / r), r - law.r_sum_m, ra, ra, &self.vel[iu], &self.vel[ju], &self.omega[iu], &self.omega[ju], &mut h, dt, rotation, mu_roll);
+                        std::hint::black_box(&o);
                     }
                     continue;
                 }
@@ -725,6 +771,9 @@ impl Engine {
         }
         self.t += dt;
         self.counters.steps += 1;
+        if self.rotation {
+            self.counters.spin_steps += 1;
+        }
     }
 
     /// True when every position and velocity is finite.

@@ -80,6 +80,85 @@ pub struct DemSettings {
     pub initial_gap_m: f64,
     /// Verlet skin of the API–API list and margin of the wall candidate list [m] (0.25 µm).
     pub neighbor_skin_m: f64,
+    /// Developer switches that turn the engine's skips off, to measure what each one saves
+    /// (docs/dem-performance.md). All off by default, and left out of the serialised settings
+    /// while all off.
+    #[serde(skip_serializing_if = "DevFlags::is_off")]
+    pub dev: DevFlags,
+}
+
+/// Developer switches, each turning one "skip what a scene doesn't need" off (DESIGN §3). They
+/// change the cost, never the physics: a run with any of them gives the same outcome (η, e_n,
+/// counters aside) as the default, only slower. Settable here or, for the `wallimpact-dem`
+/// binary, through the environment variable `WALLIMPACT_DEM_DEV` (comma-separated flag names,
+/// e.g. `WALLIMPACT_DEM_DEV=all_api_pairs,fixed_end`; `all` sets every one), read once when an
+/// engine is built and OR-ed with these fields. An unknown name is a `DemError::Config`.
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(default)]
+pub struct DevFlags {
+    /// Test every API–API pair every step (the Verlet list is still built, and every other
+    /// pair is appended to it, so the live pairs are met in the same order).
+    pub all_api_pairs: bool,
+    /// Test every sphere against the wall every step (no wall candidate list).
+    pub all_wall: bool,
+    /// Evaluate the full pair law (distance, normal, adhesion, contact) for every tested pair,
+    /// also beyond the adhesion cut-off, discarding the result there (it is zero).
+    pub beyond_cutoff: bool,
+    /// Do the spin arithmetic (relative surface velocity, torques, ω updates) even when nothing
+    /// can spin (no initial spin, μ = 0, no rolling resistance).
+    pub always_spin: bool,
+    /// Do not stop after the last reading: run on to `max_time_s` (a fixed end time, as a code
+    /// without the t_off rule must choose). The readings are taken at the same moments.
+    pub fixed_end: bool,
+}
+
+impl DevFlags {
+    /// Names accepted in `WALLIMPACT_DEM_DEV`.
+    pub const NAMES: [&'static str; 5] = ["all_api_pairs", "all_wall", "beyond_cutoff", "always_spin", "fixed_end"];
+    /// The environment variable read by [`DevFlags::from_env`].
+    pub const ENV: &'static str = "WALLIMPACT_DEM_DEV";
+
+    pub fn is_off(&self) -> bool {
+        *self == DevFlags::default()
+    }
+
+    /// Parse a comma-separated list of flag names (`all` = every flag).
+    pub fn parse(list: &str) -> Result<Self, String> {
+        let mut f = DevFlags::default();
+        for name in list.split(',').map(str::trim).filter(|s| !s.is_empty()) {
+            match name {
+                "all_api_pairs" => f.all_api_pairs = true,
+                "all_wall" => f.all_wall = true,
+                "beyond_cutoff" => f.beyond_cutoff = true,
+                "always_spin" => f.always_spin = true,
+                "fixed_end" => f.fixed_end = true,
+                "all" => {
+                    f = DevFlags { all_api_pairs: true, all_wall: true, beyond_cutoff: true, always_spin: true, fixed_end: true };
+                }
+                o => return Err(format!("unknown {} flag `{o}` (known: {}, all)", Self::ENV, Self::NAMES.join(", "))),
+            }
+        }
+        Ok(f)
+    }
+
+    /// The flags in `WALLIMPACT_DEM_DEV` (none when it is unset or empty).
+    pub fn from_env() -> Result<Self, String> {
+        match std::env::var(Self::ENV) {
+            Ok(s) => Self::parse(&s),
+            Err(_) => Ok(DevFlags::default()),
+        }
+    }
+
+    /// Every flag set in either.
+    pub fn or(self, o: DevFlags) -> DevFlags {
+        DevFlags {
+            all_api_pairs: self.all_api_pairs || o.all_api_pairs,
+            all_wall: self.all_wall || o.all_wall,
+            beyond_cutoff: self.beyond_cutoff || o.beyond_cutoff,
+            always_spin: self.always_spin || o.always_spin,
+            fixed_end: self.fixed_end || o.fixed_end,
+        }
+    }
 }
 
 impl Default for DemSettings {
@@ -92,6 +171,7 @@ impl Default for DemSettings {
             readings_after_off_s: vec![0.0, 1e-6, 2e-6, 5e-6],
             initial_gap_m: 10e-9,
             neighbor_skin_m: 0.25e-6,
+            dev: DevFlags::default(),
         }
     }
 }
@@ -276,7 +356,7 @@ fn run(cfg: &ImpactConfig, mut dump: Option<(f64, &mut dyn FnMut(&Snapshot))>) -
                 }
                 next_mark += 1;
             }
-            if next_mark >= marks.len() {
+            if next_mark >= marks.len() && !e.dev.fixed_end {
                 break;
             }
         }
@@ -287,7 +367,8 @@ fn run(cfg: &ImpactConfig, mut dump: Option<(f64, &mut dyn FnMut(&Snapshot))>) -
             }
         }
         if e.t >= s.max_time_s {
-            hit_cap = true;
+            // With `fixed_end` the cap is the planned end: only a missing reading is a hit.
+            hit_cap = next_mark < marks.len() || t_off.is_none();
             break;
         }
         e.step();
