@@ -87,14 +87,14 @@ for r in $(seq 1 "$REPS"); do
     t0=$(now)
     "$OURS" run --preset table1 --speed "$v" --angle-deg 45 --spin-y 0 --wall elastic --json > "$OUT/ours.$tag.json"
     t1=$(now)
-    echo "{\"process_s\": $(echo "$t1 - $t0" | bc -l), \"load1\": $load}" > "$OUT/ours.$tag.time"
+    echo "{\"process_s\": $(awk "BEGIN{printf \"%.6f\", $t1 - $t0}"), \"load1\": $load}" > "$OUT/ours.$tag.time"
     tsim=$(python3 -c "import json,sys; print(repr(json.load(open(sys.argv[1]))['simulated_time_s']))" "$OUT/ours.$tag.json")
     load=$(cut -d' ' -f1 /proc/loadavg)
     t0=$(now)
     (cd "$OUT" && liggghts -in in.agglo -var v "$v" -var tsim "$tsim" -var dt "$LIG_DT" -var tag "$tag" \
       -var odir "$OUT" -log "$OUT/log.lig.$tag" > "$OUT/screen.lig.$tag")
     t1=$(now)
-    echo "{\"process_s\": $(echo "$t1 - $t0" | bc -l), \"load1\": $load}" > "$OUT/lig.$tag.time"
+    echo "{\"process_s\": $(awk "BEGIN{printf \"%.6f\", $t1 - $t0}"), \"load1\": $load}" > "$OUT/lig.$tag.time"
     echo "rep $r v $v done (tsim $tsim s)" >&2
   done
 done
