@@ -49,8 +49,8 @@ def main():
         r["lig"].append(dict(tsim=steps * dt, steps=steps, dt=dt, loop=float(m.group(1)), proc=t["process_s"],
                              load=t["load1"], atoms=int(m.group(4))))
     print("| v [m/s] | code | simulated [µs] | steps | dt [ns] | wall per impact, process [s] median (min-max, n) | "
-          "time-step loop [s] median | particle-steps/s (loop, median) | load1 at starts | LIGGGHTS / ours (process) | LIGGGHTS / ours (per particle-step) |")
-    print("|---|---|---|---|---|---|---|---|---|---|---|")
+          "time-step loop [s] median (ours: engine incl. scene build; LIGGGHTS: "Loop time") | particle-steps/s (loop, median) | load1 at starts | LIGGGHTS / ours (process) | LIGGGHTS / ours (loop) | LIGGGHTS / ours (per particle-step) |")
+    print("|---|---|---|---|---|---|---|---|---|---|---|---|")
     for v in sorted(rows):
         r = rows[v]
         for code, name in (("ours", "wallimpact"), ("lig", "LIGGGHTS 3.8")):
@@ -59,14 +59,15 @@ def main():
                 continue
             x = runs[0]
             pss = [N_SPHERES * q["steps"] / q["loop"] for q in runs]
-            ratio_p = ratio_s = ""
+            ratio_p = ratio_l = ratio_s = ""
             if code == "lig" and r["ours"]:
                 ratio_p = "%.2f" % (med([q["proc"] for q in runs]) / med([q["proc"] for q in r["ours"]]))
+                ratio_l = "%.2f" % (med([q["loop"] for q in runs]) / med([q["loop"] for q in r["ours"]]))
                 ours_pss = med([N_SPHERES * q["steps"] / q["loop"] for q in r["ours"]])
                 ratio_s = "%.2f" % (ours_pss / med(pss))
-            print("| %g | %s | %.3f | %d | %.4f | %s | %.3g | %.3g | %s | %s | %s |" % (
+            print("| %g | %s | %.3f | %d | %.4f | %s | %.3g | %.3g | %s | %s | %s | %s |" % (
                 v, name, x["tsim"] * 1e6, x["steps"], x["dt"] * 1e9, span([q["proc"] for q in runs]),
-                med([q["loop"] for q in runs]), med(pss), " ".join("%.2f" % q["load"] for q in runs), ratio_p, ratio_s))
+                med([q["loop"] for q in runs]), med(pss), " ".join("%.2f" % q["load"] for q in runs), ratio_p, ratio_l, ratio_s))
     print()
     for v in sorted(rows):
         o = rows[v]["ours"][0]
