@@ -49,7 +49,7 @@ def main():
         r["lig"].append(dict(tsim=steps * dt, steps=steps, dt=dt, loop=float(m.group(1)), proc=t["process_s"],
                              load=t["load1"], atoms=int(m.group(4))))
     print("| v [m/s] | code | simulated [µs] | steps | dt [ns] | wall per impact, process [s] median (min-max, n) | "
-          "time-step loop [s] median (ours: engine incl. scene build; LIGGGHTS: "Loop time") | particle-steps/s (loop, median) | load1 at starts | LIGGGHTS / ours (process) | LIGGGHTS / ours (loop) | LIGGGHTS / ours (per particle-step) |")
+          "time-step loop [s] median (ours: engine incl. scene build; LIGGGHTS: Loop time) | particle-steps/s (loop, median) | load1 at starts | LIGGGHTS / ours (process) | LIGGGHTS / ours (loop) | LIGGGHTS / ours (per particle-step) |")
     print("|---|---|---|---|---|---|---|---|---|---|---|---|")
     for v in sorted(rows):
         r = rows[v]
