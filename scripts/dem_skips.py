@@ -92,7 +92,7 @@ def main():
             c = o["counters"]
             print("| %s | %.4f | %s | %s | %.3f (%.3f-%.3f) | %.2f | %s | %s |" % (
                 label, o["detached_fraction"], "n/a" if en is None else "%.6f" % en,
-                "yes, bit for bit" + (" (but the run-long %s)" % ", ".join(allowed) if allowed else "") if ok else "**NO**",
+                "yes, bit for bit" + (" apart from the run-length keys %s" % ", ".join(allowed) if allowed else "") if ok else "**NO**",
                 statistics.median(ts), min(ts), max(ts), statistics.median(ts) / bt,
                 " ".join("%.2f" % l for _, l in runs), " | ".join("%d" % c.get(k, 0) for k in KEYS)))
 
