@@ -438,3 +438,56 @@ fn run(cfg: &ImpactConfig, mut dump: Option<(f64, &mut dyn FnMut(&Snapshot))>) -
         wall_time_s: clock.elapsed().as_secs_f64(),
     })
 }
+
+#[cfg(test)]
+mod dev_flag_tests {
+    use super::*;
+
+    #[test]
+    fn parse_names_and_reject_unknown() {
+        assert_eq!(DevFlags::parse("").unwrap(), DevFlags::default());
+        let f = DevFlags::parse("all_wall, fixed_end").unwrap();
+        assert!(f.all_wall && f.fixed_end && !f.all_api_pairs && !f.beyond_cutoff && !f.always_spin);
+        let all = DevFlags::parse("all").unwrap();
+        assert!(all.all_api_pairs && all.all_wall && all.beyond_cutoff && all.always_spin && all.fixed_end);
+        assert!(DevFlags::parse("all_walls").unwrap_err().contains("unknown"));
+    }
+
+    #[test]
+    fn default_settings_serialise_without_dev() {
+        let s = serde_json::to_string(&DemSettings::default()).unwrap();
+        assert!(!s.contains("dev"), "{s}");
+        let back: DemSettings = serde_json::from_str(&s).unwrap();
+        assert_eq!(back, DemSettings::default());
+    }
+
+    /// Every skip switched off gives the same outcome as the default, bit for bit (run-length
+    /// quantities aside for `fixed_end`), with more work in the counters.
+    #[test]
+    fn skips_off_change_cost_not_result() {
+        if std::env::var_os(DevFlags::ENV).is_some() {
+            return; // the default run would not be the default
+        }
+        let mut cfg = ImpactConfig::new(ParamSet::table1(), 10.0, 45f64.to_radians());
+        cfg.api_count = Some(120);
+        cfg.params.friction = 0.0; // so that always_spin has something to switch on
+        cfg.settings.readings_after_off_s = vec![];
+        cfg.settings.settle_s = 0.5e-6;
+        let base = simulate(&cfg).unwrap();
+        let mut off = cfg.clone();
+        off.settings.dev = DevFlags::parse("all").unwrap();
+        off.settings.max_time_s = base.simulated_time_s + 0.3e-6;
+        let o = simulate(&off).unwrap();
+        assert_eq!(o.detached_fraction, base.detached_fraction);
+        assert_eq!(o.restitution_normal, base.restitution_normal);
+        assert_eq!(o.restitution_tangential, base.restitution_tangential);
+        assert_eq!(o.carrier_velocity_m_s, base.carrier_velocity_m_s);
+        assert_eq!(o.t_off_s, base.t_off_s);
+        assert!(!o.hit_time_cap);
+        assert!(o.steps > base.steps);
+        assert!(o.counters.api_api_pair_tests > base.counters.api_api_pair_tests);
+        assert!(o.counters.wall_tests > base.counters.wall_tests);
+        assert_eq!(base.counters.spin_steps, 0);
+        assert_eq!(o.counters.spin_steps, o.steps);
+    }
+}
