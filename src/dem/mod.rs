@@ -80,6 +80,85 @@ pub struct DemSettings {
     pub initial_gap_m: f64,
     /// Verlet skin of the API–API list and margin of the wall candidate list [m] (0.25 µm).
     pub neighbor_skin_m: f64,
+    /// Developer switches that turn the engine's skips off, to measure what each one saves
+    /// (docs/dem-performance.md). All off by default, and left out of the serialised settings
+    /// while all off.
+    #[serde(skip_serializing_if = "DevFlags::is_off")]
+    pub dev: DevFlags,
+}
+
+/// Developer switches, each turning one "skip what a scene doesn't need" off (DESIGN §3). They
+/// change the cost, never the physics: a run with any of them gives the same outcome (η, e_n,
+/// counters aside) as the default, only slower. Settable here or, for the `wallimpact-dem`
+/// binary, through the environment variable `WALLIMPACT_DEM_DEV` (comma-separated flag names,
+/// e.g. `WALLIMPACT_DEM_DEV=all_api_pairs,fixed_end`; `all` sets every one), read once when an
+/// engine is built and OR-ed with these fields. An unknown name is a `DemError::Config`.
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(default)]
+pub struct DevFlags {
+    /// Test every API–API pair every step (the Verlet list is still built, and every other
+    /// pair is appended to it, so the live pairs are met in the same order).
+    pub all_api_pairs: bool,
+    /// Test every sphere against the wall every step (no wall candidate list).
+    pub all_wall: bool,
+    /// Evaluate the full pair law (distance, normal, adhesion, contact) for every tested pair,
+    /// also beyond the adhesion cut-off, discarding the result there (it is zero).
+    pub beyond_cutoff: bool,
+    /// Do the spin arithmetic (relative surface velocity, torques, ω updates) even when nothing
+    /// can spin (no initial spin, μ = 0, no rolling resistance).
+    pub always_spin: bool,
+    /// Do not stop after the last reading: run on to `max_time_s` (a fixed end time, as a code
+    /// without the t_off rule must choose). The readings are taken at the same moments.
+    pub fixed_end: bool,
+}
+
+impl DevFlags {
+    /// Names accepted in `WALLIMPACT_DEM_DEV`.
+    pub const NAMES: [&'static str; 5] = ["all_api_pairs", "all_wall", "beyond_cutoff", "always_spin", "fixed_end"];
+    /// The environment variable read by [`DevFlags::from_env`].
+    pub const ENV: &'static str = "WALLIMPACT_DEM_DEV";
+
+    pub fn is_off(&self) -> bool {
+        *self == DevFlags::default()
+    }
+
+    /// Parse a comma-separated list of flag names (`all` = every flag).
+    pub fn parse(list: &str) -> Result<Self, String> {
+        let mut f = DevFlags::default();
+        for name in list.split(',').map(str::trim).filter(|s| !s.is_empty()) {
+            match name {
+                "all_api_pairs" => f.all_api_pairs = true,
+                "all_wall" => f.all_wall = true,
+                "beyond_cutoff" => f.beyond_cutoff = true,
+                "always_spin" => f.always_spin = true,
+                "fixed_end" => f.fixed_end = true,
+                "all" => {
+                    f = DevFlags { all_api_pairs: true, all_wall: true, beyond_cutoff: true, always_spin: true, fixed_end: true };
+                }
+                o => return Err(format!("unknown {} flag `{o}` (known: {}, all)", Self::ENV, Self::NAMES.join(", "))),
+            }
+        }
+        Ok(f)
+    }
+
+    /// The flags in `WALLIMPACT_DEM_DEV` (none when it is unset or empty).
+    pub fn from_env() -> Result<Self, String> {
+        match std::env::var(Self::ENV) {
+            Ok(s) => Self::parse(&s),
+            Err(_) => Ok(DevFlags::default()),
+        }
+    }
+
+    /// Every flag set in either.
+    pub fn or(self, o: DevFlags) -> DevFlags {
+        DevFlags {
+            all_api_pairs: self.all_api_pairs || o.all_api_pairs,
+            all_wall: self.all_wall || o.all_wall,
+            beyond_cutoff: self.beyond_cutoff || o.beyond_cutoff,
+            always_spin: self.always_spin || o.always_spin,
+            fixed_end: self.fixed_end || o.fixed_end,
+        }
+    }
 }
 
 impl Default for DemSettings {
@@ -92,6 +171,7 @@ impl Default for DemSettings {
             readings_after_off_s: vec![0.0, 1e-6, 2e-6, 5e-6],
             initial_gap_m: 10e-9,
             neighbor_skin_m: 0.25e-6,
+            dev: DevFlags::default(),
         }
     }
 }
@@ -276,7 +356,7 @@ fn run(cfg: &ImpactConfig, mut dump: Option<(f64, &mut dyn FnMut(&Snapshot))>) -
                 }
                 next_mark += 1;
             }
-            if next_mark >= marks.len() {
+            if next_mark >= marks.len() && !e.dev.fixed_end {
                 break;
             }
         }
@@ -287,7 +367,8 @@ fn run(cfg: &ImpactConfig, mut dump: Option<(f64, &mut dyn FnMut(&Snapshot))>) -
             }
         }
         if e.t >= s.max_time_s {
-            hit_cap = true;
+            // With `fixed_end` the cap is the planned end: only a missing reading is a hit.
+            hit_cap = next_mark < marks.len() || t_off.is_none();
             break;
         }
         e.step();
@@ -356,4 +437,57 @@ fn run(cfg: &ImpactConfig, mut dump: Option<(f64, &mut dyn FnMut(&Snapshot))>) -
         counters: e.counters.clone(),
         wall_time_s: clock.elapsed().as_secs_f64(),
     })
+}
+
+#[cfg(test)]
+mod dev_flag_tests {
+    use super::*;
+
+    #[test]
+    fn parse_names_and_reject_unknown() {
+        assert_eq!(DevFlags::parse("").unwrap(), DevFlags::default());
+        let f = DevFlags::parse("all_wall, fixed_end").unwrap();
+        assert!(f.all_wall && f.fixed_end && !f.all_api_pairs && !f.beyond_cutoff && !f.always_spin);
+        let all = DevFlags::parse("all").unwrap();
+        assert!(all.all_api_pairs && all.all_wall && all.beyond_cutoff && all.always_spin && all.fixed_end);
+        assert!(DevFlags::parse("all_walls").unwrap_err().contains("unknown"));
+    }
+
+    #[test]
+    fn default_settings_serialise_without_dev() {
+        let s = serde_json::to_string(&DemSettings::default()).unwrap();
+        assert!(!s.contains("dev"), "{s}");
+        let back: DemSettings = serde_json::from_str(&s).unwrap();
+        assert_eq!(back, DemSettings::default());
+    }
+
+    /// Every skip switched off gives the same outcome as the default, bit for bit (run-length
+    /// quantities aside for `fixed_end`), with more work in the counters.
+    #[test]
+    fn skips_off_change_cost_not_result() {
+        if std::env::var_os(DevFlags::ENV).is_some() {
+            return; // the default run would not be the default
+        }
+        let mut cfg = ImpactConfig::new(ParamSet::table1(), 10.0, 45f64.to_radians());
+        cfg.api_count = Some(120);
+        cfg.params.friction = 0.0; // so that always_spin has something to switch on
+        cfg.settings.readings_after_off_s = vec![];
+        cfg.settings.settle_s = 0.5e-6;
+        let base = simulate(&cfg).unwrap();
+        let mut off = cfg.clone();
+        off.settings.dev = DevFlags::parse("all").unwrap();
+        off.settings.max_time_s = base.simulated_time_s + 0.3e-6;
+        let o = simulate(&off).unwrap();
+        assert_eq!(o.detached_fraction, base.detached_fraction);
+        assert_eq!(o.restitution_normal, base.restitution_normal);
+        assert_eq!(o.restitution_tangential, base.restitution_tangential);
+        assert_eq!(o.carrier_velocity_m_s, base.carrier_velocity_m_s);
+        assert_eq!(o.t_off_s, base.t_off_s);
+        assert!(!o.hit_time_cap);
+        assert!(o.steps > base.steps);
+        assert!(o.counters.api_api_pair_tests > base.counters.api_api_pair_tests);
+        assert!(o.counters.wall_tests > base.counters.wall_tests);
+        assert_eq!(base.counters.spin_steps, 0);
+        assert_eq!(o.counters.spin_steps, o.steps);
+    }
 }
