@@ -305,14 +305,16 @@ fn fig04(t: &Table) -> Result<LineFigure, String> {
         series.push(Series::new(fmt_spin(w), pts, c).width(if w == 0.0 { 3 } else { 2 }));
         for (x, y, s) in bars {
             if s > 0.0 {
-                series.push(Series::new("", vec![(x, y - s / 2.0), (x, y + s / 2.0)], c).marker(Marker::None).width(1).unlabelled());
+                series.push(Series::new("", vec![(x, y - s / 2.0), (x, y + s / 2.0)], c).marker(Marker::None).width(2).unlabelled());
             }
         }
     }
+    let mut panel = angle_panel(None, ETA, series);
+    panel.y_range = (0.0, y_top(&panel.series));
     Ok(LineFigure {
         title: format!("Effect of the spin w_y on η at {} (cf. paper Fig. 4) — DEM, {} wall", fmt_speed(v), t.wall()),
         source: table_source(t),
-        panels: vec![angle_panel(None, ETA, series)],
+        panels: vec![panel],
         width: 1200,
         height: 720,
         legend_notes: vec![
@@ -353,6 +355,12 @@ fn fig07(e: &Table, s: &Table) -> Result<LineFigure, String> {
     })
 }
 
+/// Top of a fraction axis: the largest value plotted, rounded up to a tenth, at most 1.
+fn y_top(series: &[Series]) -> f64 {
+    let m = series.iter().flat_map(|s| s.points.iter().map(|p| p.1)).fold(0.0_f64, f64::max);
+    ((m * 10.0).floor() / 10.0 + 0.1).min(1.0)
+}
+
 fn closed_form_for(t: &Table) -> Result<ClosedForm, String> {
     ClosedForm::new(t.params().clone()).map_err(|e| format!("closed form for the parameters of {:?}: {e}", t.source()))
 }
@@ -362,26 +370,39 @@ fn fine_angles() -> Vec<f64> {
     (1..=360).map(|k| (k as f64 * 0.25).to_radians()).collect()
 }
 
+/// The paper's speed above which the closed form is "more accurate" (Sec. 4.3) [m/s]; fig13
+/// puts the slower speeds in a left panel and the rest in a right one.
+const FIG13_SPLIT_M_S: f64 = 7.0;
+
 fn fig13(t: &Table) -> Result<LineFigure, String> {
     let cf = closed_form_for(t)?;
     let iw = zero_spin(t);
-    let mut series = Vec::new();
+    let (mut slow, mut fast) = (Vec::new(), Vec::new());
     for i in pick_speeds(t, SPEEDS_FIG13) {
         let v = t.speed_m_s()[i];
         let c = speed_color(v);
-        series.push(Series::new(format!("{} DEM table", fmt_speed(v)), along_angle(t, i, iw, |p| Some(p.detached_fraction)), c));
+        let dest = if v < FIG13_SPLIT_M_S { &mut slow } else { &mut fast };
+        dest.push(Series::new(format!("{} DEM table", fmt_speed(v)), along_angle(t, i, iw, |p| Some(p.detached_fraction)), c));
         let pts = fine_angles().into_iter().map(|a| (deg(a), cf.detachment(v, a).fraction)).collect();
-        series.push(Series::new(format!("{} closed form", fmt_speed(v)), pts, c).line(Line::Dashed).marker(Marker::None));
+        dest.push(Series::new(format!("{} closed form", fmt_speed(v)), pts, c).line(Line::Dashed).marker(Marker::None));
+    }
+    let mut panels = Vec::new();
+    let split = plot_num(FIG13_SPLIT_M_S);
+    if !slow.is_empty() {
+        panels.push(angle_panel(Some(format!("v < {split} m/s")), ETA, slow));
+    }
+    if !fast.is_empty() {
+        panels.push(angle_panel(Some(format!("v ≥ {split} m/s")), ETA, fast));
     }
     let mut source = table_source(t);
     source.push(format!("closed form: Eq. 25–32 (ClosedForm::new with the table's parameters, preset {})", t.params().name));
     Ok(LineFigure {
         title: format!("Closed form against DEM (cf. paper Fig. 13) — {}", wall_source_note(t)),
         source,
-        panels: vec![angle_panel(None, ETA, series)],
-        width: 1250,
-        height: 760,
-        legend_notes: vec![],
+        panels,
+        width: 1600,
+        height: 700,
+        legend_notes: vec!["closed form on a 0.25° grid,".into(), "DEM at the table's nodes".into()],
     })
 }
 

@@ -293,14 +293,34 @@ impl Figure for LineFigure {
     }
 }
 
-/// Colour of an impact speed, the same in every figure: blue (slow) to red (fast) over
-/// 0–20 m/s, a fixed hue ramp.
+/// Colour of an impact speed, the same in every figure: a fixed piecewise-linear ramp
+/// through distinct hues at the speeds the figures use (violet at 1 m/s to dark red at
+/// 20 m/s); speeds in between get the blend of their neighbours.
 pub fn speed_color(v: f64) -> RGBColor {
-    let t = (v / 20.0).clamp(0.0, 1.0);
-    // Hue 250° (blue) → 0° (red), skipping the pale yellows by a darker lightness there.
-    let hue = 250.0 * (1.0 - t);
-    let light = if (40.0..80.0).contains(&hue) { 0.38 } else { 0.45 };
-    hsl(hue, 0.85, light)
+    const RAMP: &[(f64, (u8, u8, u8))] = &[
+        (0.0, (60, 0, 110)),
+        (1.0, (120, 40, 180)),
+        (2.0, (70, 70, 210)),
+        (3.0, (30, 110, 230)),
+        (4.0, (0, 150, 210)),
+        (5.0, (0, 165, 165)),
+        (7.0, (40, 160, 50)),
+        (10.0, (170, 150, 0)),
+        (15.0, (240, 120, 0)),
+        (19.0, (225, 40, 40)),
+        (20.0, (140, 0, 30)),
+    ];
+    let v = v.clamp(RAMP[0].0, RAMP[RAMP.len() - 1].0);
+    for w in RAMP.windows(2) {
+        let ((a, ca), (b, cb)) = (w[0], w[1]);
+        if v <= b {
+            let t = if b > a { (v - a) / (b - a) } else { 0.0 };
+            let mix = |x: u8, y: u8| (x as f64 + t * (y as f64 - x as f64)).round() as u8;
+            return RGBColor(mix(ca.0, cb.0), mix(ca.1, cb.1), mix(ca.2, cb.2));
+        }
+    }
+    let c = RAMP[RAMP.len() - 1].1;
+    RGBColor(c.0, c.1, c.2)
 }
 
 /// Colour of a spin w_y relative to the largest |w| plotted: blue negative, black zero,
@@ -389,7 +409,7 @@ pub struct SnapshotFigure {
 
 impl Figure for SnapshotFigure {
     fn size(&self) -> (u32, u32) {
-        (1500, 620)
+        (1700, 480)
     }
     fn draw<DB: DrawingBackend>(&self, root: &DrawingArea<DB, Shift>) -> Result<(), String> {
         let rest = draw_header(root, &self.title, &self.source)?;
@@ -401,14 +421,24 @@ impl Figure for SnapshotFigure {
         for (a, p) in areas.iter().zip(&self.panels) {
             let (c, rc) = p.carrier;
             let hw = self.half_width_m;
+            let (cap, body) = a.split_vertically(26);
+            cap.draw(&Text::new(p.title.clone(), (8, 4), (FONT, 15).into_font().color(&BLACK))).map_err(err)?;
+            // Equal scales on x and z: the plotting area is the body less the margins and
+            // the label areas; the z window follows from its aspect ratio.
+            const MARGIN: u32 = 8;
+            const XLAB: u32 = 40;
+            const YLAB: u32 = 50;
+            let (bw, bh) = body.dim_in_pixel();
+            let pw = bw.saturating_sub(2 * MARGIN + YLAB).max(1) as f64;
+            let ph = bh.saturating_sub(2 * MARGIN + XLAB).max(1) as f64;
             let (x0, x1) = ((c[0] - hw) * um, (c[0] + hw) * um);
-            let z_lo = -0.08 * 2.0 * hw * um;
-            let (z0, z1) = (z_lo, z_lo + 2.0 * hw * um * 1.15);
-            let mut chart = ChartBuilder::on(a)
-                .margin(8)
-                .caption(p.title.clone(), (FONT, 16))
-                .x_label_area_size(40)
-                .y_label_area_size(50)
+            let z_span = (x1 - x0) * ph / pw;
+            let z_lo = -0.06 * z_span;
+            let (z0, z1) = (z_lo, z_lo + z_span);
+            let mut chart = ChartBuilder::on(&body)
+                .margin(MARGIN)
+                .x_label_area_size(XLAB)
+                .y_label_area_size(YLAB)
                 .build_cartesian_2d(x0..x1, z0..z1)
                 .map_err(err)?;
             chart
