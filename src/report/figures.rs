@@ -106,7 +106,9 @@ pub fn make_figures(opts: &FigureOptions, progress: &mut dyn FnMut(&str)) -> Res
             "tong2015-eta-vs-angle" => plot::write_both(&tong2015(tables.get(TONG2015_ELASTIC)?)?, &base)?,
             "restitution-vs-angle" => {
                 let e = tables.get(TABLE1_ELASTIC)?.clone();
-                plot::write_both(&restitution(&e, tables.get(TABLE1_STICKY)?)?, &base)?
+                // The sticky table is drawn too when it is there.
+                let s = if opts.tables_dir.join(TABLE1_STICKY).exists() { Some(tables.get(TABLE1_STICKY)?.clone()) } else { None };
+                plot::write_both(&restitution(&e, s.as_ref())?, &base)?
             }
             other => return Err(format!("figure `{other}` has no drawing code")),
         };
@@ -623,11 +625,11 @@ fn tong2015(t: &Table) -> Result<LineFigure, String> {
     Ok(f)
 }
 
-fn restitution(e: &Table, s: &Table) -> Result<LineFigure, String> {
+fn restitution(e: &Table, s: Option<&Table>) -> Result<LineFigure, String> {
     let mut panels = Vec::new();
     for normal in [true, false] {
         let mut series = Vec::new();
-        for (t, sticky) in [(e, false), (s, true)] {
+        for (t, sticky) in std::iter::once((e, false)).chain(s.map(|s| (s, true))) {
             let iw = zero_spin(t);
             for i in pick_speeds(t, SPEEDS_FIG07) {
                 let v = t.speed_m_s()[i];
@@ -650,13 +652,15 @@ fn restitution(e: &Table, s: &Table) -> Result<LineFigure, String> {
         panels.push(p);
     }
     let mut source = table_source(e);
-    source.extend(table_source(s));
+    if let Some(s) = s {
+        source.extend(table_source(s));
+    }
     Ok(LineFigure {
         title: "Carrier restitution from the DEM tables, w_y = 0".into(),
         source,
         panels,
         width: 1600,
         height: 760,
-        legend_notes: vec!["e_t undefined at 90°".into()],
+        legend_notes: vec!["e_t undefined at 90°".into(), "dashed: sticky wall (if drawn)".into()],
     })
 }
