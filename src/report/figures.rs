@@ -661,6 +661,6 @@ fn restitution(e: &Table, s: Option<&Table>) -> Result<LineFigure, String> {
         panels,
         width: 1600,
         height: 760,
-        legend_notes: vec!["e_t undefined at 90°".into(), "dashed: sticky wall (if drawn)".into()],
+        legend_notes: if s.is_some() { vec!["e_t undefined at 90°".into(), "dashed: sticky wall".into()] } else { vec!["e_t undefined at 90°".into()] },
     })
 }
