@@ -39,8 +39,15 @@ fn quick_figures_are_written_as_png_and_svg() {
     let opts = FigureOptions { tables_dir: tables, out_dir: out.clone(), only: None, quick: true };
     let mut log = Vec::new();
     let files = make_figures(&opts, &mut |s: &str| log.push(s.to_string())).unwrap();
-    assert_eq!(files.len(), 2 * FIGURE_NAMES.len(), "{files:?}");
+    let real = std::env::var_os("WALLIMPACT_FIGURE_TABLES").is_some();
+    if !real {
+        assert_eq!(files.len(), 2 * FIGURE_NAMES.len(), "{files:?}");
+    }
     for name in FIGURE_NAMES {
+        if real && !files.contains(&out.join(format!("{name}.png"))) {
+            assert!(log.iter().any(|l| l.contains(name) && l.contains("skipped")), "{name} neither drawn nor skipped");
+            continue;
+        }
         for ext in ["png", "svg"] {
             let p = out.join(format!("{name}.{ext}"));
             assert!(files.contains(&p), "{} not reported", p.display());
@@ -75,11 +82,19 @@ fn only_selects_and_unknown_names_are_refused() {
     opts.only = Some(vec!["fig99".into()]);
     let e = make_figures(&opts, &mut |_| {}).unwrap_err();
     assert!(e.contains("fig99") && e.contains("fig03-eta-vs-angle"), "{e}");
-    // A missing table is an error naming the file.
+    // A missing table is an error naming the file when the figure is asked for by name, and
+    // skips that figure otherwise.
     std::fs::remove_file(t.join("table1-sticky.json")).unwrap();
     opts.only = Some(vec!["fig07-elastic-vs-sticky".into()]);
     let e = make_figures(&opts, &mut |_| {}).unwrap_err();
     assert!(e.contains("table1-sticky.json"), "{e}");
+    opts.only = None;
+    opts.out_dir = root.join("out2");
+    let mut log = Vec::new();
+    let files = make_figures(&opts, &mut |s: &str| log.push(s.to_string())).unwrap();
+    assert!(!files.iter().any(|f| f.to_string_lossy().contains("fig07")), "{files:?}");
+    assert!(files.iter().any(|f| f.to_string_lossy().contains("fig03")), "{files:?}");
+    assert!(log.iter().any(|l| l.contains("fig07") && l.contains("skipped") && l.contains("table1-sticky.json")), "{log:?}");
     let _ = std::fs::remove_dir_all(&root);
 }
 

@@ -71,7 +71,9 @@ const SNAP_ANGLE_DEG: f64 = 45.0;
 /// Snapshot interval of the dump [s].
 const SNAP_EVERY_S: f64 = 20e-9;
 
-/// Draw the figures; `progress` gets one line per step. Returns the files written.
+/// Draw the figures; `progress` gets one line per step. Returns the files written. With
+/// `only: None`, figures whose table file is missing are skipped (with a progress line); a
+/// figure named in `only` whose table is missing or invalid is an error naming the file.
 pub fn make_figures(opts: &FigureOptions, progress: &mut dyn FnMut(&str)) -> Result<Vec<PathBuf>, String> {
     let names: Vec<&str> = match &opts.only {
         None => FIGURE_NAMES.to_vec(),
@@ -90,6 +92,14 @@ pub fn make_figures(opts: &FigureOptions, progress: &mut dyn FnMut(&str)) -> Res
     let mut tables = Tables { dir: opts.tables_dir.clone(), t1e: None, t1s: None, t2e: None };
     let mut written = Vec::new();
     for name in names {
+        // With no explicit list, a figure whose table is missing is skipped (said so);
+        // a figure asked for by name needs its table.
+        if opts.only.is_none() {
+            if let Some(missing) = needs(name).iter().find(|f| !opts.tables_dir.join(f).exists()) {
+                progress(&format!("figure {name}: skipped, {} not found", opts.tables_dir.join(missing).display()));
+                continue;
+            }
+        }
         progress(&format!("figure {name}"));
         let base = opts.out_dir.join(name);
         let files = match name {
@@ -118,6 +128,16 @@ pub fn make_figures(opts: &FigureOptions, progress: &mut dyn FnMut(&str)) -> Res
         written.extend(files);
     }
     Ok(written)
+}
+
+/// The table files a figure cannot be drawn without.
+fn needs(name: &str) -> &'static [&'static str] {
+    match name {
+        "fig02-snapshot" | "fig16-energy-vs-speed" => &[],
+        "fig07-elastic-vs-sticky" => &[TABLE1_ELASTIC, TABLE1_STICKY],
+        "tong2015-eta-vs-angle" => &[TONG2015_ELASTIC],
+        _ => &[TABLE1_ELASTIC],
+    }
 }
 
 /// Tables loaded on first use.
