@@ -514,7 +514,7 @@ fn fig16(quick: bool, progress: &mut dyn FnMut(&str)) -> Result<LineFigure, Stri
     let y_range = (10f64.powf(lo.log10().floor()), 10f64.powf(hi.log10().ceil()));
     let vmax = speeds.iter().fold(0.0_f64, |m, v| m.max(*v));
     let list = speeds.iter().map(|v| plot_num(*v)).collect::<Vec<_>>().join(",");
-    let spins = SPINS_FIG16.iter().map(|w| format!("{w:e}")).collect::<Vec<_>>().join(",");
+    let spins = SPINS_FIG16.iter().map(|w| if *w == 0.0 { "0".to_string() } else { format!("{w:e}") }).collect::<Vec<_>>().join(",");
     Ok(LineFigure {
         title: format!("Energy change of the carrier against speed at {ANGLE_FIG16_DEG}° (cf. paper Fig. 16) — DEM"),
         source: vec![
