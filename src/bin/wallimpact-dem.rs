@@ -40,6 +40,26 @@ enum Commands {
     /// --cache, so a rerun redoes nothing); closed form, table and a coarsened table are
     /// evaluated there. Prints a markdown table (mean / p95 / max |Δη| by speed band).
     Accuracy(AccuracyArgs),
+    /// Draw the paper's figures from the shipped tables and a few DEM runs (PNG and SVG).
+    ///
+    /// Example: wallimpact-dem plot --tables tables --out docs/figures
+    Plot(PlotArgs),
+}
+
+#[derive(Args, Debug)]
+struct PlotArgs {
+    /// Folder with table1-elastic.json, table1-sticky.json, tong2015-elastic.json.
+    #[arg(long, default_value = "tables")]
+    tables: std::path::PathBuf,
+    /// Output folder for NAME.png and NAME.svg.
+    #[arg(long, default_value = "docs/figures")]
+    out: std::path::PathBuf,
+    /// Only these figures (comma list); `--only list` prints the names.
+    #[arg(long)]
+    only: Option<String>,
+    /// Fewer DEM runs (for a quick look).
+    #[arg(long)]
+    quick: bool,
 }
 
 #[derive(Args, Debug)]
@@ -268,6 +288,25 @@ fn accuracy_cmd(a: &AccuracyArgs) -> Result<(), String> {
     Ok(())
 }
 
+fn plot_cmd(a: &PlotArgs) -> Result<(), String> {
+    use wallimpact::report::figures::{make_figures, FigureOptions, FIGURE_NAMES};
+    if a.only.as_deref() == Some("list") {
+        println!("{}", FIGURE_NAMES.join("\n"));
+        return Ok(());
+    }
+    let opts = FigureOptions {
+        tables_dir: a.tables.clone(),
+        out_dir: a.out.clone(),
+        only: a.only.as_ref().map(|s| s.split(',').map(|x| x.trim().to_string()).filter(|x| !x.is_empty()).collect()),
+        quick: a.quick,
+    };
+    let written = make_figures(&opts, &mut |msg| eprintln!("plot: {msg}"))?;
+    for w in written {
+        eprintln!("wrote {}", w.display());
+    }
+    Ok(())
+}
+
 fn merge_cmd(a: &MergeArgs) -> Result<(), String> {
     let paths: Vec<&std::path::Path> = a.journals.iter().map(|p| p.as_path()).collect();
     let (spec, results) = wallimpact::sweep::merge_journals(&paths)?;
@@ -458,6 +497,7 @@ fn main() -> ExitCode {
         Commands::Sweep(a) => sweep_cmd(a),
         Commands::Merge(a) => merge_cmd(a),
         Commands::Accuracy(a) => accuracy_cmd(a),
+        Commands::Plot(a) => plot_cmd(a),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,
