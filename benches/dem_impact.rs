@@ -15,9 +15,7 @@ fn cfg(speed: f64, wall: WallKind) -> ImpactConfig {
 
 fn bench(c: &mut Criterion) {
     let mut g = c.benchmark_group("dem_impact_table1_45deg");
-    g.sample_size(10)
-        .warm_up_time(Duration::from_secs(1))
-        .measurement_time(Duration::from_secs(4));
+    g.sample_size(10).warm_up_time(Duration::from_secs(1)).measurement_time(Duration::from_secs(4));
     for (name, speed, wall) in [
         ("10ms_elastic", 10.0, WallKind::Elastic),
         ("10ms_sticky", 10.0, WallKind::Sticky),
@@ -33,9 +31,7 @@ fn bench(c: &mut Criterion) {
             o.simulated_time_s * 1e6,
             o.detached_fraction
         );
-        g.bench_function(name, |b| {
-            b.iter(|| dem::simulate(black_box(&cfg)).expect("impact"))
-        });
+        g.bench_function(name, |b| b.iter(|| dem::simulate(black_box(&cfg)).expect("impact")));
     }
     g.finish();
 }

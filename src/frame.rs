@@ -98,7 +98,11 @@ fn perpendicular(n: &V3) -> V3 {
 /// direction is undefined; x̂ is then chosen so that the wall-parallel spin lies along +y
 /// (w_y ≥ 0, w_per = 0), or arbitrary when there is no such spin either.
 /// A particle moving away from or parallel to the wall gets angle 0 (no normal impact).
-pub fn impact_frame(velocity_m_s: &V3, angular_velocity_rad_s: &V3, wall_normal: &V3) -> Result<ImpactFrame, FrameError> {
+pub fn impact_frame(
+    velocity_m_s: &V3,
+    angular_velocity_rad_s: &V3,
+    wall_normal: &V3,
+) -> Result<ImpactFrame, FrameError> {
     finite(velocity_m_s, "velocity")?;
     finite(angular_velocity_rad_s, "angular velocity")?;
     finite(wall_normal, "wall normal")?;
@@ -179,7 +183,9 @@ mod tests {
         let n = [0.0, 0.0, 1.0];
         for sgn in [1.0, -1.0] {
             let f = impact_frame(&v, &[0.0, 5.0 * sgn, 0.0], &n).unwrap();
-            assert!(close(f.spin_y_rad_s, 5.0 * sgn) && f.spin_par_rad_s.abs() < 1e-12 && f.spin_per_rad_s.abs() < 1e-12);
+            assert!(
+                close(f.spin_y_rad_s, 5.0 * sgn) && f.spin_par_rad_s.abs() < 1e-12 && f.spin_per_rad_s.abs() < 1e-12
+            );
             // spin about v̂ itself
             let vh = [sgn * 2f64.sqrt() / 2.0, 0.0, -sgn * 2f64.sqrt() / 2.0];
             let f = impact_frame(&v, &vh, &n).unwrap();
@@ -225,8 +231,14 @@ mod tests {
     #[test]
     fn bad_vectors() {
         assert_eq!(impact_frame(&[1.0; 3], &[0.0; 3], &[0.0; 3]), Err(FrameError::ZeroNormal));
-        assert!(matches!(impact_frame(&[f64::NAN, 0.0, 0.0], &[0.0; 3], &[0.0, 0.0, 1.0]), Err(FrameError::NotFinite(_))));
-        assert!(matches!(impact_frame(&[0.0; 3], &[0.0; 3], &[0.0, f64::INFINITY, 1.0]), Err(FrameError::NotFinite(_))));
+        assert!(matches!(
+            impact_frame(&[f64::NAN, 0.0, 0.0], &[0.0; 3], &[0.0, 0.0, 1.0]),
+            Err(FrameError::NotFinite(_))
+        ));
+        assert!(matches!(
+            impact_frame(&[0.0; 3], &[0.0; 3], &[0.0, f64::INFINITY, 1.0]),
+            Err(FrameError::NotFinite(_))
+        ));
         assert_eq!(impact_frame(&[2e6, 0.0, 0.0], &[0.0; 3], &[0.0, 0.0, 1.0]), Err(FrameError::SpeedTooHigh));
         // subnormal normal still works
         let f = impact_frame(&[0.0, 0.0, -1.0], &[0.0; 3], &[0.0, 0.0, 5e-324]).unwrap();

@@ -52,14 +52,20 @@ impl Material {
         let f = |s: &str| format!("{name}.{s}");
         if needs_size {
             if !(self.diameter_m.is_finite() && self.diameter_m > 0.0) {
-                return Err(err(&f("diameter_m"), format!("must be a positive finite length, got {}", self.diameter_m)));
+                return Err(err(
+                    &f("diameter_m"),
+                    format!("must be a positive finite length, got {}", self.diameter_m),
+                ));
             }
             if !(self.mass_kg.is_finite() && self.mass_kg > 0.0) {
                 return Err(err(&f("mass_kg"), format!("must be a positive finite mass, got {}", self.mass_kg)));
             }
         }
         if !(self.youngs_modulus_pa.is_finite() && self.youngs_modulus_pa > 0.0) {
-            return Err(err(&f("youngs_modulus_pa"), format!("must be positive and finite, got {}", self.youngs_modulus_pa)));
+            return Err(err(
+                &f("youngs_modulus_pa"),
+                format!("must be positive and finite, got {}", self.youngs_modulus_pa),
+            ));
         }
         if !(self.poisson_ratio.is_finite() && self.poisson_ratio > -1.0 && self.poisson_ratio < 0.5) {
             return Err(err(&f("poisson_ratio"), format!("must lie in (-1, 0.5), got {}", self.poisson_ratio)));
@@ -155,10 +161,18 @@ impl ParamSet {
             return Err(err("api.diameter_m", "an API must be smaller than its carrier"));
         }
         let pos = |v: f64, f: &str| {
-            if v.is_finite() && v > 0.0 { Ok(()) } else { Err(err(f, format!("must be positive and finite, got {v}"))) }
+            if v.is_finite() && v > 0.0 {
+                Ok(())
+            } else {
+                Err(err(f, format!("must be positive and finite, got {v}")))
+            }
         };
         let nonneg = |v: f64, f: &str| {
-            if v.is_finite() && v >= 0.0 { Ok(()) } else { Err(err(f, format!("must be non-negative and finite, got {v}"))) }
+            if v.is_finite() && v >= 0.0 {
+                Ok(())
+            } else {
+                Err(err(f, format!("must be non-negative and finite, got {v}")))
+            }
         };
         nonneg(self.adhesion_force_n, "adhesion_force_n")?;
         pos(self.z0_m, "z0_m")?;
@@ -186,7 +200,8 @@ impl ParamSet {
     /// Bradley surface-energy parameter ψ from F_c of the carrier–API pair:
     /// F_c = (16/3) π ψ R_eff · (3/4) = 4 π ψ R_eff (Eq. 7 at z = z0).
     pub fn surface_energy_psi(&self) -> f64 {
-        self.adhesion_force_n / (4.0 * PI * crate::physics::mixing::effective_radius(self.carrier.radius_m(), self.api.radius_m()))
+        self.adhesion_force_n
+            / (4.0 * PI * crate::physics::mixing::effective_radius(self.carrier.radius_m(), self.api.radius_m()))
     }
 }
 

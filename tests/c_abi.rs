@@ -8,9 +8,9 @@ use std::process::Command;
 /// The folder holding libwallimpact.so for this profile (target/<profile>).
 fn lib_dir() -> PathBuf {
     let exe = std::env::current_exe().unwrap();
-    let dir = exe.parent().unwrap().parent().unwrap().to_path_buf(); // target/<profile>/deps/.. 
-    // `cargo test` builds the rlib only; (re)build the cdylib of this profile so that the C
-    // program links the code under test, never a stale library.
+    let dir = exe.parent().unwrap().parent().unwrap().to_path_buf(); // target/<profile>/deps/..
+                                                                     // `cargo test` builds the rlib only; (re)build the cdylib of this profile so that the C
+                                                                     // program links the code under test, never a stale library.
     let release = dir.file_name().map(|n| n == "release").unwrap_or(false);
     let mut c = Command::new(env!("CARGO"));
     c.args(["build", "--lib"]).current_dir(env!("CARGO_MANIFEST_DIR"));
@@ -48,7 +48,8 @@ fn c_abi_program_passes() {
     build_c(&root.join("tests/c/abi_test.c"), &exe, &lib);
     let mut cmd = if std::env::var_os("WALLIMPACT_VALGRIND").is_some() {
         let mut c = Command::new("valgrind");
-        c.args(["--error-exitcode=99", "--leak-check=full", "--errors-for-leak-kinds=definite,indirect", "-q"]).arg(&exe);
+        c.args(["--error-exitcode=99", "--leak-check=full", "--errors-for-leak-kinds=definite,indirect", "-q"])
+            .arg(&exe);
         c
     } else {
         Command::new(&exe)

@@ -29,7 +29,13 @@ fn bare_carrier_head_on_matches_hertz() {
         let e = mixing::effective_youngs_modulus(&p.carrier, &p.wall);
         let t_hertz = 2.87 * (m * m / (r * e * e * speed)).powf(0.2);
         let rel = (o.contact_duration_s - t_hertz).abs() / t_hertz;
-        assert!(rel < 0.02, "{speed} m/s: contact {:.4e} s vs Hertz {:.4e} s ({:.2} %)", o.contact_duration_s, t_hertz, 100.0 * rel);
+        assert!(
+            rel < 0.02,
+            "{speed} m/s: contact {:.4e} s vs Hertz {:.4e} s ({:.2} %)",
+            o.contact_duration_s,
+            t_hertz,
+            100.0 * rel
+        );
         let en = o.restitution_normal.unwrap();
         assert!((en - 1.0).abs() < 0.01, "{speed} m/s: e_n = {en}");
         assert!(o.restitution_tangential.is_none(), "head-on: e_t undefined");
@@ -133,7 +139,12 @@ fn halving_dt_changes_neither_eta_nor_restitution() {
     b.settings.dt_safety = 0.5 * a.settings.dt_safety;
     let (oa, ob) = (simulate(&a).unwrap(), simulate(&b).unwrap());
     assert!(oa.detached_fraction > 0.1, "η = {}", oa.detached_fraction);
-    assert!((oa.detached_fraction - ob.detached_fraction).abs() <= 1.5 / 882.0, "η {} vs {}", oa.detached_fraction, ob.detached_fraction);
+    assert!(
+        (oa.detached_fraction - ob.detached_fraction).abs() <= 1.5 / 882.0,
+        "η {} vs {}",
+        oa.detached_fraction,
+        ob.detached_fraction
+    );
     let (ea, eb) = (oa.restitution_normal.unwrap(), ob.restitution_normal.unwrap());
     assert!((ea - eb).abs() / eb < 0.005, "e_n {ea} vs {eb}");
     let (ta, tb) = (oa.restitution_tangential.unwrap(), ob.restitution_tangential.unwrap());
@@ -192,7 +203,12 @@ fn south_detaches_first_and_low_speed_releases_little() {
     let mut c = cfg(5.0, 90.0, 882);
     c.settings.readings_after_off_s = vec![];
     let o = simulate(&c).unwrap();
-    assert!(o.south_fraction > 0.3 && o.north_fraction < 0.05, "5 m/s head-on: south {} north {}", o.south_fraction, o.north_fraction);
+    assert!(
+        o.south_fraction > 0.3 && o.north_fraction < 0.05,
+        "5 m/s head-on: south {} north {}",
+        o.south_fraction,
+        o.north_fraction
+    );
     let mut c1 = cfg(1.0, 5.0, 882);
     c1.settings.readings_after_off_s = vec![];
     let o1 = simulate(&c1).unwrap();
@@ -208,7 +224,12 @@ fn sticky_wall_captures_and_releases_more() {
     let sticky = simulate(&c).unwrap();
     assert!(sticky.counters.captured > 0);
     assert!(sticky.deposited_fraction > 0.0);
-    assert!(sticky.detached_fraction >= elastic.detached_fraction, "sticky {} elastic {}", sticky.detached_fraction, elastic.detached_fraction);
+    assert!(
+        sticky.detached_fraction >= elastic.detached_fraction,
+        "sticky {} elastic {}",
+        sticky.detached_fraction,
+        elastic.detached_fraction
+    );
     // Table 1's literal API–wall damping (γt = 6e20) stays stable with the implicit dampers.
     c.wall = WallKind::StickyDamping;
     let damp = simulate(&c).unwrap();

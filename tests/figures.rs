@@ -76,7 +76,12 @@ fn only_selects_and_unknown_names_are_refused() {
     let t = root.join("tables");
     std::fs::create_dir_all(&t).unwrap();
     fixture_tables(&t);
-    let mut opts = FigureOptions { tables_dir: t.clone(), out_dir: root.join("out"), only: Some(vec!["fig03-eta-vs-angle".into()]), quick: true };
+    let mut opts = FigureOptions {
+        tables_dir: t.clone(),
+        out_dir: root.join("out"),
+        only: Some(vec!["fig03-eta-vs-angle".into()]),
+        quick: true,
+    };
     let files = make_figures(&opts, &mut |_| {}).unwrap();
     assert_eq!(files.len(), 2);
     opts.only = Some(vec!["fig99".into()]);
@@ -94,7 +99,10 @@ fn only_selects_and_unknown_names_are_refused() {
     let files = make_figures(&opts, &mut |s: &str| log.push(s.to_string())).unwrap();
     assert!(!files.iter().any(|f| f.to_string_lossy().contains("fig07")), "{files:?}");
     assert!(files.iter().any(|f| f.to_string_lossy().contains("fig03")), "{files:?}");
-    assert!(log.iter().any(|l| l.contains("fig07") && l.contains("skipped") && l.contains("table1-sticky.json")), "{log:?}");
+    assert!(
+        log.iter().any(|l| l.contains("fig07") && l.contains("skipped") && l.contains("table1-sticky.json")),
+        "{log:?}"
+    );
     let _ = std::fs::remove_dir_all(&root);
 }
 

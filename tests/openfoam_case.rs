@@ -18,7 +18,7 @@ fn on_path(cmd: &str) -> bool {
 #[test]
 fn openfoam_bend_case_serial_and_parallel() {
     let root = Path::new(env!("CARGO_MANIFEST_DIR"));
-    let require = std::env::var("WALLIMPACT_REQUIRE_OPENFOAM").map_or(false, |v| v == "1");
+    let require = std::env::var("WALLIMPACT_REQUIRE_OPENFOAM").is_ok_and(|v| v == "1");
     let source = std::env::var_os("FOAM_SOURCE")
         .map(PathBuf::from)
         .unwrap_or_else(|| root.join("openfoam-example/build/openfoam-1912.200626"));
@@ -51,8 +51,5 @@ fn openfoam_bend_case_serial_and_parallel() {
         .env("FOAM_SOURCE", &source)
         .status()
         .expect("could not start python3");
-    assert!(
-        status.success(),
-        "openfoam-example/check.py failed (logs in openfoam-example/build/runs/*/log.*)"
-    );
+    assert!(status.success(), "openfoam-example/check.py failed (logs in openfoam-example/build/runs/*/log.*)");
 }

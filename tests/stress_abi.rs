@@ -26,8 +26,20 @@ impl Rng {
     }
     /// A value for an input whose valid range is [lo, hi].
     fn input(&mut self, lo: f64, hi: f64) -> f64 {
-        const SPECIAL: [f64; 12] =
-            [0.0, -0.0, f64::NAN, f64::INFINITY, f64::NEG_INFINITY, 5e-324, -5e-324, f64::MIN_POSITIVE, f64::MAX, -f64::MAX, 1e300, -1.0];
+        const SPECIAL: [f64; 12] = [
+            0.0,
+            -0.0,
+            f64::NAN,
+            f64::INFINITY,
+            f64::NEG_INFINITY,
+            5e-324,
+            -5e-324,
+            f64::MIN_POSITIVE,
+            f64::MAX,
+            -f64::MAX,
+            1e300,
+            -1.0,
+        ];
         match self.u64() % 10 {
             0..=4 => lo + (hi - lo) * self.f(),
             5 => SPECIAL[(self.u64() % 12) as usize],
@@ -48,10 +60,20 @@ impl Rng {
 }
 
 fn valid(v: f64, a: f64, w: f64) -> bool {
-    v.is_finite() && a.is_finite() && w.is_finite() && (0.0..=1e6).contains(&v) && (0.0..=FRAC_PI_2).contains(&a) && w.abs() <= 1e12
+    v.is_finite()
+        && a.is_finite()
+        && w.is_finite()
+        && (0.0..=1e6).contains(&v)
+        && (0.0..=FRAC_PI_2).contains(&a)
+        && w.abs() <= 1e12
 }
 
-fn hammer(model: *const ffi::WiModel, spin_lo: f64, spin_hi: f64, mut on_ok: impl FnMut(f64, f64, f64, f64)) -> (usize, usize) {
+fn hammer(
+    model: *const ffi::WiModel,
+    spin_lo: f64,
+    spin_hi: f64,
+    mut on_ok: impl FnMut(f64, f64, f64, f64),
+) -> (usize, usize) {
     let mut rng = Rng(2024);
     let (mut ok, mut refused) = (0, 0);
     for _ in 0..N {

@@ -18,7 +18,18 @@ fn tmpdir(name: &str) -> PathBuf {
 }
 
 const GRID: [&str; 12] = [
-    "--speeds", "2,6", "--angles-deg", "20,90", "--spins-y", "-5e4,0", "--apis", "120", "--seeds", "1,2", "--threads", "2",
+    "--speeds",
+    "2,6",
+    "--angles-deg",
+    "20,90",
+    "--spins-y",
+    "-5e4,0",
+    "--apis",
+    "120",
+    "--seeds",
+    "1,2",
+    "--threads",
+    "2",
 ];
 
 fn sweep(out: &Path, extra: &[&str]) -> std::process::Output {
@@ -72,13 +83,7 @@ fn shards_merge_to_the_unsharded_table_and_sweeps_resume() {
     assert_eq!(values(&Table::load(&whole).unwrap()), values(&t_whole));
 
     // Other arguments against the same journal: refused with what to do.
-    let o = bin()
-        .arg("sweep")
-        .args(GRID)
-        .args(["--quiet", "--settle-us", "3", "--out"])
-        .arg(&whole)
-        .output()
-        .unwrap();
+    let o = bin().arg("sweep").args(GRID).args(["--quiet", "--settle-us", "3", "--out"]).arg(&whole).output().unwrap();
     let err = String::from_utf8_lossy(&o.stderr);
     assert!(!o.status.success() && err.contains("different sweep"), "{err}");
 }

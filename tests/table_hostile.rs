@@ -78,7 +78,11 @@ fn fixture_specs() -> Vec<Spec> {
             bytes: edit(|v| v["north_fraction"][k(3, 2, 1)] = json!("NaN")),
             expect: &["invalid type: string \"NaN\""],
         },
-        Spec { file: "wrong-version.json", bytes: edit(|v| v["format_version"] = json!(2)), expect: &["unsupported format_version 2"] },
+        Spec {
+            file: "wrong-version.json",
+            bytes: edit(|v| v["format_version"] = json!(2)),
+            expect: &["unsupported format_version 2"],
+        },
         Spec {
             file: "not-a-table.json",
             bytes: serde_json::to_vec_pretty(&ParamSet::table1()).unwrap(),
@@ -204,7 +208,10 @@ fn missing_unreadable_and_oversized_files() {
     assert!(matches!(e.problem, Problem::FileTooLarge { .. }), "{e}");
     assert!(e.to_string().contains("big.json") && e.to_string().contains("over the limit"), "{e}");
     assert!(t0.elapsed().as_secs_f64() < 1.0);
-    assert!(matches!(Table::from_slice(&vec![b' '; MAX_FILE_BYTES as usize + 1]).unwrap_err().problem, Problem::FileTooLarge { .. }));
+    assert!(matches!(
+        Table::from_slice(&vec![b' '; MAX_FILE_BYTES as usize + 1]).unwrap_err().problem,
+        Problem::FileTooLarge { .. }
+    ));
 }
 
 #[test]
@@ -234,10 +241,18 @@ fn arrays_are_capped_while_parsed_and_nesting_is_bounded() {
 
 /// Axes, grids and checksum: what a model is made of.
 fn model_data(t: &Table) -> (Vec<f64>, Vec<f64>, Vec<f64>, String) {
-    (t.speed_m_s().to_vec(), t.angle_rad().to_vec(), t.spin_y_rad_s().to_vec(), format!("{:?}", {
-        let [a, b, c] = t.shape();
-        (0..a).flat_map(|i| (0..b).flat_map(move |j| (0..c).map(move |k| (i, j, k)))).map(|(i, j, k)| t.values_at(i, j, k)).collect::<Vec<_>>()
-    }))
+    (
+        t.speed_m_s().to_vec(),
+        t.angle_rad().to_vec(),
+        t.spin_y_rad_s().to_vec(),
+        format!("{:?}", {
+            let [a, b, c] = t.shape();
+            (0..a)
+                .flat_map(|i| (0..b).flat_map(move |j| (0..c).map(move |k| (i, j, k))))
+                .map(|(i, j, k)| t.values_at(i, j, k))
+                .collect::<Vec<_>>()
+        }),
+    )
 }
 
 /// Every single-bit flip anywhere in a (tiny) table is refused or changes nothing the
@@ -273,10 +288,7 @@ fn every_truncation_is_refused() {
     let body = bytes.len() - 1;
     for n in 0..body {
         let e = Table::from_slice(&bytes[..n]).unwrap_err();
-        assert!(
-            matches!(e.problem, Problem::Truncated { .. } | Problem::Empty),
-            "cut at {n}: {e}"
-        );
+        assert!(matches!(e.problem, Problem::Truncated { .. } | Problem::Empty), "cut at {n}: {e}");
     }
     assert!(Table::from_slice(&bytes[..body]).is_ok());
 }

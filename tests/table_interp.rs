@@ -15,7 +15,10 @@ fn imp(v: f64, th: f64, w: f64) -> Impact {
 }
 
 fn both(t: &Table) -> [TableModel; 2] {
-    [TableModel::with_bracketing(t.clone(), Bracketing::IndexMap), TableModel::with_bracketing(t.clone(), Bracketing::BinarySearch)]
+    [
+        TableModel::with_bracketing(t.clone(), Bracketing::IndexMap),
+        TableModel::with_bracketing(t.clone(), Bracketing::BinarySearch),
+    ]
 }
 
 #[test]
@@ -168,7 +171,16 @@ fn describe_names_table_params_wall_generator_and_grid() {
     synthetic_table(Axes::paper_default()).write_json(&path).unwrap();
     let m = TableModel::load(&path).unwrap();
     let d = m.describe();
-    for want in ["synthetic-paper.json", "`table1`", "wall `synthetic`", "wallimpact-synthetic", "21 speeds", "9 angles", "5 spins", "[0, 90]°"] {
+    for want in [
+        "synthetic-paper.json",
+        "`table1`",
+        "wall `synthetic`",
+        "wallimpact-synthetic",
+        "21 speeds",
+        "9 angles",
+        "5 spins",
+        "[0, 90]°",
+    ] {
         assert!(d.contains(want), "`{want}` missing from: {d}");
     }
     assert!(TableModel::new(synthetic_table(small_axes())).describe().contains("<memory>"));
@@ -183,7 +195,7 @@ fn no_floating_point_exception_flags() {
     }
     // x86-64 glibc values; OpenFOAM traps these three.
     const TRAPPED: i32 = 0x01 | 0x04 | 0x08; // FE_INVALID | FE_DIVBYZERO | FE_OVERFLOW
-    // The probe works: a division by zero is seen.
+                                             // The probe works: a division by zero is seen.
     unsafe { feclearexcept(TRAPPED) };
     std::hint::black_box(std::hint::black_box(1.0f64) / std::hint::black_box(0.0f64));
     assert_ne!(unsafe { fetestexcept(TRAPPED) }, 0, "fenv probe does not see FE_DIVBYZERO");
@@ -192,7 +204,8 @@ fn no_floating_point_exception_flags() {
         a.spin_y_rad_s = vec![0.0];
         synthetic_table(a)
     }];
-    let mut xs = vec![0.0, 5e-324, f64::MIN_POSITIVE, 1e-300, 0.5, 1.0, 3.0, 19.999999999999996, 20.0, 20.000000000000004, 1e6];
+    let mut xs =
+        vec![0.0, 5e-324, f64::MIN_POSITIVE, 1e-300, 0.5, 1.0, 3.0, 19.999999999999996, 20.0, 20.000000000000004, 1e6];
     xs.extend([FRAC_PI_2, FRAC_PI_2 - 1e-16, 0.087_266_462_599_716_47]);
     let ws = [-1e12, -1e5, -5e-324, -0.0, 0.0, 5e-324, 4.9e4, 1e5, 1e12];
     for t in tables {
@@ -282,15 +295,20 @@ fn monotone_table(axes: Axes, seed: u64) -> Table {
             for k in 0..nw {
                 let eta = fs[i] * fa[j] * fw[k];
                 let south = eta.min(0.5);
-                b.set(i, j, k, PointValues {
-                    detached_fraction: eta,
-                    north_fraction: eta - south,
-                    south_fraction: south,
-                    deposited_fraction: 0.0,
-                    detached_spread: 0.0,
-                    restitution_normal: None,
-                    restitution_tangential: None,
-                })
+                b.set(
+                    i,
+                    j,
+                    k,
+                    PointValues {
+                        detached_fraction: eta,
+                        north_fraction: eta - south,
+                        south_fraction: south,
+                        deposited_fraction: 0.0,
+                        detached_spread: 0.0,
+                        restitution_normal: None,
+                        restitution_tangential: None,
+                    },
+                )
                 .unwrap();
             }
         }

@@ -17,7 +17,11 @@ fn inputs(n: usize) -> Vec<Impact> {
         (s >> 11) as f64 / (1u64 << 53) as f64
     };
     (0..n)
-        .map(|_| Impact { speed_m_s: 22.0 * u(), angle_rad: std::f64::consts::FRAC_PI_2 * u(), spin_y_rad_s: 2.2e5 * (u() - 0.5) })
+        .map(|_| Impact {
+            speed_m_s: 22.0 * u(),
+            angle_rad: std::f64::consts::FRAC_PI_2 * u(),
+            spin_y_rad_s: 2.2e5 * (u() - 0.5),
+        })
         .collect()
 }
 

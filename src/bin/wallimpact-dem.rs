@@ -166,7 +166,8 @@ fn load_params(preset: &str, file: &Option<std::path::PathBuf>) -> Result<ParamS
     let p = match file {
         Some(path) => {
             let text = std::fs::read_to_string(path).map_err(|e| format!("cannot read {}: {e}", path.display()))?;
-            serde_json::from_str::<ParamSet>(&text).map_err(|e| format!("bad parameter file {}: {e}", path.display()))?
+            serde_json::from_str::<ParamSet>(&text)
+                .map_err(|e| format!("bad parameter file {}: {e}", path.display()))?
         }
         None => ParamSet::preset(preset).map_err(|e| e.to_string())?,
     };
@@ -212,7 +213,11 @@ fn sweep_cmd(a: &SweepArgs) -> Result<(), String> {
         params,
         wall: a.wall.to_string(),
         speeds_m_s: parse_axis(&a.speeds).map_err(|e| format!("--speeds: {e}"))?,
-        angles_rad: parse_axis(&a.angles_deg).map_err(|e| format!("--angles-deg: {e}"))?.iter().map(|d| d.to_radians()).collect(),
+        angles_rad: parse_axis(&a.angles_deg)
+            .map_err(|e| format!("--angles-deg: {e}"))?
+            .iter()
+            .map(|d| d.to_radians())
+            .collect(),
         spins_y_rad_s: parse_axis(&a.spins_y).map_err(|e| format!("--spins-y: {e}"))?,
         spin_par_rad_s: a.spin_par,
         spin_per_rad_s: a.spin_per,
@@ -262,7 +267,11 @@ fn sweep_cmd(a: &SweepArgs) -> Result<(), String> {
     write_table(&table, &a.out, &a.csv)
 }
 
-fn write_table(table: &wallimpact::model::table::Table, out: &std::path::Path, csv: &Option<std::path::PathBuf>) -> Result<(), String> {
+fn write_table(
+    table: &wallimpact::model::table::Table,
+    out: &std::path::Path,
+    csv: &Option<std::path::PathBuf>,
+) -> Result<(), String> {
     table.write_json(out).map_err(|e| e.to_string())?;
     eprintln!("wrote {}", out.display());
     if let Some(c) = csv {
@@ -409,7 +418,9 @@ fn build_config(a: &RunArgs) -> Result<ImpactConfig, String> {
         params.adhesion_force_n = 0.0;
     }
     let api_count = match a.coverage {
-        Some(c) if !(c.is_finite() && (0.0..=1.0).contains(&c)) => return Err(format!("--coverage must lie in [0, 1], got {c}")),
+        Some(c) if !(c.is_finite() && (0.0..=1.0).contains(&c)) => {
+            return Err(format!("--coverage must lie in [0, 1], got {c}"))
+        }
         Some(c) => Some(params.api_count_for_coverage(c)),
         None => a.apis,
     };
@@ -445,7 +456,10 @@ fn run(a: &RunArgs) -> Result<(), String> {
             let mut err: Option<String> = None;
             let mut sink = |s: &dem::Snapshot| {
                 if err.is_none() {
-                    if let Err(e) = serde_json::to_writer(&mut w, s).map_err(|e| e.to_string()).and_then(|_| writeln!(w).map_err(|e| e.to_string())) {
+                    if let Err(e) = serde_json::to_writer(&mut w, s)
+                        .map_err(|e| e.to_string())
+                        .and_then(|_| writeln!(w).map_err(|e| e.to_string()))
+                    {
                         err = Some(e);
                     }
                 }
@@ -465,7 +479,14 @@ fn run(a: &RunArgs) -> Result<(), String> {
         let opt = |x: Option<f64>| x.map_or("n/a".to_string(), |v| format!("{v:.4}"));
         println!(
             "{} {} m/s {}° wall {}: η = {:.4} (north {:.4}, south {:.4}), deposited {:.4}",
-            cfg.params.name, cfg.speed_m_s, a.angle_deg, cfg.wall, out.detached_fraction, out.north_fraction, out.south_fraction, out.deposited_fraction
+            cfg.params.name,
+            cfg.speed_m_s,
+            a.angle_deg,
+            cfg.wall,
+            out.detached_fraction,
+            out.north_fraction,
+            out.south_fraction,
+            out.deposited_fraction
         );
         for r in &out.readings {
             println!("  η at t_off + {:.1} µs: {:.4}", r.after_off_s * 1e6, r.detached_fraction);

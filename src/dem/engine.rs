@@ -68,7 +68,14 @@ impl PairLaw {
         let inv_mt = 1.0 / m_i + ri * ri / ii + if mj.is_some() { 1.0 / m_j + rj * rj / ij } else { 0.0 };
         let i_eff = if mj.is_some() { 1.0 / (1.0 / ii + 1.0 / ij) } else { ii };
         let normal = NormalLaw::new(mixing::normal_stiffness(mi, other), r_eff, m_eff, damping.normal);
-        let tangential = TangentialLaw::new(mixing::tangential_stiffness(mi, other), r_eff, m_eff, damping.tangential, friction, 1.0 / inv_mt);
+        let tangential = TangentialLaw::new(
+            mixing::tangential_stiffness(mi, other),
+            r_eff,
+            m_eff,
+            damping.tangential,
+            friction,
+            1.0 / inv_mt,
+        );
         PairLaw {
             normal,
             tangential,
@@ -422,8 +429,19 @@ impl Engine {
         let r2max = range * range;
         // Half stencil: the own cell (j after i in it) and the 13 neighbour cells "after" it.
         const HALF: [(i64, i64, i64); 13] = [
-            (1, 0, 0), (-1, 1, 0), (0, 1, 0), (1, 1, 0),
-            (-1, -1, 1), (0, -1, 1), (1, -1, 1), (-1, 0, 1), (0, 0, 1), (1, 0, 1), (-1, 1, 1), (0, 1, 1), (1, 1, 1),
+            (1, 0, 0),
+            (-1, 1, 0),
+            (0, 1, 0),
+            (1, 1, 0),
+            (-1, -1, 1),
+            (0, -1, 1),
+            (1, -1, 1),
+            (-1, 0, 1),
+            (0, 0, 1),
+            (1, 0, 1),
+            (-1, 1, 1),
+            (0, 1, 1),
+            (1, 1, 1),
         ];
         for c in 0..ncell {
             let (s0, s1) = (self.cell_start[c] as usize, self.cell_start[c + 1] as usize);
@@ -538,8 +556,8 @@ impl Engine {
             }
         }
         if let Some(ext) = &self.ext_force {
-            for i in 0..n {
-                self.force[i] += ext[i];
+            for (f, e) in self.force.iter_mut().zip(ext.iter()).take(n) {
+                *f += *e;
             }
         }
         let mut flags = WallFlags::default();
@@ -564,7 +582,21 @@ impl Engine {
                     if self.dev.beyond_cutoff {
                         let r = r2.sqrt();
                         let mut h = V3::zeros();
-                        let o = pair_force(&law, &(d / r), r - law.r_sum_m, self.radius[i], rc, &self.vel[i], &vc, &self.omega[i], &wc, &mut h, dt, rotation, mu_roll);
+                        let o = pair_force(
+                            &law,
+                            &(d / r),
+                            r - law.r_sum_m,
+                            self.radius[i],
+                            rc,
+                            &self.vel[i],
+                            &vc,
+                            &self.omega[i],
+                            &wc,
+                            &mut h,
+                            dt,
+                            rotation,
+                            mu_roll,
+                        );
                         std::hint::black_box(&o);
                     }
                     continue;
@@ -584,7 +616,21 @@ impl Engine {
                     flags.carrier_near_captured = true;
                 }
                 let mut h = self.hist_ca[i];
-                let o = pair_force(&law, &nrm, gap, self.radius[i], rc, &self.vel[i], &vc, &self.omega[i], &wc, &mut h, dt, rotation, mu_roll);
+                let o = pair_force(
+                    &law,
+                    &nrm,
+                    gap,
+                    self.radius[i],
+                    rc,
+                    &self.vel[i],
+                    &vc,
+                    &self.omega[i],
+                    &wc,
+                    &mut h,
+                    dt,
+                    rotation,
+                    mu_roll,
+                );
                 self.hist_ca[i] = h;
                 self.force[i] += o.f_i;
                 fc -= o.f_i;
@@ -622,7 +668,21 @@ impl Engine {
                     if self.dev.beyond_cutoff {
                         let r = r2.sqrt();
                         let mut h = V3::zeros();
-                        let o = pair_force(&law, &(d / r), r - law.r_sum_m, ra, ra, &self.vel[iu], &self.vel[ju], &self.omega[iu], &self.omega[ju], &mut h, dt, rotation, mu_roll);
+                        let o = pair_force(
+                            &law,
+                            &(d / r),
+                            r - law.r_sum_m,
+                            ra,
+                            ra,
+                            &self.vel[iu],
+                            &self.vel[ju],
+                            &self.omega[iu],
+                            &self.omega[ju],
+                            &mut h,
+                            dt,
+                            rotation,
+                            mu_roll,
+                        );
                         std::hint::black_box(&o);
                     }
                     continue;
@@ -646,7 +706,21 @@ impl Engine {
                     Some(s) => &mut self.slot_hist[iu][s],
                     None => &mut scratch,
                 };
-                let o = pair_force(&law, &nrm, gap, ra, ra, &self.vel[iu], &self.vel[ju], &self.omega[iu], &self.omega[ju], h, dt, rotation, mu_roll);
+                let o = pair_force(
+                    &law,
+                    &nrm,
+                    gap,
+                    ra,
+                    ra,
+                    &self.vel[iu],
+                    &self.vel[ju],
+                    &self.omega[iu],
+                    &self.omega[ju],
+                    h,
+                    dt,
+                    rotation,
+                    mu_roll,
+                );
                 self.force[iu] += o.f_i;
                 self.force[ju] -= o.f_i;
                 if rotation {
@@ -701,7 +775,21 @@ impl Engine {
                 }
                 let law = if i == 0 { self.cw } else { self.aw };
                 let mut h = self.hist_wall[i];
-                let o = pair_force(&law, &nz, gap, self.radius[i], 0.0, &self.vel[i], &zero, &self.omega[i], &zero, &mut h, dt, rotation, mu_roll);
+                let o = pair_force(
+                    &law,
+                    &nz,
+                    gap,
+                    self.radius[i],
+                    0.0,
+                    &self.vel[i],
+                    &zero,
+                    &self.omega[i],
+                    &zero,
+                    &mut h,
+                    dt,
+                    rotation,
+                    mu_roll,
+                );
                 self.hist_wall[i] = h;
                 self.force[i] += o.f_i;
                 if rotation {
@@ -785,7 +873,9 @@ impl Engine {
     pub fn kinetic_energy(&self) -> f64 {
         (0..self.n)
             .filter(|&i| !self.captured[i])
-            .map(|i| 0.5 * self.mass[i] * self.vel[i].norm_squared() + 0.5 * self.inertia[i] * self.omega[i].norm_squared())
+            .map(|i| {
+                0.5 * self.mass[i] * self.vel[i].norm_squared() + 0.5 * self.inertia[i] * self.omega[i].norm_squared()
+            })
             .sum()
     }
 
@@ -813,7 +903,8 @@ impl Engine {
             let gap = (self.pos[iu] - self.pos[ju]).norm() - self.aa.r_sum_m;
             if gap < self.aa.range_gap_m {
                 let c = self.slot_count[iu] as usize;
-                let hist = (0..c).find(|&k| self.slot_partner[iu][k] == j).map_or(V3::zeros(), |k| self.slot_hist[iu][k]);
+                let hist =
+                    (0..c).find(|&k| self.slot_partner[iu][k] == j).map_or(V3::zeros(), |k| self.slot_hist[iu][k]);
                 e += pair_e(&self.aa, gap, &hist);
             }
         }
@@ -835,6 +926,9 @@ impl Engine {
     /// it), is off it, no API within its adhesion range touches the wall, and it is clear of
     /// every captured API.
     pub fn impact_over(&self) -> bool {
-        self.vel[0].z >= 0.0 && !self.flags.carrier_on_wall && !self.flags.attached_api_on_wall && !self.flags.carrier_near_captured
+        self.vel[0].z >= 0.0
+            && !self.flags.carrier_on_wall
+            && !self.flags.attached_api_on_wall
+            && !self.flags.carrier_near_captured
     }
 }

@@ -133,7 +133,13 @@ impl DevFlags {
                 "always_spin" => f.always_spin = true,
                 "fixed_end" => f.fixed_end = true,
                 "all" => {
-                    f = DevFlags { all_api_pairs: true, all_wall: true, beyond_cutoff: true, always_spin: true, fixed_end: true };
+                    f = DevFlags {
+                        all_api_pairs: true,
+                        all_wall: true,
+                        beyond_cutoff: true,
+                        always_spin: true,
+                        fixed_end: true,
+                    };
                 }
                 o => return Err(format!("unknown {} flag `{o}` (known: {}, all)", Self::ENV, Self::NAMES.join(", "))),
             }
@@ -242,7 +248,11 @@ pub(crate) fn validate(cfg: &ImpactConfig) -> Result<(), DemError> {
     if !(cfg.angle_rad.is_finite() && (0.0..=std::f64::consts::FRAC_PI_2).contains(&cfg.angle_rad)) {
         return bad(format!("angle_rad must lie in [0, pi/2] (0 = grazing, pi/2 = head-on), got {}", cfg.angle_rad));
     }
-    for (name, w) in [("spin_y_rad_s", cfg.spin_y_rad_s), ("spin_par_rad_s", cfg.spin_par_rad_s), ("spin_per_rad_s", cfg.spin_per_rad_s)] {
+    for (name, w) in [
+        ("spin_y_rad_s", cfg.spin_y_rad_s),
+        ("spin_par_rad_s", cfg.spin_par_rad_s),
+        ("spin_per_rad_s", cfg.spin_per_rad_s),
+    ] {
         if !(w.is_finite() && w.abs() <= MAX_SPIN_RAD_S) {
             return bad(format!("{name} must be finite with |w| <= {MAX_SPIN_RAD_S} rad/s, got {w}"));
         }
@@ -306,14 +316,21 @@ pub fn simulate(cfg: &ImpactConfig) -> Result<Outcome, DemError> {
 
 /// As [`simulate`], calling `sink` with a snapshot every `dump_every_s` of simulated time
 /// (and at the start and the end).
-pub fn simulate_with_dump(cfg: &ImpactConfig, dump_every_s: f64, sink: &mut dyn FnMut(&Snapshot)) -> Result<Outcome, DemError> {
+pub fn simulate_with_dump(
+    cfg: &ImpactConfig,
+    dump_every_s: f64,
+    sink: &mut dyn FnMut(&Snapshot),
+) -> Result<Outcome, DemError> {
     if !(dump_every_s.is_finite() && dump_every_s > 0.0) {
         return Err(DemError::Config(format!("dump interval must be positive and finite, got {dump_every_s}")));
     }
     run(cfg, Some((dump_every_s, sink)))
 }
 
-fn run(cfg: &ImpactConfig, mut dump: Option<(f64, &mut dyn FnMut(&Snapshot))>) -> Result<Outcome, DemError> {
+/// Snapshot interval [s] and the sink that receives each snapshot.
+type DumpSink<'a> = (f64, &'a mut dyn FnMut(&Snapshot));
+
+fn run(cfg: &ImpactConfig, mut dump: Option<DumpSink<'_>>) -> Result<Outcome, DemError> {
     let clock = Instant::now();
     let mut e = Engine::new(cfg)?;
     let energy_initial_j = e.total_energy();
@@ -333,7 +350,9 @@ fn run(cfg: &ImpactConfig, mut dump: Option<(f64, &mut dyn FnMut(&Snapshot))>) -
     let mut next_dump = 0.0;
     let mut hit_cap = false;
 
-    let take = |e: &Engine| (outcome::reading(e, 0.0), [e.vel[0].x, e.vel[0].y, e.vel[0].z], [e.omega[0].x, e.omega[0].y, e.omega[0].z]);
+    let take = |e: &Engine| {
+        (outcome::reading(e, 0.0), [e.vel[0].x, e.vel[0].y, e.vel[0].z], [e.omega[0].x, e.omega[0].y, e.omega[0].z])
+    };
 
     loop {
         if first_contact.is_none() && e.flags.any_on_wall {
@@ -372,7 +391,9 @@ fn run(cfg: &ImpactConfig, mut dump: Option<(f64, &mut dyn FnMut(&Snapshot))>) -
             break;
         }
         e.step();
-        if !(e.pos[0].iter().all(|x| x.is_finite()) && e.vel[0].iter().all(|x| x.is_finite())) || (e.counters.steps % 1024 == 0 && !e.all_finite()) {
+        if !(e.pos[0].iter().all(|x| x.is_finite()) && e.vel[0].iter().all(|x| x.is_finite()))
+            || (e.counters.steps % 1024 == 0 && !e.all_finite())
+        {
             return Err(DemError::Numerical { time_s: e.t, what: "non-finite position or velocity".into() });
         }
     }

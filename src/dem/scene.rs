@@ -50,7 +50,12 @@ pub fn random_rotation(seed: u64) -> UnitQuaternion<f64> {
     let mut rng = SplitMix64::new(seed);
     let (u1, u2, u3) = (rng.next_f64(), rng.next_f64(), rng.next_f64());
     let (a, b) = ((1.0 - u1).sqrt(), u1.sqrt());
-    let q = Quaternion::new(b * (2.0 * PI * u3).cos(), a * (2.0 * PI * u2).sin(), a * (2.0 * PI * u2).cos(), b * (2.0 * PI * u3).sin());
+    let q = Quaternion::new(
+        b * (2.0 * PI * u3).cos(),
+        a * (2.0 * PI * u2).sin(),
+        a * (2.0 * PI * u2).cos(),
+        b * (2.0 * PI * u3).sin(),
+    );
     UnitQuaternion::from_quaternion(q)
 }
 

@@ -14,6 +14,7 @@
 //!   Bradley gradient (≈ 1.03 F_c / z0), carrier–API and API–API.
 //! - the carrier–wall Hertz contact time / 20 (≥ 40 steps per carrier contact at the default
 //!   safety 0.5), so that the contact duration and rebound are resolved even for a bare carrier.
+//!
 //! Damping does not enter: the dampers are implicit (see `physics::normal::implicit_damping`).
 
 use serde::{Deserialize, Serialize};
@@ -36,19 +37,38 @@ pub struct StepRule {
     pub carrier_wall_contact_time_s: f64,
 }
 
-pub(crate) fn time_step(cfg: &ImpactConfig, ca: &PairLaw, aa: &PairLaw, cw: &PairLaw, aw: &PairLaw, n_api: usize, overlap_eq_m: f64) -> StepRule {
+pub(crate) fn time_step(
+    cfg: &ImpactConfig,
+    ca: &PairLaw,
+    aa: &PairLaw,
+    cw: &PairLaw,
+    aw: &PairLaw,
+    n_api: usize,
+    overlap_eq_m: f64,
+) -> StepRule {
     let p = &cfg.params;
     let (rc, ra) = (p.carrier.radius_m(), p.api.radius_m());
-    let spin = crate::dem::scene::spin_vector(cfg.angle_rad, cfg.spin_y_rad_s, cfg.spin_par_rad_s, cfg.spin_per_rad_s).norm();
+    let spin =
+        crate::dem::scene::spin_vector(cfg.angle_rad, cfg.spin_y_rad_s, cfg.spin_par_rad_s, cfg.spin_per_rad_s).norm();
     let u = (cfg.speed_m_s + spin * (rc + 2.0 * ra)).max(0.1);
     let friction = p.friction > 0.0;
     let mut cands: Vec<(f64, String)> = Vec::new();
     let mut consider = |tau: f64, what: String| cands.push((tau, what));
-    fn binary(consider: &mut dyn FnMut(f64, String), friction: bool, name: &str, law: &PairLaw, speed: f64, r_small: f64) {
+    fn binary(
+        consider: &mut dyn FnMut(f64, String),
+        friction: bool,
+        name: &str,
+        law: &PairLaw,
+        speed: f64,
+        r_small: f64,
+    ) {
         let d = law.normal.max_overlap(speed).min(r_small);
         consider((law.normal.m_eff_kg / law.normal.stiffness(d)).sqrt(), format!("{name} normal at {speed:.3} m/s"));
         if friction {
-            consider((law.tangential.m_t_kg / law.tangential.stiffness(d)).sqrt(), format!("{name} tangential at {speed:.3} m/s"));
+            consider(
+                (law.tangential.m_t_kg / law.tangential.stiffness(d)).sqrt(),
+                format!("{name} tangential at {speed:.3} m/s"),
+            );
         }
     }
     binary(&mut consider, friction, "carrier-wall", cw, u, rc);
@@ -66,21 +86,37 @@ pub(crate) fn time_step(cfg: &ImpactConfig, ca: &PairLaw, aa: &PairLaw, cw: &Pai
             let (mut lo, mut hi) = (0.0, ra);
             for _ in 0..100 {
                 let mid = 0.5 * (lo + hi);
-                if stored(mid) < e { lo = mid } else { hi = mid }
+                if stored(mid) < e {
+                    lo = mid
+                } else {
+                    hi = mid
+                }
             }
             hi
         };
         let m = p.api.mass_kg;
-        consider((m / (ca.normal.stiffness(d) + aw.normal.stiffness(d))).sqrt(), "API squeezed carrier-wall, normal".into());
+        consider(
+            (m / (ca.normal.stiffness(d) + aw.normal.stiffness(d))).sqrt(),
+            "API squeezed carrier-wall, normal".into(),
+        );
         if friction {
-            consider((m * 2.0 / 7.0 / (ca.tangential.stiffness(d) + aw.tangential.stiffness(d))).sqrt(), "API squeezed carrier-wall, tangential".into());
+            consider(
+                (m * 2.0 / 7.0 / (ca.tangential.stiffness(d) + aw.tangential.stiffness(d))).sqrt(),
+                "API squeezed carrier-wall, tangential".into(),
+            );
         }
 
         if let (Some(b), Some(baa)) = (&ca.adhesion, &aa.adhesion) {
-            consider((ca.normal.m_eff_kg / (ca.normal.stiffness(overlap_eq_m) + b.max_gradient())).sqrt(), "carrier-api adhesive bond".into());
+            consider(
+                (ca.normal.m_eff_kg / (ca.normal.stiffness(overlap_eq_m) + b.max_gradient())).sqrt(),
+                "carrier-api adhesive bond".into(),
+            );
             consider((aa.normal.m_eff_kg / baa.max_gradient()).sqrt(), "api-api adhesion gradient".into());
             if friction {
-                consider((ca.tangential.m_t_kg / ca.tangential.stiffness(overlap_eq_m)).sqrt(), "carrier-api adhesive bond, tangential".into());
+                consider(
+                    (ca.tangential.m_t_kg / ca.tangential.stiffness(overlap_eq_m)).sqrt(),
+                    "carrier-api adhesive bond, tangential".into(),
+                );
             }
         }
     }

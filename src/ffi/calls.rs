@@ -18,6 +18,8 @@ pub struct WiModel {
     description: CString,
 }
 
+// One model per handle, made once per run: the size difference between variants costs nothing.
+#[allow(clippy::large_enum_variant)]
 enum ModelKind {
     ClosedForm(ClosedForm),
     Table(TableModel),
@@ -290,15 +292,13 @@ pub unsafe extern "C" fn wi_detachment_fraction_batch(
             Ok(m) => m,
             Err(s) => return s,
         };
-        let (speed, angle, out) = match (
-            try_slice(speed_m_s, n, "speed"),
-            try_slice(angle_rad, n, "angle"),
-            try_slice_mut(out, n, "out"),
-        ) {
-            (Ok(a), Ok(b), Ok(c)) => (a, b, c),
-            (Err(s), _, _) | (_, Err(s), _) | (_, _, Err(s)) => return s,
-        };
-        let spin: Option<&[f64]> = if spin_y_rad_s.is_null() { None } else { Some(std::slice::from_raw_parts(spin_y_rad_s, n)) };
+        let (speed, angle, out) =
+            match (try_slice(speed_m_s, n, "speed"), try_slice(angle_rad, n, "angle"), try_slice_mut(out, n, "out")) {
+                (Ok(a), Ok(b), Ok(c)) => (a, b, c),
+                (Err(s), _, _) | (_, Err(s), _) | (_, _, Err(s)) => return s,
+            };
+        let spin: Option<&[f64]> =
+            if spin_y_rad_s.is_null() { None } else { Some(std::slice::from_raw_parts(spin_y_rad_s, n)) };
         match &m.kind {
             ModelKind::ClosedForm(cf) => batch_closed_form(cf, speed, angle, spin, out),
             ModelKind::Table(t) => batch(t, speed, angle, spin, out),
@@ -321,7 +321,7 @@ fn batch_closed_form(cf: &ClosedForm, speed: &[f64], angle: &[f64], spin: Option
     let all_valid = all_finite
         && speed.iter().all(|&v| (0.0..=crate::model::MAX_SPEED_M_S).contains(&v))
         && angle.iter().all(|&a| (0.0..=std::f64::consts::FRAC_PI_2).contains(&a))
-        && spin.is_none_or(|s| s.iter().all(|w| w.abs() <= crate::model::MAX_SPIN_RAD_S));
+        && spin.map_or(true, |s| s.iter().all(|w| w.abs() <= crate::model::MAX_SPIN_RAD_S));
     if !all_valid {
         return batch(cf, speed, angle, spin, out);
     }

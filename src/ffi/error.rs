@@ -27,7 +27,8 @@ pub const WI_MAX_SPEED_M_S: f64 = 1.0e6;
 /// Largest accepted |spin| component [rad/s].
 pub const WI_MAX_SPIN_RAD_S: f64 = 1.0e12;
 
-const _: () = assert!(WI_MAX_SPEED_M_S == crate::model::MAX_SPEED_M_S && WI_MAX_SPIN_RAD_S == crate::model::MAX_SPIN_RAD_S);
+const _: () =
+    assert!(WI_MAX_SPEED_M_S == crate::model::MAX_SPEED_M_S && WI_MAX_SPIN_RAD_S == crate::model::MAX_SPIN_RAD_S);
 
 thread_local! {
     static LAST_ERROR: RefCell<CString> = RefCell::new(CString::default());

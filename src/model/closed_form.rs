@@ -41,12 +41,13 @@ pub(crate) fn sin_0_to_half_pi(theta: f64) -> f64 {
     let r = if upper { FRAC_PI_2 - theta } else { theta };
     let r2 = r * r;
     // sin r = r (1 − r²/3! + r⁴/5! − … − r¹⁴/15!)
-    let s = r * (1.0
-        + r2 * (-1.0 / 6.0
-            + r2 * (1.0 / 120.0
-                + r2 * (-1.0 / 5040.0
-                    + r2 * (1.0 / 362880.0
-                        + r2 * (-1.0 / 39916800.0 + r2 * (1.0 / 6227020800.0 + r2 * (-1.0 / 1307674368000.0))))))));
+    let s = r
+        * (1.0
+            + r2 * (-1.0 / 6.0
+                + r2 * (1.0 / 120.0
+                    + r2 * (-1.0 / 5040.0
+                        + r2 * (1.0 / 362880.0
+                            + r2 * (-1.0 / 39916800.0 + r2 * (1.0 / 6227020800.0 + r2 * (-1.0 / 1307674368000.0))))))));
     // cos r = 1 − r²/2! + r⁴/4! − … + r¹⁶/16!
     let c = 1.0
         + r2 * (-0.5
@@ -54,7 +55,8 @@ pub(crate) fn sin_0_to_half_pi(theta: f64) -> f64 {
                 + r2 * (-1.0 / 720.0
                     + r2 * (1.0 / 40320.0
                         + r2 * (-1.0 / 3628800.0
-                            + r2 * (1.0 / 479001600.0 + r2 * (-1.0 / 87178291200.0 + r2 * (1.0 / 20922789888000.0))))))));
+                            + r2 * (1.0 / 479001600.0
+                                + r2 * (-1.0 / 87178291200.0 + r2 * (1.0 / 20922789888000.0))))))));
     if upper {
         c
     } else {
@@ -89,7 +91,9 @@ impl ClosedForm {
             south_threshold_x8: south_x8,
             south_inv_scale_x8: if south_scale > 0.0 { 1.0 / south_scale } else { f64::INFINITY },
             north_threshold_x2: 2.0 * (c.adhesion_minus_elastic_j + c.north_friction_j),
-            branch_free: south_scale > 0.0 && south_scale.is_finite() && c.adhesion_minus_elastic_j + c.north_friction_j > 0.0,
+            branch_free: south_scale > 0.0
+                && south_scale.is_finite()
+                && c.adhesion_minus_elastic_j + c.north_friction_j > 0.0,
             params,
         })
     }
@@ -120,7 +124,11 @@ impl ClosedForm {
             normal_stiffness_pa: k_n,
             adhesion_minus_elastic_j: p.adhesion_force_n * (delta + p.z_cutoff_m) - 0.4 * hertz,
             south_friction_j: p.friction * hertz,
-            north_friction_j: p.friction * r_eff.sqrt() * k_n * delta.powf(1.5) * (2.0 * p.carrier.radius_m() * delta).sqrt(),
+            north_friction_j: p.friction
+                * r_eff.sqrt()
+                * k_n
+                * delta.powf(1.5)
+                * (2.0 * p.carrier.radius_m() * delta).sqrt(),
         }
     }
 
@@ -212,11 +220,15 @@ impl ClosedForm {
         let s = sin_0_to_half_pi(angle_rad);
         let vn = speed_m_s * s;
         let a = self.mass_kg * vn * vn; // m v² sin²θ [J]
-        // South: x = (A/8 − C_S)/D; cos(atan x) = 1/√(1 + x²).
+                                        // South: x = (A/8 − C_S)/D; cos(atan x) = 1/√(1 + x²).
         let south = if a > self.south_threshold_x8 {
             let x = (a - self.south_threshold_x8) * self.south_inv_scale_x8;
             // x ≤ ~1e28 for v ≤ 1e6 m/s (table1); x = ∞ only when μ = 0, which frees all.
-            if x.is_finite() { 0.5 - 0.5 / (1.0 + x * x).sqrt() } else { 0.5 }
+            if x.is_finite() {
+                0.5 - 0.5 / (1.0 + x * x).sqrt()
+            } else {
+                0.5
+            }
         } else {
             0.0
         };
@@ -298,7 +310,11 @@ mod tests {
                     let th = k as f64 * FRAC_PI_2 / 18.0;
                     let (n, s) = literal(&p, v, th);
                     let d = m.detachment(v, th);
-                    assert!((d.north - n).abs() < 1e-12 && (d.south - s).abs() < 1e-12, "{} v={v} th={th}: {d:?} vs {n} {s}", p.name);
+                    assert!(
+                        (d.north - n).abs() < 1e-12 && (d.south - s).abs() < 1e-12,
+                        "{} v={v} th={th}: {d:?} vs {n} {s}",
+                        p.name
+                    );
                 }
             }
         }

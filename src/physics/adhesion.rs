@@ -43,7 +43,11 @@ impl Bradley {
         let (mut lo, mut hi) = (1.0_f64, 1e4_f64);
         for _ in 0..200 {
             let mid = 0.5 * (lo + hi);
-            if shape(mid) > CUTOFF_FRACTION { lo = mid } else { hi = mid }
+            if shape(mid) > CUTOFF_FRACTION {
+                lo = mid
+            } else {
+                hi = mid
+            }
         }
         let x_cut = 0.5 * (lo + hi);
         let work_from_contact_j = f_c_n * z0_m * (shape_integral(x_cut) - shape_integral(1.0));

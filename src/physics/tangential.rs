@@ -30,7 +30,16 @@ pub struct TangentialLaw {
 impl TangentialLaw {
     pub fn new(k_t_pa: f64, r_eff_m: f64, m_eff_kg: f64, gamma_t: f64, friction: f64, m_t_kg: f64) -> Self {
         let sr = r_eff_m.sqrt();
-        TangentialLaw { k_t_pa, r_eff_m, m_eff_kg, gamma_t, friction, m_t_kg, k_sqrt_r: k_t_pa * sr, c_sqrt_r: m_eff_kg * gamma_t * sr }
+        TangentialLaw {
+            k_t_pa,
+            r_eff_m,
+            m_eff_kg,
+            gamma_t,
+            friction,
+            m_t_kg,
+            k_sqrt_r: k_t_pa * sr,
+            c_sqrt_r: m_eff_kg * gamma_t * sr,
+        }
     }
 
     /// Tangent stiffness k_t √R √δ of the history spring [N/m].

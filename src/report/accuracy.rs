@@ -107,15 +107,21 @@ pub fn dem_references(
     let bar = if progress {
         let b = indicatif::ProgressBar::new((todo.len() * seeds.len()) as u64);
         b.set_style(
-            indicatif::ProgressStyle::with_template("{prefix} [{elapsed_precise}] {wide_bar} {pos}/{len} DEM impacts  ETA {eta}")
-                .unwrap(),
+            indicatif::ProgressStyle::with_template(
+                "{prefix} [{elapsed_precise}] {wide_bar} {pos}/{len} DEM impacts  ETA {eta}",
+            )
+            .unwrap(),
         );
         b.set_prefix(format!("accuracy {}", table.source().map(|p| p.display().to_string()).unwrap_or_default()));
         b
     } else {
         indicatif::ProgressBar::hidden()
     };
-    let file = std::fs::OpenOptions::new().create(true).append(true).open(cache).map_err(|e| format!("{}: {e}", cache.display()))?;
+    let file = std::fs::OpenOptions::new()
+        .create(true)
+        .append(true)
+        .open(cache)
+        .map_err(|e| format!("{}: {e}", cache.display()))?;
     let file = std::sync::Mutex::new(file);
     let fresh: Vec<Result<(usize, Reference), String>> = todo
         .par_iter()
@@ -138,8 +144,16 @@ pub fn dem_references(
                 sum += dem::simulate(&cfg).map_err(|e| e.to_string())?.detached_fraction;
                 bar.inc(1);
             }
-            let r = Reference { kind, speed_m_s: v, angle_rad: th, spin_y_rad_s: w, detached_fraction: sum / seeds.len() as f64 };
-            let line = serde_json::to_string(&CacheLine { table_checksum: key.clone(), index: i, reference: r.clone() }).unwrap();
+            let r = Reference {
+                kind,
+                speed_m_s: v,
+                angle_rad: th,
+                spin_y_rad_s: w,
+                detached_fraction: sum / seeds.len() as f64,
+            };
+            let line =
+                serde_json::to_string(&CacheLine { table_checksum: key.clone(), index: i, reference: r.clone() })
+                    .unwrap();
             let mut f = file.lock().unwrap();
             writeln!(f, "{line}").map_err(|e| e.to_string())?;
             Ok((i, r))
@@ -212,7 +226,11 @@ pub fn coarsen(table: &Table) -> Result<Table, String> {
     };
     let g = table.generator();
     let meta = TableMeta {
-        generator: Generator { name: g.name.clone(), version: g.version.clone(), command_line: format!("coarsened from: {}", g.command_line) },
+        generator: Generator {
+            name: g.name.clone(),
+            version: g.version.clone(),
+            command_line: format!("coarsened from: {}", g.command_line),
+        },
         created_utc: table.created_utc().to_string(),
         params: table.params().clone(),
         wall: table.wall().to_string(),
@@ -247,8 +265,10 @@ pub struct Row {
 pub const BAND_M_S: f64 = 7.0;
 
 pub fn evaluate_rows(table_name: &str, refs: &[Reference], variants: &[(String, &dyn DetachmentModel)]) -> Vec<Row> {
-    let impacts: Vec<Impact> =
-        refs.iter().map(|r| Impact { speed_m_s: r.speed_m_s, angle_rad: r.angle_rad, spin_y_rad_s: r.spin_y_rad_s }).collect();
+    let impacts: Vec<Impact> = refs
+        .iter()
+        .map(|r| Impact { speed_m_s: r.speed_m_s, angle_rad: r.angle_rad, spin_y_rad_s: r.spin_y_rad_s })
+        .collect();
     variants
         .iter()
         .map(|(name, m)| {
@@ -257,7 +277,8 @@ pub fn evaluate_rows(table_name: &str, refs: &[Reference], variants: &[(String, 
                 .zip(&impacts)
                 .map(|(r, i)| (r.speed_m_s, (m.evaluate(i).detachment.fraction - r.detached_fraction).abs()))
                 .collect();
-            let band = |f: &dyn Fn(f64) -> bool| error_stats(&err.iter().filter(|e| f(e.0)).map(|e| e.1).collect::<Vec<_>>());
+            let band =
+                |f: &dyn Fn(f64) -> bool| error_stats(&err.iter().filter(|e| f(e.0)).map(|e| e.1).collect::<Vec<_>>());
             Row {
                 table: table_name.to_string(),
                 model: name.clone(),
@@ -310,7 +331,17 @@ pub fn markdown(rows: &[Row]) -> String {
     for r in rows {
         s.push_str(&format!(
             "| {} | {} | {:.1} | {} | {:.3} | {:.3} | {:.3} | {:.3} | {:.3} | {:.3} | {:.3} |\n",
-            r.table, r.model, r.cost_ns, r.all.n, r.low.mean, r.low.max, r.high.mean, r.high.max, r.all.mean, r.all.p95, r.all.max
+            r.table,
+            r.model,
+            r.cost_ns,
+            r.all.n,
+            r.low.mean,
+            r.low.max,
+            r.high.mean,
+            r.high.max,
+            r.all.mean,
+            r.all.p95,
+            r.all.max
         ));
     }
     s

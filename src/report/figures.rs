@@ -117,7 +117,11 @@ pub fn make_figures(opts: &FigureOptions, progress: &mut dyn FnMut(&str)) -> Res
             "restitution-vs-angle" => {
                 let e = tables.get(TABLE1_ELASTIC)?.clone();
                 // The sticky table is drawn too when it is there.
-                let s = if opts.tables_dir.join(TABLE1_STICKY).exists() { Some(tables.get(TABLE1_STICKY)?.clone()) } else { None };
+                let s = if opts.tables_dir.join(TABLE1_STICKY).exists() {
+                    Some(tables.get(TABLE1_STICKY)?.clone())
+                } else {
+                    None
+                };
                 plot::write_both(&restitution(&e, s.as_ref())?, &base)?
             }
             other => return Err(format!("figure `{other}` has no drawing code")),
@@ -188,7 +192,8 @@ fn settle_us(t: &Table) -> Option<f64> {
 /// Source lines for a table: file, generator, wall, seeds, reading time, command line.
 fn table_source(t: &Table) -> Vec<String> {
     let file = t.source().map_or_else(|| "<memory>".to_string(), |p| p.display().to_string());
-    let mut first = if is_synthetic(t) { "SYNTHETIC TEST TABLE (a formula, NOT DEM data): ".to_string() } else { String::new() };
+    let mut first =
+        if is_synthetic(t) { "SYNTHETIC TEST TABLE (a formula, NOT DEM data): ".to_string() } else { String::new() };
     first.push_str(&format!(
         "table {file} — {} {}, preset {}, wall {}, {} orientation seed(s)",
         t.generator().name,
@@ -242,7 +247,12 @@ fn angle_nodes(t: &Table) -> Vec<usize> {
 }
 
 /// (angle °, value) over the angle axis at a speed and spin node.
-fn along_angle(t: &Table, i_s: usize, i_w: usize, f: impl Fn(&crate::model::table::PointValues) -> Option<f64>) -> Vec<(f64, f64)> {
+fn along_angle(
+    t: &Table,
+    i_s: usize,
+    i_w: usize,
+    f: impl Fn(&crate::model::table::PointValues) -> Option<f64>,
+) -> Vec<(f64, f64)> {
     angle_nodes(t)
         .into_iter()
         .filter_map(|j| {
@@ -273,7 +283,15 @@ fn fmt_spin(w: f64) -> String {
 }
 
 fn angle_panel(title: Option<String>, y_label: &str, series: Vec<Series>) -> Panel {
-    Panel { title, x_label: "impact angle θ [°] (0 = grazing, 90 = head-on)".into(), y_label: y_label.into(), x_range: (0.0, 92.0), y_range: (0.0, 1.0), log_y: false, series }
+    Panel {
+        title,
+        x_label: "impact angle θ [°] (0 = grazing, 90 = head-on)".into(),
+        y_label: y_label.into(),
+        x_range: (0.0, 92.0),
+        y_range: (0.0, 1.0),
+        log_y: false,
+        series,
+    }
 }
 
 const ETA: &str = "detached fraction η [-]";
@@ -321,13 +339,20 @@ fn fig04(t: &Table) -> Result<LineFigure, String> {
         let pts = along_angle(t, is, k, |p| Some(p.detached_fraction));
         let bars: Vec<(f64, f64, f64)> = angle_nodes(t)
             .into_iter()
-            .filter_map(|j| t.values_at(is, j, k).map(|p| (deg(t.angle_rad()[j]) + dx, p.detached_fraction, p.detached_spread)))
+            .filter_map(|j| {
+                t.values_at(is, j, k).map(|p| (deg(t.angle_rad()[j]) + dx, p.detached_fraction, p.detached_spread))
+            })
             .collect();
         let c = spin_color(w, w_max);
         series.push(Series::new(fmt_spin(w), pts, c).width(if w == 0.0 { 3 } else { 2 }));
         for (x, y, s) in bars {
             if s > 0.0 {
-                series.push(Series::new("", vec![(x, y - s / 2.0), (x, y + s / 2.0)], c).marker(Marker::None).width(2).unlabelled());
+                series.push(
+                    Series::new("", vec![(x, y - s / 2.0), (x, y + s / 2.0)], c)
+                        .marker(Marker::None)
+                        .width(2)
+                        .unlabelled(),
+                );
             }
         }
     }
@@ -353,15 +378,34 @@ fn fig07(e: &Table, s: &Table) -> Result<LineFigure, String> {
     for i in pick_speeds(e, SPEEDS_FIG07) {
         let v = e.speed_m_s()[i];
         let c = speed_color(v);
-        series.push(Series::new(format!("{} elastic η", fmt_speed(v)), along_angle(e, i, iwe, |p| Some(p.detached_fraction)), c).marker(Marker::OpenCircle));
+        series.push(
+            Series::new(
+                format!("{} elastic η", fmt_speed(v)),
+                along_angle(e, i, iwe, |p| Some(p.detached_fraction)),
+                c,
+            )
+            .marker(Marker::OpenCircle),
+        );
         let j = s.speed_m_s().iter().position(|x| (x - v).abs() < 1e-9);
         if let Some(j) = j {
-            series.push(Series::new(format!("{} sticky η", fmt_speed(v)), along_angle(s, j, iws, |p| Some(p.detached_fraction)), c).marker(Marker::Triangle).width(3));
             series.push(
-                Series::new(format!("{} sticky, deposited", fmt_speed(v)), along_angle(s, j, iws, |p| Some(p.deposited_fraction)), c)
-                    .line(Line::Dashed)
-                    .marker(Marker::Square)
-                    .width(2),
+                Series::new(
+                    format!("{} sticky η", fmt_speed(v)),
+                    along_angle(s, j, iws, |p| Some(p.detached_fraction)),
+                    c,
+                )
+                .marker(Marker::Triangle)
+                .width(3),
+            );
+            series.push(
+                Series::new(
+                    format!("{} sticky, deposited", fmt_speed(v)),
+                    along_angle(s, j, iws, |p| Some(p.deposited_fraction)),
+                    c,
+                )
+                .line(Line::Dashed)
+                .marker(Marker::Square)
+                .width(2),
             );
         }
     }
@@ -404,7 +448,11 @@ fn fig13(t: &Table) -> Result<LineFigure, String> {
         let v = t.speed_m_s()[i];
         let c = speed_color(v);
         let dest = if v < FIG13_SPLIT_M_S { &mut slow } else { &mut fast };
-        dest.push(Series::new(format!("{} DEM table", fmt_speed(v)), along_angle(t, i, iw, |p| Some(p.detached_fraction)), c));
+        dest.push(Series::new(
+            format!("{} DEM table", fmt_speed(v)),
+            along_angle(t, i, iw, |p| Some(p.detached_fraction)),
+            c,
+        ));
         let pts = fine_angles().into_iter().map(|a| (deg(a), cf.detachment(v, a).fraction)).collect();
         dest.push(Series::new(format!("{} closed form", fmt_speed(v)), pts, c).line(Line::Dashed).marker(Marker::None));
     }
@@ -417,7 +465,10 @@ fn fig13(t: &Table) -> Result<LineFigure, String> {
         panels.push(angle_panel(Some(format!("v ≥ {split} m/s")), ETA, fast));
     }
     let mut source = table_source(t);
-    source.push(format!("closed form: Eq. 25–32 (ClosedForm::new with the table's parameters, preset {})", t.params().name));
+    source.push(format!(
+        "closed form: Eq. 25–32 (ClosedForm::new with the table's parameters, preset {})",
+        t.params().name
+    ));
     Ok(LineFigure {
         title: format!("Closed form against DEM (cf. paper Fig. 13) — {}", wall_source_note(t)),
         source,
@@ -447,9 +498,12 @@ fn fig14(t: &Table) -> Result<LineFigure, String> {
                     (deg(a), if south { d.south } else { d.north })
                 })
                 .collect();
-            series.push(Series::new(format!("{} closed form", fmt_speed(v)), pts, c).line(Line::Dashed).marker(Marker::None));
+            series.push(
+                Series::new(format!("{} closed form", fmt_speed(v)), pts, c).line(Line::Dashed).marker(Marker::None),
+            );
         }
-        let name = if south { "η_south (APIs initially facing the wall)" } else { "η_north (APIs initially facing away)" };
+        let name =
+            if south { "η_south (APIs initially facing the wall)" } else { "η_north (APIs initially facing away)" };
         let mut p = angle_panel(Some(name.into()), if south { "η_south [-]" } else { "η_north [-]" }, series);
         p.y_range = (0.0, 0.55);
         panels.push(p);
@@ -503,7 +557,11 @@ fn fig16(quick: bool, progress: &mut dyn FnMut(&str)) -> Result<LineFigure, Stri
             da.push((v, o.delta_a_j));
         }
         let c = spin_color(w, w_max);
-        let tag = if w == 0.0 { "w0 = 0".to_string() } else { format!("w0 = {}{:e} rad/s", if w > 0.0 { "+" } else { "" }, w) };
+        let tag = if w == 0.0 {
+            "w0 = 0".to_string()
+        } else {
+            format!("w0 = {}{:e} rad/s", if w > 0.0 { "+" } else { "" }, w)
+        };
         let k = Series::new(format!("ΔK, {tag}"), dk, c).marker(Marker::Circle).width(if w == 0.0 { 3 } else { 1 });
         series.push(if w == 0.0 { k } else { k.line(Line::Dashed).marker(Marker::OpenCircle) });
         series.push(Series::new(format!("ΔA, {tag}"), da, c).marker(Marker::Triangle).width(2));
@@ -514,7 +572,11 @@ fn fig16(quick: bool, progress: &mut dyn FnMut(&str)) -> Result<LineFigure, Stri
     let y_range = (10f64.powf(lo.log10().floor()), 10f64.powf(hi.log10().ceil()));
     let vmax = speeds.iter().fold(0.0_f64, |m, v| m.max(*v));
     let list = speeds.iter().map(|v| plot_num(*v)).collect::<Vec<_>>().join(",");
-    let spins = SPINS_FIG16.iter().map(|w| if *w == 0.0 { "0".to_string() } else { format!("{w:e}") }).collect::<Vec<_>>().join(",");
+    let spins = SPINS_FIG16
+        .iter()
+        .map(|w| if *w == 0.0 { "0".to_string() } else { format!("{w:e}") })
+        .collect::<Vec<_>>()
+        .join(",");
     Ok(LineFigure {
         title: format!("Energy change of the carrier against speed at {ANGLE_FIG16_DEG}° (cf. paper Fig. 16) — DEM"),
         source: vec![
@@ -550,7 +612,8 @@ fn fig02(quick: bool, progress: &mut dyn FnMut(&str)) -> Result<SnapshotFigure, 
         cfg.settings.readings_after_off_s = Vec::new();
     }
     let mut snaps: Vec<Snapshot> = Vec::new();
-    let o = simulate_with_dump(&cfg, SNAP_EVERY_S, &mut |s: &Snapshot| snaps.push(s.clone())).map_err(|e| format!("DEM run for fig02: {e}"))?;
+    let o = simulate_with_dump(&cfg, SNAP_EVERY_S, &mut |s: &Snapshot| snaps.push(s.clone()))
+        .map_err(|e| format!("DEM run for fig02: {e}"))?;
     progress(&format!(
         "  DEM {SNAP_SPEED} m/s {SNAP_ANGLE_DEG}°: η {:.3}, {} snapshots, {:.2} s",
         o.detached_fraction,
@@ -566,12 +629,16 @@ fn fig02(quick: bool, progress: &mut dyn FnMut(&str)) -> Result<SnapshotFigure, 
     let mid = snaps
         .iter()
         .filter(|s| s.time_s >= t_contact && s.time_s <= t_off)
-        .min_by(|a, b| a.velocities_m_s[0][2].abs().partial_cmp(&b.velocities_m_s[0][2].abs()).unwrap_or(std::cmp::Ordering::Equal))
+        .min_by(|a, b| {
+            a.velocities_m_s[0][2].abs().partial_cmp(&b.velocities_m_s[0][2].abs()).unwrap_or(std::cmp::Ordering::Equal)
+        })
         .cloned()
         .unwrap_or_else(|| first.clone());
     let at_off = snaps
         .iter()
-        .min_by(|a, b| (a.time_s - t_off).abs().partial_cmp(&(b.time_s - t_off).abs()).unwrap_or(std::cmp::Ordering::Equal))
+        .min_by(|a, b| {
+            (a.time_s - t_off).abs().partial_cmp(&(b.time_s - t_off).abs()).unwrap_or(std::cmp::Ordering::Equal)
+        })
         .cloned()
         .expect("non-empty");
     let law = Bradley::new(params.adhesion_force_n, params.z0_m);
@@ -653,7 +720,8 @@ fn restitution(e: &Table, s: Option<&Table>) -> Result<LineFigure, String> {
             let iw = zero_spin(t);
             for i in pick_speeds(t, SPEEDS_FIG07) {
                 let v = t.speed_m_s()[i];
-                let pts = along_angle(t, i, iw, |p| if normal { p.restitution_normal } else { p.restitution_tangential });
+                let pts =
+                    along_angle(t, i, iw, |p| if normal { p.restitution_normal } else { p.restitution_tangential });
                 let ser = Series::new(format!("{} {}", fmt_speed(v), t.wall()), pts, speed_color(v));
                 series.push(if sticky { ser.line(Line::Dashed).marker(Marker::Triangle) } else { ser });
             }
@@ -662,9 +730,17 @@ fn restitution(e: &Table, s: Option<&Table>) -> Result<LineFigure, String> {
             .iter()
             .flat_map(|s| s.points.iter().map(|p| p.1))
             .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), y| (a.min(y), b.max(y)));
-        let (lo, hi) = if lo.is_finite() { ((lo * 10.0).floor() / 10.0, (hi * 10.0).ceil() / 10.0) } else { (0.0, 1.0) };
+        let (lo, hi) =
+            if lo.is_finite() { ((lo * 10.0).floor() / 10.0, (hi * 10.0).ceil() / 10.0) } else { (0.0, 1.0) };
         let mut p = angle_panel(
-            Some(if normal { "normal restitution e_n = −v′_z / v_z" } else { "tangential restitution e_t = v′_x / v_x" }.into()),
+            Some(
+                if normal {
+                    "normal restitution e_n = −v′_z / v_z"
+                } else {
+                    "tangential restitution e_t = v′_x / v_x"
+                }
+                .into(),
+            ),
             if normal { "e_n [-]" } else { "e_t [-]" },
             series,
         );
@@ -681,6 +757,10 @@ fn restitution(e: &Table, s: Option<&Table>) -> Result<LineFigure, String> {
         panels,
         width: 1600,
         height: 760,
-        legend_notes: if s.is_some() { vec!["e_t undefined at 90°".into(), "dashed: sticky wall".into()] } else { vec!["e_t undefined at 90°".into()] },
+        legend_notes: if s.is_some() {
+            vec!["e_t undefined at 90°".into(), "dashed: sticky wall".into()]
+        } else {
+            vec!["e_t undefined at 90°".into()]
+        },
     })
 }

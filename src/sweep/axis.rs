@@ -37,6 +37,11 @@ mod tests {
         assert_eq!(parse_axis("5, 10,20").unwrap(), vec![5.0, 10.0, 20.0]);
         assert_eq!(parse_axis("-1e5,0,1e5").unwrap(), vec![-1e5, 0.0, 1e5]);
         assert_eq!(parse_axis("0:1:0.25,2").unwrap(), vec![0.0, 0.25, 0.5, 0.75, 1.0, 2.0]);
-        assert!(parse_axis("1:0:1").is_err() && parse_axis("a").is_err() && parse_axis("").is_err() && parse_axis("1:2").is_err());
+        assert!(
+            parse_axis("1:0:1").is_err()
+                && parse_axis("a").is_err()
+                && parse_axis("").is_err()
+                && parse_axis("1:2").is_err()
+        );
     }
 }

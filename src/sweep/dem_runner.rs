@@ -53,7 +53,12 @@ pub fn dem_runner(spec: &SweepSpec) -> impl Fn(&Job) -> Result<JobResult, String
 
 /// A table from a complete sweep: the boundary rows speed 0 and angle 0 (η = 0) are added
 /// in front of the swept axes; every other node is the mean over the orientation seeds.
-pub fn to_table(spec: &SweepSpec, results: &BTreeMap<usize, JobResult>, command_line: &str, notes: Option<String>) -> Result<Table, String> {
+pub fn to_table(
+    spec: &SweepSpec,
+    results: &BTreeMap<usize, JobResult>,
+    command_line: &str,
+    notes: Option<String>,
+) -> Result<Table, String> {
     let stats = aggregate(spec, results)?;
     let mut speeds = vec![0.0];
     speeds.extend(&spec.speeds_m_s);
@@ -67,7 +72,11 @@ pub fn to_table(spec: &SweepSpec, results: &BTreeMap<usize, JobResult>, command_
         o.insert("api_count".into(), spec.api_count.unwrap_or(spec.params.api_count).into());
     }
     let meta = TableMeta {
-        generator: Generator { name: "wallimpact-dem".into(), version: spec.generator_version.clone(), command_line: command_line.into() },
+        generator: Generator {
+            name: "wallimpact-dem".into(),
+            version: spec.generator_version.clone(),
+            command_line: command_line.into(),
+        },
         created_utc: utc_now_iso8601(),
         params: spec.params.clone(),
         wall: spec.wall.clone(),

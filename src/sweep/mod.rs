@@ -186,7 +186,13 @@ pub struct SweepReport {
 
 /// Run the jobs of `shard` not yet in the journal, in parallel (rayon's pool), appending each
 /// result as it finishes. `progress` shows a bar with rate and ETA on stderr.
-pub fn run<R>(spec: &SweepSpec, journal_path: &Path, shard: Shard, runner: R, progress: bool) -> Result<SweepReport, SweepError>
+pub fn run<R>(
+    spec: &SweepSpec,
+    journal_path: &Path,
+    shard: Shard,
+    runner: R,
+    progress: bool,
+) -> Result<SweepReport, SweepError>
 where
     R: Fn(&Job) -> Result<JobResult, String> + Sync,
 {
@@ -400,13 +406,13 @@ mod tests {
             formula(j)
         };
         // First run only shard 1/2, then the whole sweep: only the other half runs.
-        let r1 = run(&s, &path, Shard { k: 1, n: 2 }, &counting, false).unwrap();
+        let r1 = run(&s, &path, Shard { k: 1, n: 2 }, counting, false).unwrap();
         assert_eq!(r1.ran, s.job_count() / 2);
-        let r2 = run(&s, &path, Shard::ALL, &counting, false).unwrap();
+        let r2 = run(&s, &path, Shard::ALL, counting, false).unwrap();
         assert_eq!(r2.resumed, s.job_count() / 2);
         assert_eq!(r2.ran, s.job_count() / 2);
         assert_eq!(count.load(std::sync::atomic::Ordering::SeqCst), s.job_count());
-        let r3 = run(&s, &path, Shard::ALL, &counting, false).unwrap();
+        let r3 = run(&s, &path, Shard::ALL, counting, false).unwrap();
         assert_eq!(r3.ran, 0);
         // A torn last line (a kill mid-write) loses only that job.
         let text = std::fs::read_to_string(&path).unwrap();
@@ -442,7 +448,8 @@ mod tests {
     #[test]
     fn aggregate_means_and_spread() {
         let s = spec();
-        let results: BTreeMap<usize, JobResult> = (0..s.job_count()).map(|j| (j, formula(&s.job(j)).unwrap())).collect();
+        let results: BTreeMap<usize, JobResult> =
+            (0..s.job_count()).map(|j| (j, formula(&s.job(j)).unwrap())).collect();
         let a = aggregate(&s, &results).unwrap();
         assert_eq!(a.len(), 36);
         assert!((a[0].detached_spread - 1e-3).abs() < 1e-12);
@@ -462,7 +469,13 @@ mod tests {
         let d = tmp("fail");
         let path = d.join("j.jsonl");
         let s = spec();
-        let flaky = |j: &Job| if j.index == 7 { Err("boom".to_string()) } else { formula(j) };
+        let flaky = |j: &Job| {
+            if j.index == 7 {
+                Err("boom".to_string())
+            } else {
+                formula(j)
+            }
+        };
         let e = run(&s, &path, Shard::ALL, flaky, false).unwrap_err().to_string();
         assert!(e.contains("job 7") && e.contains("boom"), "{e}");
         let r = run(&s, &path, Shard::ALL, formula, false).unwrap();

@@ -20,7 +20,11 @@ pub fn small_axes() -> Axes {
 
 /// A 9-point table, for exhaustive byte mutation.
 pub fn tiny_axes() -> Axes {
-    Axes { speed_m_s: vec![0.0, 1.0, 2.0], angle_rad: vec![0.0, 0.5, std::f64::consts::FRAC_PI_2], spin_y_rad_s: vec![0.0] }
+    Axes {
+        speed_m_s: vec![0.0, 1.0, 2.0],
+        angle_rad: vec![0.0, 0.5, std::f64::consts::FRAC_PI_2],
+        spin_y_rad_s: vec![0.0],
+    }
 }
 
 pub fn meta(notes: &str) -> TableMeta {

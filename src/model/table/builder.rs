@@ -24,7 +24,10 @@ impl Axes {
     pub fn paper_default() -> Axes {
         Axes {
             speed_m_s: (0..=20).map(f64::from).collect(),
-            angle_rad: [0.0, 5.0, 10.0, 20.0, 30.0, 45.0, 60.0, 75.0, 90.0].iter().map(|d: &f64| d.to_radians()).collect(),
+            angle_rad: [0.0, 5.0, 10.0, 20.0, 30.0, 45.0, 60.0, 75.0, 90.0]
+                .iter()
+                .map(|d: &f64| d.to_radians())
+                .collect(),
             spin_y_rad_s: vec![-1e5, -5e4, 0.0, 5e4, 1e5],
         }
     }

@@ -25,7 +25,8 @@ pub(crate) fn to_csv(t: &Table) -> String {
     let d = &t.data;
     let mut s = String::new();
     let g = &d.generator;
-    let _ = writeln!(s, "# {} format_version {} (CSV export; the JSON file is the reference)", d.format, d.format_version);
+    let _ =
+        writeln!(s, "# {} format_version {} (CSV export; the JSON file is the reference)", d.format, d.format_version);
     let _ = writeln!(s, "# generator: {} {}", one_line(&g.name), one_line(&g.version));
     let _ = writeln!(s, "# command_line: {}", one_line(&g.command_line));
     let _ = writeln!(s, "# created_utc: {}", one_line(&d.created_utc));
@@ -35,7 +36,11 @@ pub(crate) fn to_csv(t: &Table) -> String {
     let _ = writeln!(s, "# dem_settings: {}", d.dem_settings);
     let seeds: Vec<String> = d.orientation_seeds.iter().map(u64::to_string).collect();
     let _ = writeln!(s, "# orientation_seeds: {}", seeds.join(" "));
-    let _ = writeln!(s, "# grid_shape: {} x {} x {} (speed x angle x spin)", d.grid_shape[0], d.grid_shape[1], d.grid_shape[2]);
+    let _ = writeln!(
+        s,
+        "# grid_shape: {} x {} x {} (speed x angle x spin)",
+        d.grid_shape[0], d.grid_shape[1], d.grid_shape[2]
+    );
     if let Some(n) = &d.notes {
         let _ = writeln!(s, "# notes: {}", one_line(n));
     }

@@ -150,7 +150,9 @@ fn json_problem(bytes: &[u8], e: &serde_json::Error, data_stage: bool) -> Proble
     match e.classify() {
         Category::Eof => Problem::Truncated { line: e.line(), column: e.column() },
         Category::Syntax if at_end => Problem::Truncated { line: e.line(), column: e.column() },
-        Category::Syntax => Problem::NotJson { line: e.line(), column: e.column(), detail: with_hint(strip_position(e)) },
+        Category::Syntax => {
+            Problem::NotJson { line: e.line(), column: e.column(), detail: with_hint(strip_position(e)) }
+        }
         Category::Io => Problem::Unreadable(e.to_string()),
         Category::Data if data_stage => Problem::Malformed(hint(e)),
         Category::Data => Problem::NotATable(hint(e)),
@@ -221,7 +223,9 @@ pub(crate) fn parse(bytes: &[u8]) -> Result<TableData, Problem> {
 
 fn check_declared_shape(v: Option<&serde_json::Value>) -> Result<(), Problem> {
     let v = v.ok_or_else(|| Problem::Malformed("missing field `grid_shape`".into()))?;
-    let bad = || Problem::Malformed(format!("`grid_shape` must be [n_speed, n_angle, n_spin], got {}", excerpt(&v.to_string())));
+    let bad = || {
+        Problem::Malformed(format!("`grid_shape` must be [n_speed, n_angle, n_spin], got {}", excerpt(&v.to_string())))
+    };
     let a = v.as_array().ok_or_else(bad)?;
     if a.len() != 3 {
         return Err(bad());
@@ -282,7 +286,12 @@ fn check_axis(axis: &'static str, v: &[f64], min_len: usize, lo: f64, hi: f64) -
         }
         let scale = 1f64.max(w[0].abs()).max(w[1].abs());
         if w[1] - w[0] < MIN_REL_SPACING * scale {
-            return e(format!("nodes {i} and {} ({} and {}) are closer than {MIN_REL_SPACING} (relative)", i + 1, w[0], w[1]));
+            return e(format!(
+                "nodes {i} and {} ({} and {}) are closer than {MIN_REL_SPACING} (relative)",
+                i + 1,
+                w[0],
+                w[1]
+            ));
         }
     }
     Ok(())
@@ -316,7 +325,9 @@ pub(crate) fn validate_header(t: &TableData) -> Result<(), Problem> {
         return Err(Problem::Metadata("`wall` is empty".into()));
     }
     if t.orientation_seeds.is_empty() {
-        return Err(Problem::Metadata("`orientation_seeds` is empty (a table averages over at least one orientation)".into()));
+        return Err(Problem::Metadata(
+            "`orientation_seeds` is empty (a table averages over at least one orientation)".into(),
+        ));
     }
     let mut seeds = t.orientation_seeds.clone();
     seeds.sort_unstable();
@@ -414,7 +425,10 @@ pub(crate) fn check_point(v: &PointValues, at: GridPoint, boundary: bool) -> Res
     if (no + so - f).abs() > FRACTION_SUM_TOL {
         return Err(Problem::Inconsistent {
             at,
-            detail: format!("north {no} + south {so} = {} differs from detached {f} by more than {FRACTION_SUM_TOL:e}", no + so),
+            detail: format!(
+                "north {no} + south {so} = {} differs from detached {f} by more than {FRACTION_SUM_TOL:e}",
+                no + so
+            ),
         });
     }
     if de > f + FRACTION_SUM_TOL {
@@ -446,7 +460,9 @@ pub(crate) fn validate_values(t: &TableData) -> Result<(), Problem> {
     ];
     for (name, len) in lens {
         if len != n {
-            return Err(Problem::ShapeMismatch(format!("`{name}` has {len} values, the grid {ns}×{na}×{nw} needs {n}")));
+            return Err(Problem::ShapeMismatch(format!(
+                "`{name}` has {len} values, the grid {ns}×{na}×{nw} needs {n}"
+            )));
         }
     }
     for k in 0..n {

@@ -233,11 +233,7 @@ impl TableModel {
                 }
             }
         }
-        Rebound {
-            normal: defined[0].then_some(acc[0]),
-            tangential: defined[1].then_some(acc[1]),
-            clamped,
-        }
+        Rebound { normal: defined[0].then_some(acc[0]), tangential: defined[1].then_some(acc[1]), clamped }
     }
 }
 

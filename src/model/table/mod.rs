@@ -145,7 +145,8 @@ impl Table {
     /// The values at a grid node, `None` outside the grid.
     pub fn values_at(&self, i_speed: usize, i_angle: usize, i_spin: usize) -> Option<PointValues> {
         let [ns, na, nw] = self.shape();
-        (i_speed < ns && i_angle < na && i_spin < nw).then(|| self.data.values(self.data.flat(i_speed, i_angle, i_spin)))
+        (i_speed < ns && i_angle < na && i_spin < nw)
+            .then(|| self.data.values(self.data.flat(i_speed, i_angle, i_spin)))
     }
     /// Name for messages: the source path or `<memory>`.
     pub(crate) fn display_name(&self) -> String {

@@ -1,8 +1,8 @@
 //! Drawing: line charts (one or more panels, a shared legend on the right) and impact
 //! snapshots, each written as PNG and SVG from the same description.
 
-use plotters::coord::types::RangedCoordf64;
 use plotters::coord::ranged1d::ValueFormatter;
+use plotters::coord::types::RangedCoordf64;
 use plotters::coord::Shift;
 use plotters::prelude::*;
 use std::path::{Path, PathBuf};
@@ -138,7 +138,12 @@ fn style(c: RGBColor, w: u32) -> ShapeStyle {
 }
 
 /// One marker at a backend pixel (for legends).
-fn marker_at<DB: DrawingBackend>(a: &DrawingArea<DB, Shift>, m: Marker, c: RGBColor, p: (i32, i32)) -> Result<(), String> {
+fn marker_at<DB: DrawingBackend>(
+    a: &DrawingArea<DB, Shift>,
+    m: Marker,
+    c: RGBColor,
+    p: (i32, i32),
+) -> Result<(), String> {
     let fill = ShapeStyle { color: c.to_rgba(), filled: true, stroke_width: 1 };
     let line = style(c, 2);
     match m {
@@ -198,8 +203,12 @@ where
         .draw()
         .map_err(err)?;
     for s in &p.series {
-        let pts: Vec<(f64, f64)> =
-            s.points.iter().copied().filter(|&(x, y)| x.is_finite() && y.is_finite() && (!p.log_y || y > 0.0)).collect();
+        let pts: Vec<(f64, f64)> = s
+            .points
+            .iter()
+            .copied()
+            .filter(|&(x, y)| x.is_finite() && y.is_finite() && (!p.log_y || y > 0.0))
+            .collect();
         let st = style(s.color, s.width);
         match s.line {
             Line::Solid => {
@@ -468,7 +477,10 @@ impl Figure for SnapshotFigure {
                 for (pos, r, class, captured) in list {
                     let col = class.color();
                     let fill = ShapeStyle { color: col.to_rgba(), filled: true, stroke_width: 1 };
-                    let edge = style(if *captured { RGBColor(0, 0, 0) } else { RGBColor(70, 70, 70) }, if *captured { 2 } else { 1 });
+                    let edge = style(
+                        if *captured { RGBColor(0, 0, 0) } else { RGBColor(70, 70, 70) },
+                        if *captured { 2 } else { 1 },
+                    );
                     let q = (pos[0] * um, pos[2] * um);
                     chart.draw_series(std::iter::once(Circle::new(q, api_px(*r), fill))).map_err(err)?;
                     chart.draw_series(std::iter::once(Circle::new(q, api_px(*r), edge))).map_err(err)?;
@@ -480,7 +492,9 @@ impl Figure for SnapshotFigure {
             let cq = (c[0] * um, c[2] * um);
             let rc_px = (rc * um * ppu).round() as i32;
             chart.draw_series(std::iter::once(Circle::new(cq, rc_px, carrier_fill))).map_err(err)?;
-            chart.draw_series(std::iter::once(Circle::new(cq, rc_px, style(RGBColor(120, 100, 40), 1)))).map_err(err)?;
+            chart
+                .draw_series(std::iter::once(Circle::new(cq, rc_px, style(RGBColor(120, 100, 40), 1))))
+                .map_err(err)?;
             draw_apis(&mut chart, false)?;
             // Carrier velocity arrow: length 0.6 R_c per impact speed unit is not meaningful;
             // draw it as a direction with length ∝ |v| / |v0| (v0 the first panel's speed).
@@ -493,21 +507,33 @@ impl Figure for SnapshotFigure {
                     .draw_series(std::iter::once(PathElement::new(vec![cq, tip], style(RGBColor(0, 0, 0), 3))))
                     .map_err(err)?;
                 chart
-                    .draw_series(std::iter::once(Circle::new(tip, 4, ShapeStyle { color: BLACK.to_rgba(), filled: true, stroke_width: 1 })))
+                    .draw_series(std::iter::once(Circle::new(
+                        tip,
+                        4,
+                        ShapeStyle { color: BLACK.to_rgba(), filled: true, stroke_width: 1 },
+                    )))
                     .map_err(err)?;
             }
         }
         // Legend.
         let mut y = 30;
-        for class in [ApiClass::SouthAttached, ApiClass::NorthAttached, ApiClass::SouthSeparated, ApiClass::NorthSeparated] {
+        for class in
+            [ApiClass::SouthAttached, ApiClass::NorthAttached, ApiClass::SouthSeparated, ApiClass::NorthSeparated]
+        {
             let col = class.color();
-            legend.draw(&Circle::new((20, y), 6, ShapeStyle { color: col.to_rgba(), filled: true, stroke_width: 1 })).map_err(err)?;
+            legend
+                .draw(&Circle::new((20, y), 6, ShapeStyle { color: col.to_rgba(), filled: true, stroke_width: 1 }))
+                .map_err(err)?;
             legend.draw(&Circle::new((20, y), 6, style(RGBColor(70, 70, 70), 1))).map_err(err)?;
-            legend.draw(&Text::new(class.label().to_string(), (36, y - 8), (FONT, 15).into_font().color(&BLACK))).map_err(err)?;
+            legend
+                .draw(&Text::new(class.label().to_string(), (36, y - 8), (FONT, 15).into_font().color(&BLACK)))
+                .map_err(err)?;
             y += 24;
         }
         legend.draw(&PathElement::new(vec![(10, y), (34, y)], style(BLACK, 3))).map_err(err)?;
-        legend.draw(&Text::new("carrier velocity".to_string(), (36, y - 8), (FONT, 15).into_font().color(&BLACK))).map_err(err)?;
+        legend
+            .draw(&Text::new("carrier velocity".to_string(), (36, y - 8), (FONT, 15).into_font().color(&BLACK)))
+            .map_err(err)?;
         y += 32;
         for n in &self.legend_notes {
             legend.draw(&Text::new(n.clone(), (8, y - 8), (FONT, 13).into_font().color(&GREY))).map_err(err)?;
