@@ -189,15 +189,24 @@ pub unsafe extern "C" fn wi_model_describe(model: *const WiModel) -> *const c_ch
 }
 
 #[inline]
-fn check_impact(speed_m_s: f64, angle_rad: f64, spin_y_rad_s: f64) -> Result<Impact, i32> {
-    let impact = Impact { speed_m_s, angle_rad, spin_y_rad_s };
+fn check_impact(impact: &Impact) -> Result<(), i32> {
     match impact.validate() {
-        Ok(()) => Ok(impact),
-        Err(e) => Err(fail(
-            input_status(&e),
-            format!("invalid impact (speed {speed_m_s} m/s, angle {angle_rad} rad, spin_y {spin_y_rad_s} rad/s): {e}"),
-        )),
+        Ok(()) => Ok(()),
+        Err(e) => Err(refuse(impact, e)),
     }
+}
+
+/// The failure path of [`check_impact`], kept out of line so the hot path stays small.
+#[cold]
+#[inline(never)]
+fn refuse(i: &Impact, e: crate::model::InputError) -> i32 {
+    fail(
+        input_status(&e),
+        format!(
+            "invalid impact (speed {} m/s, angle {} rad, spin_y {} rad/s): {e}",
+            i.speed_m_s, i.angle_rad, i.spin_y_rad_s
+        ),
+    )
 }
 
 #[inline]
@@ -230,10 +239,10 @@ pub unsafe extern "C" fn wi_detachment_fraction(
             (Ok(m), Ok(o)) => (m, o),
             (Err(s), _) | (_, Err(s)) => return s,
         };
-        let impact = match check_impact(speed_m_s, angle_rad, spin_y_rad_s) {
-            Ok(i) => i,
-            Err(s) => return s,
-        };
+        let impact = Impact { speed_m_s, angle_rad, spin_y_rad_s };
+        if let Err(s) = check_impact(&impact) {
+            return s;
+        }
         let (fraction, clamped) = m.fraction(&impact);
         *out = fraction;
         if clamped {
@@ -261,10 +270,10 @@ pub unsafe extern "C" fn wi_detachment(
             (Ok(m), Ok(o)) => (m, o),
             (Err(s), _) | (_, Err(s)) => return s,
         };
-        let impact = match check_impact(speed_m_s, angle_rad, spin_y_rad_s) {
-            Ok(i) => i,
-            Err(s) => return s,
-        };
+        let impact = Impact { speed_m_s, angle_rad, spin_y_rad_s };
+        if let Err(s) = check_impact(&impact) {
+            return s;
+        }
         let e = m.evaluate(&impact);
         *out = e.detachment.into();
         status_of(&e)

@@ -31,37 +31,33 @@ pub struct ClosedForm {
     branch_free: bool,
 }
 
-/// sin θ for θ ∈ [0, π/2], branch-free: Taylor polynomials of sin and cos on [0, π/4]
-/// (truncation error < 5e-17), joined at π/4 by a select. libm's general-range sin costs
-/// more than the rest of the model together, and cannot be vectorised in a batch.
+/// sin θ for θ ∈ [0, π/2]: θ·P(θ²) with a degree-8 least-squares fit of sin θ/θ on
+/// [0, π/2] (max relative error 2.3e-16, i.e. ≤ 1 ulp; fitted in 40-digit arithmetic, see
+/// docs/performance.md). One polynomial with no range reduction: libm's general-range sin
+/// costs more than the rest of the model together, and cannot be vectorised in a batch.
 #[inline(always)]
 pub(crate) fn sin_0_to_half_pi(theta: f64) -> f64 {
-    use std::f64::consts::{FRAC_PI_2, FRAC_PI_4};
-    let upper = theta > FRAC_PI_4;
-    let r = if upper { FRAC_PI_2 - theta } else { theta };
-    let r2 = r * r;
-    // sin r = r (1 − r²/3! + r⁴/5! − … − r¹⁴/15!)
-    let s = r
-        * (1.0
-            + r2 * (-1.0 / 6.0
-                + r2 * (1.0 / 120.0
-                    + r2 * (-1.0 / 5040.0
-                        + r2 * (1.0 / 362880.0
-                            + r2 * (-1.0 / 39916800.0 + r2 * (1.0 / 6227020800.0 + r2 * (-1.0 / 1307674368000.0))))))));
-    // cos r = 1 − r²/2! + r⁴/4! − … + r¹⁶/16!
-    let c = 1.0
-        + r2 * (-0.5
-            + r2 * (1.0 / 24.0
-                + r2 * (-1.0 / 720.0
-                    + r2 * (1.0 / 40320.0
-                        + r2 * (-1.0 / 3628800.0
-                            + r2 * (1.0 / 479001600.0
-                                + r2 * (-1.0 / 87178291200.0 + r2 * (1.0 / 20922789888000.0))))))));
-    if upper {
-        c
-    } else {
-        s
-    }
+    const C: [f64; 8] = [
+        -0.16666666666666666,
+        0.008333333333333196,
+        -0.00019841269841210346,
+        2.7557319211364958e-06,
+        -2.5052106894569517e-08,
+        1.6058940801524802e-10,
+        -7.643019538530692e-13,
+        2.7214631389175906e-15,
+    ];
+    // Estrin's scheme: the single call is latency-bound, and this halves the dependency
+    // chain of Horner's rule (3 levels of multiply–add instead of 8).
+    let u = theta * theta;
+    let u2 = u * u;
+    let u4 = u2 * u2;
+    let p01 = C[0] + C[1] * u;
+    let p23 = C[2] + C[3] * u;
+    let p45 = C[4] + C[5] * u;
+    let p67 = C[6] + C[7] * u;
+    let p = (p01 + p23 * u2) + (p45 + p67 * u2) * u4;
+    theta + theta * (u * p)
 }
 
 /// Eq. 25–32's intermediate quantities for one parameter set (for docs and tests).
@@ -200,13 +196,11 @@ impl ClosedForm {
         let vn = speed_m_s * sin_0_to_half_pi(angle_rad);
         let a = self.mass_kg * vn * vn;
         let x = (a - self.south_threshold_x8).max(0.0) * self.south_inv_scale_x8;
-        // South needs 1/√q, north √(C/p) with q = 1 + x², p = max(A, C): one shared
-        // reciprocal t = 1/(p q) gives both squares (division is the costliest operation here).
+        // Two independent chains (south 1/√q, north √(C/p)): the single call is latency-bound.
         let q = 1.0 + x * x;
         let p = a.max(self.north_threshold_x2);
-        let t = 1.0 / (p * q);
-        let south = 0.5 - 0.5 * (p * t).sqrt();
-        let north = 0.5 - 0.5 * (self.north_threshold_x2 * q * t).sqrt();
+        let south = 0.5 - 0.5 / q.sqrt();
+        let north = 0.5 - 0.5 * (self.north_threshold_x2 / p).sqrt();
         // Below a threshold the formula gives 0 only up to rounding (p·(1/p) need not be 1):
         // select exact zeros (compiles to a blend, still vectorisable).
         let south = if x > 0.0 { south.max(0.0) } else { 0.0 };

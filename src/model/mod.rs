@@ -66,7 +66,26 @@ impl Impact {
     /// Refuse what no model can answer: non-finite values, negative speed, angle outside
     /// [0, π/2], magnitudes beyond the stated bounds. Cheap: a few compares.
     #[inline]
+    // `&` instead of `RangeInclusive::contains` (`&&`): one branch instead of five.
+    #[allow(clippy::manual_range_contains)]
     pub fn validate(&self) -> Result<(), InputError> {
+        // Fast path, one branch: finiteness on the bit patterns (integer ops: a float compare
+        // on a NaN may be a signalling one and raise FE_INVALID), then the ranges, which can
+        // only see finite values.
+        const EXP: u64 = 0x7ff0_0000_0000_0000;
+        let finite = |x: f64| (x.to_bits() & EXP) != EXP;
+        let (v, a, w) = (self.speed_m_s, self.angle_rad, self.spin_y_rad_s);
+        if finite(v) & finite(a) & finite(w)
+            && (v >= 0.0) & (v <= MAX_SPEED_M_S) & (a >= 0.0) & (a <= FRAC_PI_2) & (w.abs() <= MAX_SPIN_RAD_S)
+        {
+            return Ok(());
+        }
+        self.why_invalid()
+    }
+
+    /// The reason an impact failed [`Impact::validate`] (cold path).
+    #[cold]
+    fn why_invalid(&self) -> Result<(), InputError> {
         if !self.speed_m_s.is_finite() {
             return Err(InputError::NotFinite("speed"));
         }

@@ -44,6 +44,9 @@ struct Axis {
     /// Uniform map: cell c = ⌊(x − lo)·inv_map⌋ → interval index at that cell's start.
     map: Box<[u32]>,
     inv_map: f64,
+    /// Equally spaced nodes (to 1e-12): the interval is ⌊(x − lo)·inv_h⌋ directly, no map.
+    uniform: bool,
+    inv_h: f64,
 }
 
 impl Axis {
@@ -57,8 +60,26 @@ impl Axis {
             nodes.windows(2).map(|w| Cell { x0: w[0], x1: w[1], inv_dx: 1.0 / (w[1] - w[0]) }).collect()
         };
         let step = if n == 1 { 0 } else { stride };
-        let mut axis = Axis { nodes: nodes.into(), cells, lo, hi, stride, step, map: Box::new([]), inv_map: 0.0 };
-        if bracketing == Bracketing::IndexMap {
+        let mut axis = Axis {
+            nodes: nodes.into(),
+            cells,
+            lo,
+            hi,
+            stride,
+            step,
+            map: Box::new([]),
+            inv_map: 0.0,
+            uniform: false,
+            inv_h: 0.0,
+        };
+        if bracketing == Bracketing::IndexMap && n > 2 {
+            let h = (hi - lo) / (n - 1) as f64;
+            if nodes.windows(2).all(|w| ((w[1] - w[0]) - h).abs() <= 1e-12 * h) {
+                axis.uniform = true;
+                axis.inv_h = 1.0 / h;
+            }
+        }
+        if bracketing == Bracketing::IndexMap && !axis.uniform {
             if n == 1 {
                 axis.map = Box::new([0]);
             } else {
@@ -89,7 +110,12 @@ impl Axis {
         let clamped = x < self.lo || x > self.hi;
         let x = x.max(self.lo).min(self.hi);
         let last = self.cells.len() - 1;
-        let i = if !self.map.is_empty() {
+        let i = if self.uniform {
+            // x ∈ [lo, hi]: the product is in [0, n − 1], the conversion exact and safe. A
+            // rounding that lands one interval off only moves t to 0 or 1 at a node, where
+            // both intervals give the node's value (the `x >= x1` test below keeps nodes exact).
+            (((x - self.lo) * self.inv_h) as usize).min(last)
+        } else if !self.map.is_empty() {
             // x ∈ [lo, hi], so the product is in [0, m]: the conversion is exact and safe.
             let c = (((x - self.lo) * self.inv_map) as usize).min(self.map.len() - 1);
             let mut i = self.map[c] as usize;
