@@ -61,3 +61,16 @@ fn c_abi_program_passes() {
     assert!(out.status.success(), "abi_test failed ({:?}):\n{text}", out.status);
     assert!(text.contains("all checks passed"));
 }
+
+#[test]
+fn readme_c_example_compiles_and_runs() {
+    let root = Path::new(env!("CARGO_MANIFEST_DIR"));
+    let lib = lib_dir();
+    let exe = lib.join("readme_example");
+    build_c(&root.join("tests/c/readme_example.c"), &exe, &lib);
+    let out = Command::new(&exe).output().expect("run readme_example");
+    let text = String::from_utf8_lossy(&out.stdout);
+    assert!(out.status.success(), "{text}{}", String::from_utf8_lossy(&out.stderr));
+    // 10 m/s at 36.9°: the closed form gives 0.930 (between 0.92 at 30° and 0.94 at 45°).
+    assert!(text.contains("speed 10.0 m/s, angle 36.9 deg: 0.930 of the API detaches"), "{text}");
+}

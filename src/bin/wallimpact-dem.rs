@@ -20,6 +20,11 @@ struct Cli {
 enum Commands {
     /// Simulate one impact and print its outcome (η, its parts, restitution, cost).
     Run(RunArgs),
+    /// Evaluate a detachment model (closed form or a table) on a small speed × angle grid.
+    ///
+    /// Example: wallimpact-dem eval --speeds 1,5,10,20 --angles-deg 10,45,90
+    ///          wallimpact-dem eval --model tables/table1-elastic.json --spin-y 5e4
+    Eval(EvalArgs),
     /// Run a grid of impacts in parallel and write a lookup table (resumable, shardable).
     ///
     /// Example (the paper's grid, the default): wallimpact-dem sweep --preset table1 --wall elastic --out tables/table1-elastic.json
@@ -82,6 +87,25 @@ struct AccuracyArgs {
     /// No progress bar.
     #[arg(long)]
     quiet: bool,
+}
+
+#[derive(Args, Debug)]
+struct EvalArgs {
+    /// `closed-form` (paper Eq. 25-32, no file needed) or the path of a table file.
+    #[arg(long, default_value = "closed-form")]
+    model: String,
+    /// Parameter preset of the closed form: table1 or tong2015.
+    #[arg(long, default_value = "table1")]
+    preset: String,
+    /// Impact speeds [m/s]: comma list and/or start:stop:step ranges.
+    #[arg(long, default_value = "1,2,5,10,20")]
+    speeds: String,
+    /// Impact angles from the wall plane [degrees].
+    #[arg(long, default_value = "5,10,20,30,45,60,75,90")]
+    angles_deg: String,
+    /// Spin about +y [rad/s] (ignored by the closed form).
+    #[arg(long, default_value_t = 0.0, allow_hyphen_values = true)]
+    spin_y: f64,
 }
 
 #[derive(Args, Debug)]
@@ -187,6 +211,36 @@ fn command_line() -> String {
         .map(|a| if a.contains(' ') || a.is_empty() { format!("'{a}'") } else { a })
         .collect::<Vec<_>>()
         .join(" ")
+}
+
+fn eval_cmd(a: &EvalArgs) -> Result<(), String> {
+    use wallimpact::model::{closed_form::ClosedForm, table::TableModel, DetachmentModel, Impact};
+    use wallimpact::sweep::axis::parse_axis;
+    let model: Box<dyn DetachmentModel> = if a.model == "closed-form" {
+        Box::new(ClosedForm::new(ParamSet::preset(&a.preset).map_err(|e| e.to_string())?).map_err(|e| e.to_string())?)
+    } else {
+        Box::new(TableModel::load(&a.model).map_err(|e| e.to_string())?)
+    };
+    let speeds = parse_axis(&a.speeds).map_err(|e| format!("--speeds: {e}"))?;
+    let angles = parse_axis(&a.angles_deg).map_err(|e| format!("--angles-deg: {e}"))?;
+    println!("{}\n", model.describe());
+    println!("detached fraction η at w_y = {} rad/s (* = clamped to the table's axes)\n", a.spin_y);
+    print!("| v [m/s] \\ θ |");
+    for th in &angles {
+        print!(" {th}° |");
+    }
+    println!("\n|---|{}", "---|".repeat(angles.len()));
+    for &v in &speeds {
+        print!("| {v} |");
+        for &th in &angles {
+            let imp = Impact { speed_m_s: v, angle_rad: th.to_radians(), spin_y_rad_s: a.spin_y };
+            imp.validate().map_err(|e| format!("speed {v} m/s, angle {th}°: {e}"))?;
+            let e = model.evaluate(&imp);
+            print!(" {:.3}{} |", e.detachment.fraction, if e.clamped { "*" } else { "" });
+        }
+        println!();
+    }
+    Ok(())
 }
 
 fn sweep_cmd(a: &SweepArgs) -> Result<(), String> {
@@ -515,6 +569,7 @@ fn main() -> ExitCode {
     let cli = Cli::parse();
     let result = match &cli.command {
         Commands::Run(a) => run(a),
+        Commands::Eval(a) => eval_cmd(a),
         Commands::Sweep(a) => sweep_cmd(a),
         Commands::Merge(a) => merge_cmd(a),
         Commands::Accuracy(a) => accuracy_cmd(a),
