@@ -6,6 +6,7 @@
 //! settings and orientation seeds; every model is evaluated at the same points. DEM results
 //! are cached in a JSON-lines file so that a rerun (or a killed run) redoes nothing.
 
+use crate::dem::scene::SplitMix64;
 use crate::dem::{self, DemSettings, ImpactConfig, WallKind};
 use crate::model::closed_form::ClosedForm;
 use crate::model::table::{Axes, Generator, Table, TableBuilder, TableMeta, TableModel};
@@ -32,16 +33,11 @@ struct CacheLine {
     reference: Reference,
 }
 
-/// SplitMix64: small, deterministic, good enough to place points.
-struct Rng(u64);
+/// Point placement uses the DEM's own deterministic generator.
+struct Rng(SplitMix64);
 impl Rng {
     fn next_f64(&mut self) -> f64 {
-        self.0 = self.0.wrapping_add(0x9e37_79b9_7f4a_7c15);
-        let mut z = self.0;
-        z = (z ^ (z >> 30)).wrapping_mul(0xbf58_476d_1ce4_e5b9);
-        z = (z ^ (z >> 27)).wrapping_mul(0x94d0_49bb_1331_11eb);
-        z ^= z >> 31;
-        (z >> 11) as f64 / (1u64 << 53) as f64
+        self.0.next_f64()
     }
     fn index(&mut self, n: usize) -> usize {
         ((self.next_f64() * n as f64) as usize).min(n - 1)
@@ -55,7 +51,7 @@ pub fn reference_points(table: &Table, n_mid: usize, n_random: usize, seed: u64)
     let (s, a, w) = (table.speed_m_s(), table.angle_rad(), table.spin_y_rad_s());
     // Swept part: skip the speed-0 and angle-0 boundary nodes.
     let (s, a) = (&s[1..], &a[1..]);
-    let mut rng = Rng(seed);
+    let mut rng = Rng(SplitMix64::new(seed));
     let mid = |v: &[f64], rng: &mut Rng| {
         if v.len() < 2 {
             v[0]

@@ -2,7 +2,7 @@
 
 use super::{aggregate, Job, JobResult, SweepSpec};
 use crate::dem::{self, DemSettings, ImpactConfig, WallKind};
-use crate::model::table::{utc_now_iso8601, Axes, Generator, PointValues, Table, TableBuilder, TableMeta};
+use crate::model::table::{utc_now_iso8601, Axes, Generator, Table, TableBuilder, TableMeta};
 use std::collections::BTreeMap;
 
 /// The generator version tables record (the crate version).
@@ -86,17 +86,8 @@ pub fn to_table(
     };
     let mut b = TableBuilder::new(axes, meta).map_err(|e| e.to_string())?;
     let [_, na, nw, _] = spec.grid_shape();
-    for (p, s) in stats.iter().enumerate() {
+    for (p, v) in stats.into_iter().enumerate() {
         let (i_s, i_a, i_w) = (p / (na * nw), (p / nw) % na, p % nw);
-        let v = PointValues {
-            detached_fraction: s.detached_fraction,
-            north_fraction: s.north_fraction,
-            south_fraction: s.south_fraction,
-            deposited_fraction: s.deposited_fraction,
-            detached_spread: s.detached_spread,
-            restitution_normal: s.restitution_normal,
-            restitution_tangential: s.restitution_tangential,
-        };
         b.set(i_s + 1, i_a + 1, i_w, v).map_err(|e| e.to_string())?;
     }
     b.finish().map_err(|e| e.to_string())

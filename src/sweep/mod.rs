@@ -17,6 +17,7 @@ use std::collections::BTreeMap;
 use std::path::Path;
 use std::sync::mpsc;
 
+use crate::model::table::PointValues;
 use crate::params::ParamSet;
 use journal::{Journal, JournalEntry, JournalError};
 
@@ -258,22 +259,11 @@ where
     Ok(SweepReport { resumed, ran: pending.len(), results, wall_time_s: start.elapsed().as_secs_f64() })
 }
 
-/// Per-grid-point statistics over the orientation seeds.
-#[derive(Debug, Clone, PartialEq)]
-pub struct PointStats {
-    pub detached_fraction: f64,
-    pub north_fraction: f64,
-    pub south_fraction: f64,
-    pub deposited_fraction: f64,
-    /// max − min of η over the seeds (0 for one seed).
-    pub detached_spread: f64,
-    pub restitution_normal: Option<f64>,
-    pub restitution_tangential: Option<f64>,
-}
-
-/// Average the results of a complete sweep per (speed, angle, spin) point, row-major.
+/// Average the results of a complete sweep per (speed, angle, spin) point, row-major:
+/// means over the orientation seeds, `detached_spread` = max − min of η over them (0 for one
+/// seed), restitution averaged over the seeds where it is defined.
 /// Errors name the first missing job.
-pub fn aggregate(spec: &SweepSpec, results: &BTreeMap<usize, JobResult>) -> Result<Vec<PointStats>, String> {
+pub fn aggregate(spec: &SweepSpec, results: &BTreeMap<usize, JobResult>) -> Result<Vec<PointValues>, String> {
     let [ns, na, nw, nk] = spec.grid_shape();
     let mut out = Vec::with_capacity(ns * na * nw);
     for p in 0..ns * na * nw {
@@ -304,7 +294,7 @@ pub fn aggregate(spec: &SweepSpec, results: &BTreeMap<usize, JobResult>) -> Resu
         let (lo, hi) = rs.iter().fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), r| {
             (lo.min(r.detached_fraction), hi.max(r.detached_fraction))
         });
-        out.push(PointStats {
+        out.push(PointValues {
             detached_fraction: mean(&|r| r.detached_fraction),
             north_fraction: mean(&|r| r.north_fraction),
             south_fraction: mean(&|r| r.south_fraction),
