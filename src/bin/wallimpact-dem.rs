@@ -45,10 +45,40 @@ enum Commands {
     /// --cache, so a rerun redoes nothing); closed form, table and a coarsened table are
     /// evaluated there. Prints a markdown table (mean / p95 / max |Δη| by speed band).
     Accuracy(AccuracyArgs),
+    /// Cost per call against error for every model variant (closed form, each table, the
+    /// tables coarsened ×2, extra tables such as a refined one), at random off-grid points.
+    ///
+    /// Example: wallimpact-dem cost-vs-error --variant tables/table1-elastic.json=refined.json --figure docs/figures/cost-vs-error
+    CostVsError(CostVsErrorArgs),
     /// Draw the paper's figures from the shipped tables and a few DEM runs (PNG and SVG).
     ///
     /// Example: wallimpact-dem plot --tables tables --out docs/figures
     Plot(PlotArgs),
+}
+
+#[derive(Args, Debug)]
+struct CostVsErrorArgs {
+    /// Reference tables (comma list of files).
+    #[arg(long, default_value = "tables/table1-elastic.json,tables/table1-sticky.json,tables/tong2015-elastic.json")]
+    tables: String,
+    /// An extra table evaluated on a reference table's points, as REFERENCE=FILE (repeatable).
+    #[arg(long, value_name = "REFERENCE=FILE")]
+    variant: Vec<String>,
+    /// Uniformly random reference points per table [count].
+    #[arg(long, default_value_t = 200)]
+    random: usize,
+    /// Seed of the point placement (the first points coincide with `accuracy`'s random ones).
+    #[arg(long, default_value_t = 7)]
+    seed: u64,
+    /// Cache of DEM reference results (JSON lines).
+    #[arg(long, default_value = "target/accuracy-cache.jsonl")]
+    cache: std::path::PathBuf,
+    /// Also draw the figure to BASE.png and BASE.svg.
+    #[arg(long, value_name = "BASE")]
+    figure: Option<std::path::PathBuf>,
+    /// No progress bar.
+    #[arg(long)]
+    quiet: bool,
 }
 
 #[derive(Args, Debug)]
@@ -351,6 +381,37 @@ fn accuracy_cmd(a: &AccuracyArgs) -> Result<(), String> {
     Ok(())
 }
 
+fn cost_vs_error_cmd(a: &CostVsErrorArgs) -> Result<(), String> {
+    use wallimpact::report::accuracy;
+    let variants = a
+        .variant
+        .iter()
+        .map(|v| {
+            v.split_once('=')
+                .map(|(r, f)| (r.into(), f.into()))
+                .ok_or_else(|| format!("--variant `{v}` must be REFERENCE=FILE"))
+        })
+        .collect::<Result<Vec<_>, _>>()?;
+    let opts = accuracy::CostVsErrorOptions {
+        tables: a.tables.split(',').map(str::trim).filter(|s| !s.is_empty()).map(Into::into).collect(),
+        variants,
+        random: a.random,
+        seed: a.seed,
+        cache: a.cache.clone(),
+        progress: !a.quiet,
+    };
+    let rows = accuracy::cost_vs_error(&opts)?;
+    println!("<!-- printed by: {} -->", command_line());
+    print!("{}", accuracy::markdown(&rows));
+    if let Some(base) = &a.figure {
+        let src = vec![format!("made by: {}", command_line())];
+        for w in accuracy::cost_vs_error_figure(&rows, base, src)? {
+            eprintln!("wrote {}", w.display());
+        }
+    }
+    Ok(())
+}
+
 fn plot_cmd(a: &PlotArgs) -> Result<(), String> {
     use wallimpact::report::figures::{make_figures, FigureOptions, FIGURE_NAMES};
     if a.only.as_deref() == Some("list") {
@@ -573,6 +634,7 @@ fn main() -> ExitCode {
         Commands::Sweep(a) => sweep_cmd(a),
         Commands::Merge(a) => merge_cmd(a),
         Commands::Accuracy(a) => accuracy_cmd(a),
+        Commands::CostVsError(a) => cost_vs_error_cmd(a),
         Commands::Plot(a) => plot_cmd(a),
     };
     match result {

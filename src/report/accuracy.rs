@@ -16,6 +16,7 @@ use std::collections::BTreeMap;
 use std::io::{BufRead, Write};
 use std::path::{Path, PathBuf};
 
+
 /// One off-grid reference impact and its DEM answer (mean over the table's seeds).
 #[derive(Debug, Clone, Serialize, Deserialize, PartialEq)]
 pub struct Reference {
@@ -316,6 +317,120 @@ pub fn run(opts: &AccuracyOptions) -> Result<Vec<Row>, String> {
         rows.extend(evaluate_rows(&name, &refs, &variants));
     }
     Ok(rows)
+}
+
+/// Options of the `cost-vs-error` command.
+pub struct CostVsErrorOptions {
+    pub tables: Vec<PathBuf>,
+    /// Extra table files evaluated on a reference table's points: (reference table, variant).
+    pub variants: Vec<(PathBuf, PathBuf)>,
+    pub random: usize,
+    pub seed: u64,
+    pub cache: PathBuf,
+    pub progress: bool,
+}
+
+/// Cost against error on uniformly random points only, so that no variant (a refined table
+/// holds the coarse grid's cell midpoints as nodes) is evaluated at its own nodes.
+pub fn cost_vs_error(opts: &CostVsErrorOptions) -> Result<Vec<Row>, String> {
+    let mut rows = Vec::new();
+    for path in &opts.tables {
+        let table = Table::load(path).map_err(|e| e.to_string())?;
+        let name = path.file_name().map(|n| n.to_string_lossy().to_string()).unwrap_or_default();
+        // The same placement as `run` with no midpoints: the first random points coincide.
+        let pts = reference_points(&table, 0, opts.random, opts.seed);
+        let refs = dem_references(&table, &pts, &opts.cache, opts.progress)?;
+        let closed = ClosedForm::new(table.params().clone()).map_err(|e| e.to_string())?;
+        let full = TableModel::new(table.clone());
+        let coarse = TableModel::new(coarsen(&table)?);
+        let mut extra: Vec<(String, TableModel)> = Vec::new();
+        for (reference, variant) in &opts.variants {
+            if reference == path {
+                let t = Table::load(variant).map_err(|e| e.to_string())?;
+                if t.params() != table.params() || t.wall() != table.wall() {
+                    return Err(format!("{} has other physics than {}", variant.display(), path.display()));
+                }
+                let vname = variant.file_name().map(|n| n.to_string_lossy().to_string()).unwrap_or_default();
+                let [ns, na, nw] = t.shape();
+                extra.push((format!("table {vname} ({ns}×{na}×{nw} nodes)"), TableModel::new(t)));
+            }
+        }
+        let [ns, na, nw] = table.shape();
+        let [cs, ca, cw] = coarse.table().shape();
+        let mut variants: Vec<(String, &dyn DetachmentModel)> = vec![
+            (format!("closed form ({})", table.params().name), &closed),
+            (format!("table {name} ({ns}×{na}×{nw} nodes)"), &full),
+            (format!("{name} coarsened ×2 ({cs}×{ca}×{cw} nodes)"), &coarse),
+        ];
+        for (n, m) in &extra {
+            variants.push((n.clone(), m));
+        }
+        rows.extend(evaluate_rows(&name, &refs, &variants));
+    }
+    Ok(rows)
+}
+
+/// Cost per call against mean and maximum |Δη|, one point per model variant and table.
+pub fn cost_vs_error_figure(rows: &[Row], base: &Path, source: Vec<String>) -> Result<Vec<PathBuf>, String> {
+    use super::figures::plot::{write_both, Line, LineFigure, Marker, Panel, Series};
+    use plotters::style::RGBColor;
+    let colors = [RGBColor(200, 60, 40), RGBColor(30, 100, 200), RGBColor(40, 150, 70), RGBColor(150, 80, 180)];
+    let marker_of = |m: &str| {
+        if m.starts_with("closed form") {
+            Marker::Triangle
+        } else if m.contains("coarsened") {
+            Marker::OpenCircle
+        } else if m.contains("refined") {
+            Marker::Square
+        } else {
+            Marker::Circle
+        }
+    };
+    let tables: Vec<String> = rows.iter().fold(Vec::new(), |mut v, r| {
+        if !v.contains(&r.table) {
+            v.push(r.table.clone());
+        }
+        v
+    });
+    let cmax = rows.iter().map(|r| r.cost_ns).fold(0.0, f64::max) * 1.15;
+    let panel = |title: &str, y: &dyn Fn(&Row) -> f64, ylab: &str| Panel {
+        title: Some(title.to_string()),
+        x_label: "cost per call [ns] (validation + evaluation)".into(),
+        y_label: ylab.into(),
+        x_range: (0.0, cmax.max(1.0)),
+        y_range: (1e-3, 1.0),
+        log_y: true,
+        series: rows
+            .iter()
+            .map(|r| {
+                let c = colors[tables.iter().position(|t| *t == r.table).unwrap_or(0) % colors.len()];
+                let kind = if r.model.starts_with("closed form") {
+                    "closed form"
+                } else if r.model.contains("coarsened") {
+                    "table, coarsened ×2"
+                } else if r.model.contains("refined") {
+                    "table, refined ×2"
+                } else {
+                    "table"
+                };
+                Series::new(format!("{}: {kind}", r.table.trim_end_matches(".json")), vec![(r.cost_ns, y(r).max(1e-3))], c)
+                    .line(Line::Solid)
+                    .marker(marker_of(&r.model))
+            })
+            .collect(),
+    };
+    let fig = LineFigure {
+        title: "Cost per call against error, every model variant (DEM at random off-grid points)".into(),
+        source,
+        panels: vec![
+            panel("mean |Δη|", &|r| r.all.mean, "mean |η_model − η_DEM|"),
+            panel("max |Δη|", &|r| r.all.max, "max |η_model − η_DEM|"),
+        ],
+        width: 1700,
+        height: 650,
+        legend_notes: vec!["colour: reference table".into(), "▲ closed form, ● table,".into(), "○ coarsened ×2, ■ refined ×2".into()],
+    };
+    write_both(&fig, base)
 }
 
 /// The rows as a markdown table.

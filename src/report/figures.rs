@@ -9,7 +9,7 @@
 //! nodes only (no interpolation); the boundary rows (speed 0, angle 0), which hold η = 0 by
 //! definition rather than DEM results, are left out. `docs/figures.md` shows the figures.
 
-mod plot;
+pub(crate) mod plot;
 
 use crate::dem::{simulate, simulate_with_dump, ImpactConfig, Outcome, Snapshot, WallKind};
 use crate::model::closed_form::ClosedForm;
