@@ -546,6 +546,8 @@ fn build_config(a: &RunArgs) -> Result<ImpactConfig, String> {
         max_time_s: a.max_time_us * 1e-6,
         rolling_resistance: a.rolling_resistance,
         readings_after_off_s,
+        // Developer switches for measuring the skips (docs/dem-performance.md).
+        dev: dem::DevFlags::from_env()?,
         ..DemSettings::default()
     };
     Ok(ImpactConfig {

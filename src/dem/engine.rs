@@ -12,8 +12,9 @@
 //! - adhesion is evaluated only inside its cut-off; friction only for μ > 0;
 //! - no spin arithmetic when nothing can spin (no initial spin, μ = 0, no rolling resistance).
 //!
-//! Each skip can be switched off with a developer flag ([`DevFlags`], also the environment
-//! variable `WALLIMPACT_DEM_DEV`), to measure what it saves (docs/dem-performance.md).
+//! Each skip can be switched off with a developer flag ([`DevFlags`]; the `wallimpact-dem`
+//! binary also takes them from `WALLIMPACT_DEM_DEV`), to measure what it saves
+//! (docs/dem-performance.md).
 
 use nalgebra::Vector3;
 
@@ -277,7 +278,7 @@ impl Engine {
         let inv_mass = mass.iter().map(|m| 1.0 / m).collect();
         let inv_inertia = inertia.iter().map(|i| 1.0 / i).collect();
         let mu_roll = cfg.settings.rolling_resistance;
-        let dev = cfg.settings.dev.or(DevFlags::from_env().map_err(DemError::Config)?);
+        let dev = cfg.settings.dev;
         let rotation = dev.always_spin || sc.w0.norm() > 0.0 || p.friction > 0.0 || mu_roll > 0.0;
 
         let mut e = Engine {

@@ -91,8 +91,9 @@ pub struct DemSettings {
 /// change the cost, never the physics: a run with any of them gives the same outcome (η, e_n,
 /// counters aside) as the default, only slower. Settable here or, for the `wallimpact-dem`
 /// binary, through the environment variable `WALLIMPACT_DEM_DEV` (comma-separated flag names,
-/// e.g. `WALLIMPACT_DEM_DEV=all_api_pairs,fixed_end`; `all` sets every one), read once when an
-/// engine is built and OR-ed with these fields. An unknown name is a `DemError::Config`.
+/// e.g. `WALLIMPACT_DEM_DEV=all_api_pairs,fixed_end`; `all` sets every one), which the
+/// `wallimpact-dem` binary reads ([`DevFlags::from_env`]) and OR-s into these fields; the
+/// library itself never reads the environment. An unknown name is a `DemError::Config`.
 #[derive(Debug, Clone, Copy, Default, PartialEq, Eq, Serialize, Deserialize)]
 #[serde(default)]
 pub struct DevFlags {

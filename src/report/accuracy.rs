@@ -16,7 +16,6 @@ use std::collections::BTreeMap;
 use std::io::{BufRead, Write};
 use std::path::{Path, PathBuf};
 
-
 /// One off-grid reference impact and its DEM answer (mean over the table's seeds).
 #[derive(Debug, Clone, Serialize, Deserialize, PartialEq)]
 pub struct Reference {
@@ -183,12 +182,14 @@ pub fn error_stats(errors: &[f64]) -> ErrorStats {
     ErrorStats { n: e.len(), mean: e.iter().sum::<f64>() / e.len() as f64, p95, max: e[e.len() - 1] }
 }
 
-/// Cost per call [ns] of a model over the given impacts: the median of 7 timed passes of
-/// enough repetitions to take ~20 ms each (a measurement command, not a test assertion).
+/// Cost per call [ns] of a model over the given impacts: the median of 7 timed passes (after
+/// 2 untimed ones) of enough repetitions to take a few ms each (a measurement command, not a
+/// test assertion).
 pub fn cost_per_call_ns(model: &dyn DetachmentModel, impacts: &[Impact]) -> f64 {
     let reps = (200_000 / impacts.len().max(1)).max(1);
     let mut samples = Vec::new();
-    for _ in 0..7 {
+    // Two untimed passes first (caches, branch predictors, CPU clock), then 7 timed ones.
+    for pass in 0..9 {
         let t = std::time::Instant::now();
         let mut acc = 0.0;
         for _ in 0..reps {
@@ -200,7 +201,9 @@ pub fn cost_per_call_ns(model: &dyn DetachmentModel, impacts: &[Impact]) -> f64 
             }
         }
         std::hint::black_box(acc);
-        samples.push(t.elapsed().as_secs_f64() * 1e9 / (reps * impacts.len()) as f64);
+        if pass >= 2 {
+            samples.push(t.elapsed().as_secs_f64() * 1e9 / (reps * impacts.len()) as f64);
+        }
     }
     samples.sort_by(|a, b| a.total_cmp(b));
     samples[3]
@@ -261,11 +264,27 @@ pub struct Row {
 /// Speed band boundary of the report [m/s] (the closed form claims validity above ~7 m/s).
 pub const BAND_M_S: f64 = 7.0;
 
+/// Keep a core busy for ~0.3 s before the first timing, so that the first model timed does
+/// not pay for the CPU leaving an idle state (measured: 2× on the first model otherwise).
+fn warm_up(model: &dyn DetachmentModel, impacts: &[Impact]) {
+    let t = std::time::Instant::now();
+    let mut acc = 0.0;
+    while t.elapsed().as_secs_f64() < 0.3 {
+        for i in impacts {
+            acc += model.evaluate(std::hint::black_box(i)).detachment.fraction;
+        }
+    }
+    std::hint::black_box(acc);
+}
+
 pub fn evaluate_rows(table_name: &str, refs: &[Reference], variants: &[(String, &dyn DetachmentModel)]) -> Vec<Row> {
     let impacts: Vec<Impact> = refs
         .iter()
         .map(|r| Impact { speed_m_s: r.speed_m_s, angle_rad: r.angle_rad, spin_y_rad_s: r.spin_y_rad_s })
         .collect();
+    if let Some((_, m)) = variants.first() {
+        warm_up(*m, &impacts);
+    }
     variants
         .iter()
         .map(|(name, m)| {
@@ -407,15 +426,19 @@ pub fn cost_vs_error_figure(rows: &[Row], base: &Path, source: Vec<String>) -> R
                 let kind = if r.model.starts_with("closed form") {
                     "closed form"
                 } else if r.model.contains("coarsened") {
-                    "table, coarsened ×2"
+                    "coarse ×2"
                 } else if r.model.contains("refined") {
-                    "table, refined ×2"
+                    "fine ×2"
                 } else {
                     "table"
                 };
-                Series::new(format!("{}: {kind}", r.table.trim_end_matches(".json")), vec![(r.cost_ns, y(r).max(1e-3))], c)
-                    .line(Line::Solid)
-                    .marker(marker_of(&r.model))
+                Series::new(
+                    format!("{}: {kind}", r.table.trim_end_matches(".json")),
+                    vec![(r.cost_ns, y(r).max(1e-3))],
+                    c,
+                )
+                .line(Line::Solid)
+                .marker(marker_of(&r.model))
             })
             .collect(),
     };
@@ -428,7 +451,11 @@ pub fn cost_vs_error_figure(rows: &[Row], base: &Path, source: Vec<String>) -> R
         ],
         width: 1700,
         height: 650,
-        legend_notes: vec!["colour: reference table".into(), "▲ closed form, ● table,".into(), "○ coarsened ×2, ■ refined ×2".into()],
+        legend_notes: vec![
+            "colour: reference table".into(),
+            "▲ closed form, ● table (paper grid),".into(),
+            "○ every other node, ■ half steps".into(),
+        ],
     };
     write_both(&fig, base)
 }
