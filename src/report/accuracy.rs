@@ -321,19 +321,7 @@ pub struct AccuracyOptions {
 pub fn run(opts: &AccuracyOptions) -> Result<Vec<Row>, String> {
     let mut rows = Vec::new();
     for path in &opts.tables {
-        let table = Table::load(path).map_err(|e| e.to_string())?;
-        let name = path.file_name().map(|n| n.to_string_lossy().to_string()).unwrap_or_default();
-        let pts = reference_points(&table, opts.midpoints, opts.random, opts.seed);
-        let refs = dem_references(&table, &pts, &opts.cache, opts.progress)?;
-        let closed = ClosedForm::new(table.params().clone()).map_err(|e| e.to_string())?;
-        let full = TableModel::new(table.clone());
-        let coarse = TableModel::new(coarsen(&table)?);
-        let variants: Vec<(String, &dyn DetachmentModel)> = vec![
-            (format!("closed form ({})", table.params().name), &closed),
-            (format!("table {name}"), &full),
-            (format!("table {name}, coarsened ×2"), &coarse),
-        ];
-        rows.extend(evaluate_rows(&name, &refs, &variants));
+        rows.extend(table_rows(path, (opts.midpoints, opts.random, opts.seed), &[], &opts.cache, opts.progress)?);
     }
     Ok(rows)
 }
@@ -354,39 +342,48 @@ pub struct CostVsErrorOptions {
 pub fn cost_vs_error(opts: &CostVsErrorOptions) -> Result<Vec<Row>, String> {
     let mut rows = Vec::new();
     for path in &opts.tables {
-        let table = Table::load(path).map_err(|e| e.to_string())?;
-        let name = path.file_name().map(|n| n.to_string_lossy().to_string()).unwrap_or_default();
         // The same placement as `run` with no midpoints: the first random points coincide.
-        let pts = reference_points(&table, 0, opts.random, opts.seed);
-        let refs = dem_references(&table, &pts, &opts.cache, opts.progress)?;
-        let closed = ClosedForm::new(table.params().clone()).map_err(|e| e.to_string())?;
-        let full = TableModel::new(table.clone());
-        let coarse = TableModel::new(coarsen(&table)?);
-        let mut extra: Vec<(String, TableModel)> = Vec::new();
-        for (reference, variant) in &opts.variants {
-            if reference == path {
-                let t = Table::load(variant).map_err(|e| e.to_string())?;
-                if t.params() != table.params() || t.wall() != table.wall() {
-                    return Err(format!("{} has other physics than {}", variant.display(), path.display()));
-                }
-                let vname = variant.file_name().map(|n| n.to_string_lossy().to_string()).unwrap_or_default();
-                let [ns, na, nw] = t.shape();
-                extra.push((format!("table {vname} ({ns}×{na}×{nw} nodes)"), TableModel::new(t)));
-            }
-        }
-        let [ns, na, nw] = table.shape();
-        let [cs, ca, cw] = coarse.table().shape();
-        let mut variants: Vec<(String, &dyn DetachmentModel)> = vec![
-            (format!("closed form ({})", table.params().name), &closed),
-            (format!("table {name} ({ns}×{na}×{nw} nodes)"), &full),
-            (format!("{name} coarsened ×2 ({cs}×{ca}×{cw} nodes)"), &coarse),
-        ];
-        for (n, m) in &extra {
-            variants.push((n.clone(), m));
-        }
-        rows.extend(evaluate_rows(&name, &refs, &variants));
+        let extra: Vec<&Path> = opts.variants.iter().filter(|(r, _)| r == path).map(|(_, v)| v.as_path()).collect();
+        rows.extend(table_rows(path, (0, opts.random, opts.seed), &extra, &opts.cache, opts.progress)?);
     }
     Ok(rows)
+}
+
+/// One table's rows: DEM references at its (midpoints, random points, seed) placement, then
+/// the closed form, the table, the table coarsened ×2 and any `extra` tables (same physics
+/// required) evaluated there.
+fn table_rows(
+    path: &Path,
+    (midpoints, random, seed): (usize, usize, u64),
+    extra: &[&Path],
+    cache: &Path,
+    progress: bool,
+) -> Result<Vec<Row>, String> {
+    let table = Table::load(path).map_err(|e| e.to_string())?;
+    let file_name = |p: &Path| p.file_name().map(|n| n.to_string_lossy().to_string()).unwrap_or_default();
+    let name = file_name(path);
+    let refs = dem_references(&table, &reference_points(&table, midpoints, random, seed), cache, progress)?;
+    let closed = ClosedForm::new(table.params().clone()).map_err(|e| e.to_string())?;
+    let shape = |t: &Table| {
+        let [ns, na, nw] = t.shape();
+        format!("{ns}×{na}×{nw} nodes")
+    };
+    let coarse_table = coarsen(&table)?;
+    let mut tables: Vec<(String, TableModel)> = vec![
+        (format!("table {name} ({})", shape(&table)), TableModel::new(table.clone())),
+        (format!("{name} coarsened ×2 ({})", shape(&coarse_table)), TableModel::new(coarse_table)),
+    ];
+    for variant in extra {
+        let t = Table::load(variant).map_err(|e| e.to_string())?;
+        if t.params() != table.params() || t.wall() != table.wall() {
+            return Err(format!("{} has other physics than {}", variant.display(), path.display()));
+        }
+        tables.push((format!("table {} ({})", file_name(variant), shape(&t)), TableModel::new(t)));
+    }
+    let mut variants: Vec<(String, &dyn DetachmentModel)> =
+        vec![(format!("closed form ({})", table.params().name), &closed)];
+    variants.extend(tables.iter().map(|(n, m)| (n.clone(), m as &dyn DetachmentModel)));
+    Ok(evaluate_rows(&name, &refs, &variants))
 }
 
 /// Cost per call against mean and maximum |Δη|, one point per model variant and table.
