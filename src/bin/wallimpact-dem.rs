@@ -228,10 +228,13 @@ fn load_params(preset: &str, file: &Option<std::path::PathBuf>) -> Result<ParamS
     Ok(p)
 }
 
+/// The non-empty, trimmed items of a comma-separated CLI list.
+fn comma_list(s: &str) -> impl Iterator<Item = &str> {
+    s.split(',').map(str::trim).filter(|s| !s.is_empty())
+}
+
 fn parse_readings_us(s: &str) -> Result<Vec<f64>, String> {
-    s.split(',')
-        .map(str::trim)
-        .filter(|s| !s.is_empty())
+    comma_list(s)
         .map(|s| s.parse::<f64>().map(|x| x * 1e-6).map_err(|e| format!("bad readings entry `{s}`: {e}")))
         .collect()
 }
@@ -280,11 +283,7 @@ fn sweep_cmd(a: &SweepArgs) -> Result<(), String> {
         params.friction = mu;
     }
     let params = params.validate().map_err(|e| e.to_string())?;
-    let seeds = a
-        .seeds
-        .split(',')
-        .map(str::trim)
-        .filter(|s| !s.is_empty())
+    let seeds = comma_list(&a.seeds)
         .map(|s| s.parse::<u64>().map_err(|_| format!("--seeds: `{s}` is not an integer")))
         .collect::<Result<Vec<_>, _>>()?;
     let settings = DemSettings {
@@ -368,7 +367,7 @@ fn write_table(
 fn accuracy_cmd(a: &AccuracyArgs) -> Result<(), String> {
     use wallimpact::report::accuracy;
     let opts = accuracy::AccuracyOptions {
-        tables: a.tables.split(',').map(str::trim).filter(|s| !s.is_empty()).map(Into::into).collect(),
+        tables: comma_list(&a.tables).map(Into::into).collect(),
         midpoints: a.midpoints,
         random: a.random,
         seed: a.seed,
@@ -393,7 +392,7 @@ fn cost_vs_error_cmd(a: &CostVsErrorArgs) -> Result<(), String> {
         })
         .collect::<Result<Vec<_>, _>>()?;
     let opts = accuracy::CostVsErrorOptions {
-        tables: a.tables.split(',').map(str::trim).filter(|s| !s.is_empty()).map(Into::into).collect(),
+        tables: comma_list(&a.tables).map(Into::into).collect(),
         variants,
         random: a.random,
         seed: a.seed,
@@ -421,7 +420,7 @@ fn plot_cmd(a: &PlotArgs) -> Result<(), String> {
     let opts = FigureOptions {
         tables_dir: a.tables.clone(),
         out_dir: a.out.clone(),
-        only: a.only.as_ref().map(|s| s.split(',').map(|x| x.trim().to_string()).filter(|x| !x.is_empty()).collect()),
+        only: a.only.as_deref().map(|s| comma_list(s).map(str::to_string).collect()),
         quick: a.quick,
     };
     let written = make_figures(&opts, &mut |msg| eprintln!("plot: {msg}"))?;
