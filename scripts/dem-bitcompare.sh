@@ -1,6 +1,6 @@
 #!/usr/bin/env bash
 # Compare the `wallimpact-dem run --json` outcomes of two builds over a fixed set of cases,
-# all keys but wall_time_s (and counters.spin_steps, a counter added on branch demperf).
+# all keys but wall_time_s and timers (and counters.spin_steps, a counter added on branch demperf).
 # Usage: scripts/dem-bitcompare.sh OLD_BINARY NEW_BINARY     (prints "N cases, M differ")
 # E.g. build the old commit with `git archive OLD | tar -x -C /tmp/old`, touch its sources
 # (tar keeps old mtimes, which cargo would take as fresh) and copy its release binary away.
@@ -10,7 +10,7 @@ TMP=$(mktemp -d)
 cmp_py='import json,sys
 a=json.load(open(sys.argv[1])); b=json.load(open(sys.argv[2]))
 for d in (a,b):
-    d.pop("wall_time_s",None); d.get("counters",{}).pop("spin_steps",None)
+    d.pop("wall_time_s",None); d.pop("timers",None); d.get("counters",{}).pop("spin_steps",None)
 print("IDENTICAL" if a==b else "DIFFERENT: "+" ".join(k for k in set(a)|set(b) if a.get(k)!=b.get(k)))'
 n=0; bad=0
 run_case() {

@@ -21,7 +21,9 @@ fn cfg(speed: f64, angle_deg: f64) -> ImpactConfig {
 /// The outcome as JSON without the one field that differs between identical runs.
 fn comparable(o: &Outcome) -> serde_json::Value {
     let mut v = serde_json::to_value(o).unwrap();
-    v.as_object_mut().unwrap().remove("wall_time_s");
+    let m = v.as_object_mut().unwrap();
+    m.remove("wall_time_s");
+    m.remove("timers");
     v
 }
 
@@ -48,7 +50,7 @@ fn thinning_keeps_round_c_n_in_lattice_order_seeded() {
         assert!(a.lattice_index.iter().all(|&i| (i as usize) < n));
         let e = Engine::new(&k).unwrap();
         assert_eq!(e.api_count(), want, "the engine simulates the kept APIs");
-        assert_eq!(e.api_ids, a.lattice_index);
+        assert_eq!(e.api_ids(), &a.lattice_index[..]);
     }
     // The kept APIs are the full lattice's own spheres (same rotation, same Eq. 12 seat), not a
     // new lattice of fewer points: positions relative to the carrier agree with the full scene's
@@ -57,9 +59,9 @@ fn thinning_keeps_round_c_n_in_lattice_order_seeded() {
     let mut k = cfg(10.0, 45.0);
     k.coverage = 0.4;
     let thin = Engine::new(&k).unwrap();
-    for (slot, &id) in thin.api_ids.iter().enumerate() {
-        let a = thin.pos[slot + 1] - thin.pos[0];
-        let b = full.pos[id as usize + 1] - full.pos[0];
+    for (slot, &id) in thin.api_ids().iter().enumerate() {
+        let a = thin.position(slot + 1) - thin.position(0);
+        let b = full.position(id as usize + 1) - full.position(0);
         assert!((a - b).norm() < 1e-15, "API {id}: {a:?} vs {b:?}");
     }
     // Deterministic per seed, different between seeds.
@@ -248,7 +250,7 @@ fn carrier_orientation_is_tracked_into_the_body_frame() {
     assert!(shift < 0.5e-6, "{shift:.3e} m");
     // Re-seated and not turned, the next impact starts exactly in the orientation it ended in.
     let (e, _) = Engine::start(&c, Some(&after)).unwrap();
-    assert!(e.orientation0.angle_to(&after.rotation().unwrap()) < 1e-12);
+    assert!(e.orientation0().angle_to(&after.rotation().unwrap()) < 1e-12);
 }
 
 #[test]

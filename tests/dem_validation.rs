@@ -61,15 +61,15 @@ fn agglomerate_at_rest_keeps_eq12_overlap_for_10_us() {
     let mut c = cfg(0.0, 90.0, 882);
     c.settings.initial_gap_m = 1e-6;
     let mut e = Engine::new(&c).unwrap();
-    let d_eq = e.overlap_eq_m;
+    let d_eq = e.overlap_eq_m();
     assert!((d_eq - 1.445e-9).abs() < 0.01e-9, "Eq. 12 overlap {d_eq}");
-    while e.t < 10e-6 {
+    while e.time_s() < 10e-6 {
         e.step();
     }
-    for i in 1..e.n {
-        let gap = e.gap_ca[i];
+    for i in 1..e.sphere_count() {
+        let gap = e.carrier_api_gap(i);
         assert!((gap + d_eq).abs() < 1e-3 * d_eq, "API {i}: overlap {:.4e} vs Eq. 12 {:.4e}", -gap, d_eq);
-        assert!((e.vel[i] - e.vel[0]).norm() < 1e-6, "API {i} moves relative to the carrier");
+        assert!((e.velocity(i) - e.velocity(0)).norm() < 1e-6, "API {i} moves relative to the carrier");
     }
 }
 
@@ -79,14 +79,14 @@ fn pulled_api_stays(frac: f64) -> bool {
     c.settings.initial_gap_m = 1e-6;
     let mut e = Engine::new(&c).unwrap();
     let f_c = c.params.adhesion_force_n;
-    let dir = (e.pos[1] - e.pos[0]).normalize();
+    let dir = (e.position(1) - e.position(0)).normalize();
     let (ramp, hold) = (5e-6, 2e-6);
-    while e.t < ramp + hold {
-        let f = frac * f_c * (e.t / ramp).min(1.0);
+    while e.time_s() < ramp + hold {
+        let f = frac * f_c * (e.time_s() / ramp).min(1.0);
         e.set_external_force(1, dir * f);
         e.step();
     }
-    e.gap_ca[1] < e.ca_range_gap()
+    e.carrier_api_gap(1) < e.ca_range_gap()
 }
 
 #[test]
@@ -105,27 +105,27 @@ fn api_on_spinning_carrier_co_rotates() {
     c.settings.initial_gap_m = 20e-6; // nowhere near the wall while it turns
     c.spin_y_rad_s = 1.0; // any spin, so that the engine integrates rotation; replaced below
     let mut e = Engine::new(&c).unwrap();
-    let r0 = e.pos[1] - e.pos[0];
+    let r0 = e.position(1) - e.position(0);
     let w = r0.cross(&Vector3::x()).normalize() * 1e5;
-    e.omega[0] = w;
-    e.omega[1] = w;
-    e.vel[1] = e.vel[0] + w.cross(&r0);
-    while e.t < 10e-6 {
+    let v0 = e.velocity(0);
+    e.set_motion(0, v0, w);
+    e.set_motion(1, v0 + w.cross(&r0), w);
+    while e.time_s() < 10e-6 {
         e.step();
-        assert!(e.gap_ca[1] < 0.0, "contact lost at t = {}", e.t);
+        assert!(e.carrier_api_gap(1) < 0.0, "contact lost at t = {}", e.time_s());
     }
-    let rot = nalgebra::Rotation3::from_scaled_axis(w * e.t);
+    let rot = nalgebra::Rotation3::from_scaled_axis(w * e.time_s());
     let expect = rot * r0;
-    let got = e.pos[1] - e.pos[0];
+    let got = e.position(1) - e.position(0);
     let angle_err = (expect.normalize().cross(&got.normalize())).norm();
     assert!(angle_err < 1e-4, "API lags the carrier by {angle_err:.3e} rad");
     // With full radii as lever arms (the trap) the pair slips at ω δ, the history spring loads
     // and the API's spin drifts by ≈ ω δ / R_API ≈ 6e-4 ω; with the contact point at R − δ/2
     // nothing slips.
-    let spin_err = (e.omega[1] - w).norm() / w.norm();
-    assert!(spin_err < 1e-4, "API spin {:?} vs {:?} (relative error {spin_err:.2e})", e.omega[1], w);
-    assert!((e.omega[0] - w).norm() < 1e-4 * w.norm());
-    let k_t = e.ca.tangential.stiffness(-e.gap_ca[1]);
+    let spin_err = (e.spin(1) - w).norm() / w.norm();
+    assert!(spin_err < 1e-4, "API spin {:?} vs {:?} (relative error {spin_err:.2e})", e.spin(1), w);
+    assert!((e.spin(0) - w).norm() < 1e-4 * w.norm());
+    let k_t = e.laws().carrier_api.tangential.stiffness(-e.carrier_api_gap(1));
     let f_t = k_t * e.carrier_api_history(1).norm();
     eprintln!("co-rotation: spin error {spin_err:.2e}, history spring {f_t:.3e} N");
     assert!(f_t < 1e-2 * c.params.friction * c.params.adhesion_force_n, "history spring loaded to {f_t:.3e} N");
@@ -157,13 +157,16 @@ fn same_seed_same_outcome_other_seed_other_lattice() {
     let c = cfg(8.0, 60.0, 300);
     let mut a = simulate(&c).unwrap();
     let mut b = simulate(&c).unwrap();
-    a.wall_time_s = 0.0;
-    b.wall_time_s = 0.0;
+    for o in [&mut a, &mut b] {
+        o.wall_time_s = 0.0;
+        o.timers = Default::default();
+    }
     assert_eq!(serde_json::to_string(&a).unwrap(), serde_json::to_string(&b).unwrap());
     let mut c2 = c.clone();
     c2.seed = 1;
     let mut d = simulate(&c2).unwrap();
     d.wall_time_s = 0.0;
+    d.timers = Default::default();
     assert_ne!(serde_json::to_string(&a).unwrap(), serde_json::to_string(&d).unwrap());
 }
 
@@ -190,15 +193,17 @@ fn no_nan_at_50_m_s_and_spin_1e6() {
 
 /// Total linear momentum Σ m v of carrier and APIs [kg m/s].
 fn momentum(e: &Engine) -> Vector3<f64> {
-    (0..e.n).map(|i| e.vel[i] * e.mass[i]).sum()
+    (0..e.sphere_count()).map(|i| e.velocity(i) * e.mass(i)).sum()
 }
 
 /// Total angular momentum about the centre of mass, Σ m (x − X) × (v − V) + I ω [kg m²/s].
 fn angular_momentum_about_cm(e: &Engine) -> Vector3<f64> {
-    let m: f64 = e.mass.iter().sum();
-    let x_cm: Vector3<f64> = (0..e.n).map(|i| e.pos[i] * e.mass[i]).sum::<Vector3<f64>>() / m;
+    let m: f64 = (0..e.sphere_count()).map(|i| e.mass(i)).sum();
+    let x_cm: Vector3<f64> = (0..e.sphere_count()).map(|i| e.position(i) * e.mass(i)).sum::<Vector3<f64>>() / m;
     let v_cm = momentum(e) / m;
-    (0..e.n).map(|i| (e.pos[i] - x_cm).cross(&(e.vel[i] - v_cm)) * e.mass[i] + e.omega[i] * e.inertia[i]).sum()
+    (0..e.sphere_count())
+        .map(|i| (e.position(i) - x_cm).cross(&(e.velocity(i) - v_cm)) * e.mass(i) + e.spin(i) * e.inertia(i))
+        .sum()
 }
 
 /// Undamped and frictionless (γn = γt = 0, μ = 0; adhesion kept, it is internal): the wall's
@@ -222,26 +227,26 @@ fn undamped_frictionless_50_m_s_impact_conserves_wall_parallel_momentum() {
         let p0 = momentum(&e);
         let l0 = angular_momentum_about_cm(&e);
         let p_scale = p0.norm();
-        let l_scale = p_scale * e.radius[0] + e.inertia[0] * e.omega[0].norm();
+        let l_scale = p_scale * e.radius(0) + e.inertia(0) * e.spin(0).norm();
         let (mut dp, mut dl) = (0.0_f64, 0.0_f64);
         let mut end: Option<f64> = None;
         let mut touched = false;
-        while end.map_or(true, |t| e.t < t) {
+        while end.map_or(true, |t| e.time_s() < t) {
             e.step();
-            touched |= e.flags.any_on_wall;
+            touched |= e.flags().any_on_wall;
             if touched && end.is_none() && e.impact_over() {
-                end = Some(e.t + c.settings.settle_s);
+                end = Some(e.time_s() + c.settings.settle_s);
             }
             let (p, l) = (momentum(&e), angular_momentum_about_cm(&e));
             dp = dp.max((p.x - p0.x).abs()).max((p.y - p0.y).abs());
             dl = dl.max((l.z - l0.z).abs());
-            assert!(e.t < c.settings.max_time_s, "{angle}°: no t_off within the time cap");
+            assert!(e.time_s() < c.settings.max_time_s, "{angle}°: no t_off within the time cap");
         }
         let p = momentum(&e);
         eprintln!(
             "frictionless 50 m/s {angle}° w_y {wy:e} w_par {wpar:e}: {} steps, max |Δp_x|, |Δp_y| = {:.1e} |p|, \
              max |ΔL_z| = {:.1e} L_scale; p_z {:.3e} -> {:.3e}",
-            e.counters.steps,
+            e.counters().steps,
             dp / p_scale,
             dl / l_scale,
             p0.z,
@@ -286,32 +291,32 @@ fn free_flight_at_high_spin_conserves_momentum_and_angular_momentum() {
         c.settings.initial_gap_m = 2.5e-6 * speed;
         let mut e = Engine::new(&c).unwrap();
         let (p0, l0) = (momentum(&e), angular_momentum_about_cm(&e));
-        let (pc0, lc0) = (e.vel[0] * e.mass[0], e.omega[0] * e.inertia[0]);
+        let (pc0, lc0) = (e.velocity(0) * e.mass(0), e.spin(0) * e.inertia(0));
         let (mut dp, mut dl) = (0.0_f64, 0.0_f64);
         let (mut moved_p, mut moved_l) = (0.0_f64, 0.0_f64);
-        while e.t < 2e-6 {
+        while e.time_s() < 2e-6 {
             e.step();
-            if e.flags.any_on_wall {
+            if e.flags().any_on_wall {
                 break;
             }
             dp = dp.max((momentum(&e) - p0).norm());
             dl = dl.max((angular_momentum_about_cm(&e) - l0).norm());
-            moved_p = moved_p.max((e.vel[0] * e.mass[0] - pc0).norm());
-            moved_l = moved_l.max((e.omega[0] * e.inertia[0] - lc0).norm());
+            moved_p = moved_p.max((e.velocity(0) * e.mass(0) - pc0).norm());
+            moved_l = moved_l.max((e.spin(0) * e.inertia(0) - lc0).norm());
         }
-        let attached = (1..e.n).filter(|&i| e.gap_ca[i] < e.ca_range_gap()).count();
+        let attached = (1..e.sphere_count()).filter(|&i| e.carrier_api_gap(i) < e.ca_range_gap()).count();
         eprintln!(
             "free flight {speed} m/s {angle}° w_y {wy:e} w_par {wpar:e} mu_r {mu_r}: {:.3} µs, {} steps, {attached} of 882 APIs still \
              within range; max |ΔP| = {:.1e} |P|, max |ΔL| = {:.1e} |L|; carrier's own momentum moved by {:.1e} |P|, \
              its spin angular momentum by {:.1e} |L|",
-            1e6 * e.t,
-            e.counters.steps,
+            1e6 * e.time_s(),
+            e.counters().steps,
             dp / p0.norm(),
             dl / l0.norm(),
             moved_p / p0.norm(),
             moved_l / l0.norm()
         );
-        assert!(e.t > 0.1e-6, "{angle}°: free flight too short to test anything");
+        assert!(e.time_s() > 0.1e-6, "{angle}°: free flight too short to test anything");
         assert!(moved_l > 1e-9 * l0.norm(), "{angle}°: no angular momentum exchanged: the test would be vacuous");
         assert!(dp <= 1e-12 * p0.norm(), "{angle}°: momentum drifted by {:.3e} |P|", dp / p0.norm());
         assert!(dl <= 1e-12 * l0.norm(), "{angle}°: angular momentum drifted by {:.3e} |L|", dl / l0.norm());

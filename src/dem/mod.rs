@@ -4,10 +4,15 @@
 //! - [`scene`]: the agglomerate at the Eq. 12 overlap on a seeded Fibonacci lattice, thinned to
 //!   a coverage;
 //! - [`agglomerate`]: the agglomerate taken from a finished impact, re-seated and re-impacted;
-//! - [`engine`]: contact search, force loop and velocity-Verlet integrator;
+//! - [`bodies`]: the spheres' state, structure of arrays;
+//! - [`neighbors`]: API–API Verlet list and wall candidate list;
+//! - [`contact`]: the one pair kernel (normal, tangential, adhesion, rolling laws composed);
+//! - [`forces`]: the contact stages — carrier–API batch (SIMD), API–API, wall;
+//! - [`integrator`]: velocity Verlet;
+//! - [`engine`]: the step that ties the stages together, and the engine's state;
 //! - [`timestep`]: the time-step rule;
 //! - [`outcome`]: the detachment test and the recorded outcome;
-//! - [`counters`]: work counters.
+//! - [`counters`], [`timers`]: work counters and wall time per stage.
 //!
 //! The entry points are [`simulate`] and [`simulate_with_dump`]; [`simulate_agglomerate`] also
 //! returns the agglomerate of the APIs still attached and can start from one (re-impact), and
@@ -15,10 +20,16 @@
 //! and holds no global state: run many in parallel (the sweep does, with rayon).
 
 pub mod agglomerate;
+pub mod bodies;
+pub mod contact;
 pub mod counters;
 pub mod engine;
+pub mod forces;
+pub mod integrator;
+pub mod neighbors;
 pub mod outcome;
 pub mod scene;
+pub mod timers;
 pub mod timestep;
 
 use serde::{Deserialize, Serialize};
@@ -27,8 +38,11 @@ use std::time::Instant;
 use crate::params::{ParamError, ParamSet};
 pub use agglomerate::{repeat_impacts, Agglomerate, RepeatImpact, RepeatOptions, Reseat};
 pub use counters::Counters;
-pub use engine::{Engine, OverlapMaxima};
+pub use engine::{Engine, Laws, OverlapMaxima};
+pub use forces::carrier_api::KernelPath;
+pub use forces::wall::WallFlags;
 pub use outcome::{Outcome, Reading};
+pub use timers::StageTimers;
 pub use timestep::StepRule;
 
 /// What the wall does (DESIGN §3 "Sticky wall").
@@ -117,11 +131,16 @@ pub struct DevFlags {
     /// Do not stop after the last reading: run on to `max_time_s` (a fixed end time, as a code
     /// without the t_off rule must choose). The readings are taken at the same moments.
     pub fixed_end: bool,
+    /// Carrier–API contacts one at a time instead of the four-lane batch (same bits, slower).
+    pub scalar_pairs: bool,
+    /// The four-lane batch without AVX2 (SSE2 only; same bits).
+    pub no_avx2: bool,
 }
 
 impl DevFlags {
     /// Names accepted in `WALLIMPACT_DEM_DEV`.
-    pub const NAMES: [&'static str; 5] = ["all_api_pairs", "all_wall", "beyond_cutoff", "always_spin", "fixed_end"];
+    pub const NAMES: [&'static str; 7] =
+        ["all_api_pairs", "all_wall", "beyond_cutoff", "always_spin", "fixed_end", "scalar_pairs", "no_avx2"];
     /// The environment variable read by [`DevFlags::from_env`].
     pub const ENV: &'static str = "WALLIMPACT_DEM_DEV";
 
@@ -139,6 +158,8 @@ impl DevFlags {
                 "beyond_cutoff" => f.beyond_cutoff = true,
                 "always_spin" => f.always_spin = true,
                 "fixed_end" => f.fixed_end = true,
+                "scalar_pairs" => f.scalar_pairs = true,
+                "no_avx2" => f.no_avx2 = true,
                 "all" => {
                     f = DevFlags {
                         all_api_pairs: true,
@@ -146,6 +167,8 @@ impl DevFlags {
                         beyond_cutoff: true,
                         always_spin: true,
                         fixed_end: true,
+                        scalar_pairs: true,
+                        no_avx2: true,
                     };
                 }
                 o => return Err(format!("unknown {} flag `{o}` (known: {}, all)", Self::ENV, Self::NAMES.join(", "))),
@@ -170,6 +193,8 @@ impl DevFlags {
             beyond_cutoff: self.beyond_cutoff || o.beyond_cutoff,
             always_spin: self.always_spin || o.always_spin,
             fixed_end: self.fixed_end || o.fixed_end,
+            scalar_pairs: self.scalar_pairs || o.scalar_pairs,
+            no_avx2: self.no_avx2 || o.no_avx2,
         }
     }
 }
@@ -330,12 +355,13 @@ pub struct Snapshot {
 }
 
 fn snapshot(e: &Engine) -> Snapshot {
+    let n = e.sphere_count();
     Snapshot {
-        time_s: e.t,
-        positions_m: e.pos.iter().map(|p| [p.x, p.y, p.z]).collect(),
-        velocities_m_s: e.vel.iter().map(|p| [p.x, p.y, p.z]).collect(),
-        radii_m: e.radius.clone(),
-        captured: e.captured.clone(),
+        time_s: e.time_s(),
+        positions_m: (0..n).map(|i| e.position(i).into()).collect(),
+        velocities_m_s: (0..n).map(|i| e.velocity(i).into()).collect(),
+        radii_m: (0..n).map(|i| e.radius(i)).collect(),
+        captured: (0..n).map(|i| e.is_captured(i)).collect(),
     }
 }
 
@@ -381,23 +407,91 @@ type DumpSink<'a> = (f64, &'a mut dyn FnMut(&Snapshot));
 
 /// The agglomerate of the APIs attached now (the same test as η), body frame from `q`.
 fn attached_agglomerate(e: &Engine, q: &nalgebra::UnitQuaternion<f64>, start: Option<&Agglomerate>) -> Agglomerate {
-    let xc = e.pos[0];
+    let xc = e.position(0);
     let (mut apis_m, mut lattice_index) = (Vec::new(), Vec::new());
-    for i in 1..e.n {
+    for i in 1..e.sphere_count() {
         if !outcome::api_status(e, i).0 {
-            apis_m.push((q.inverse_transform_vector(&(e.pos[i] - xc))).into());
-            lattice_index.push(e.api_ids[i - 1]);
+            apis_m.push((q.inverse_transform_vector(&(e.position(i) - xc))).into());
+            lattice_index.push(e.api_ids()[i - 1]);
         }
     }
     Agglomerate {
-        carrier_radius_m: e.radius[0],
-        api_radius_m: e.ca.r_sum_m - e.radius[0],
+        carrier_radius_m: e.radius(0),
+        api_radius_m: e.laws().carrier_api.r_sum_m - e.radius(0),
         apis_m,
         lattice_index,
         orientation: [q.w, q.i, q.j, q.k],
         impacts: start.map_or(0, |a| a.impacts) + 1,
         initial_api_count: start.map_or(e.api_count() as u32, |a| a.initial_api_count),
     }
+}
+
+/// When to read η after t_off: the configured readings plus settle, sorted, unique.
+struct Schedule {
+    marks: Vec<f64>,
+    next: usize,
+}
+
+impl Schedule {
+    fn new(s: &DemSettings) -> Self {
+        let mut marks: Vec<f64> = s.readings_after_off_s.clone();
+        marks.push(s.settle_s);
+        marks.sort_by(|a, b| a.partial_cmp(b).unwrap());
+        marks.dedup();
+        Schedule { marks, next: 0 }
+    }
+    fn done(&self) -> bool {
+        self.next >= self.marks.len()
+    }
+}
+
+/// What the step loop has seen so far.
+#[derive(Default)]
+struct Watch {
+    readings: Vec<Reading>,
+    /// The main reading (t_off + settle) with the carrier's velocity and spin then.
+    settle: Option<(Reading, [f64; 3], [f64; 3])>,
+    agg: Option<Agglomerate>,
+    t_off: Option<f64>,
+    first_contact: Option<f64>,
+    hit_cap: bool,
+}
+
+fn carrier_state(e: &Engine) -> (Reading, [f64; 3], [f64; 3]) {
+    (outcome::reading(e, 0.0), e.velocity(0).into(), e.spin(0).into())
+}
+
+/// Take every reading due now (at the first step at or after each mark; tolerance: rounding
+/// of t). Returns true when the run may stop.
+fn take_readings(
+    e: &Engine,
+    s: &DemSettings,
+    sched: &mut Schedule,
+    w: &mut Watch,
+    track: Option<(&nalgebra::UnitQuaternion<f64>, Option<&Agglomerate>)>,
+) -> bool {
+    let Some(to) = w.t_off else { return false };
+    while !sched.done() && e.time_s() >= to + sched.marks[sched.next] - 1e-3 * e.dt_s() {
+        let mark = sched.marks[sched.next];
+        let mut r = outcome::reading(e, mark);
+        r.after_off_s = mark;
+        if mark == s.settle_s {
+            let (_, v, sp) = carrier_state(e);
+            w.settle = Some((r, v, sp));
+            if let Some((q, start)) = track {
+                w.agg = Some(attached_agglomerate(e, q, start));
+            }
+        }
+        if s.readings_after_off_s.contains(&mark) {
+            w.readings.push(r);
+        }
+        sched.next += 1;
+    }
+    sched.done() && !e.dev_flags().fixed_end
+}
+
+fn non_finite(e: &Engine) -> DemError {
+    DemError::Numerical { time_s: e.time_s(), what: "non-finite position or velocity".into() }
 }
 
 fn run(
@@ -409,108 +503,85 @@ fn run(
     let clock = Instant::now();
     let (mut e, reseat) = Engine::start(cfg, start)?;
     // Carrier orientation (body → lab), integrated only when the agglomerate is wanted.
-    let mut q = e.orientation0;
-    let mut agg: Option<Agglomerate> = None;
+    let mut q = e.orientation0();
     let energy_initial_j = e.total_energy();
     let s = &cfg.settings;
-
-    // Reading times after t_off: the configured ones plus settle, sorted, unique.
-    let mut marks: Vec<f64> = s.readings_after_off_s.clone();
-    marks.push(s.settle_s);
-    marks.sort_by(|a, b| a.partial_cmp(b).unwrap());
-    marks.dedup();
-
-    let mut readings: Vec<Reading> = Vec::with_capacity(marks.len());
-    let mut settle_state: Option<(Reading, [f64; 3], [f64; 3])> = None;
-    let mut next_mark = 0;
-    let mut t_off: Option<f64> = None;
-    let mut first_contact: Option<f64> = None;
+    let mut sched = Schedule::new(s);
+    let mut w = Watch::default();
     let mut next_dump = 0.0;
-    let mut hit_cap = false;
-
-    let take = |e: &Engine| {
-        (outcome::reading(e, 0.0), [e.vel[0].x, e.vel[0].y, e.vel[0].z], [e.omega[0].x, e.omega[0].y, e.omega[0].z])
-    };
-
     loop {
-        if first_contact.is_none() && e.flags.any_on_wall {
-            first_contact = Some(e.t);
+        if w.first_contact.is_none() && e.flags().any_on_wall {
+            w.first_contact = Some(e.time_s());
         }
-        if t_off.is_none() && e.impact_over() {
-            t_off = Some(e.t);
+        if w.t_off.is_none() && e.impact_over() {
+            w.t_off = Some(e.time_s());
         }
-        if let Some(to) = t_off {
-            // Readings at the first step at or after each mark (tolerance: rounding of t).
-            while next_mark < marks.len() && e.t >= to + marks[next_mark] - 1e-3 * e.dt {
-                let mut r = outcome::reading(&e, marks[next_mark]);
-                r.after_off_s = marks[next_mark];
-                if marks[next_mark] == s.settle_s {
-                    let (_, v, w) = take(&e);
-                    settle_state = Some((r, v, w));
-                    if track {
-                        agg = Some(attached_agglomerate(&e, &q, start));
-                    }
-                }
-                if s.readings_after_off_s.contains(&marks[next_mark]) {
-                    readings.push(r);
-                }
-                next_mark += 1;
-            }
-            if next_mark >= marks.len() && !e.dev.fixed_end {
-                break;
-            }
+        let t_read = Instant::now();
+        let stop = take_readings(&e, s, &mut sched, &mut w, track.then_some((&q, start)));
+        e.add_outcome_time(t_read.elapsed().as_secs_f64());
+        if stop {
+            break;
         }
         if let Some((every, sink)) = dump.as_mut() {
-            if e.t >= next_dump {
+            if e.time_s() >= next_dump {
                 sink(&snapshot(&e));
                 next_dump += *every;
             }
         }
-        if e.t >= s.max_time_s {
+        if e.time_s() >= s.max_time_s {
             // With `fixed_end` the cap is the planned end: only a missing reading is a hit.
-            hit_cap = next_mark < marks.len() || t_off.is_none();
+            w.hit_cap = !sched.done() || w.t_off.is_none();
             break;
         }
-        let w_before = e.omega[0];
+        let w_before = e.spin(0);
         e.step();
         if track {
             // Mid-step carrier spin (exact for a constant spin); the carrier's spin changes only
             // at wall contacts and through its APIs, slowly on the scale of one step.
-            q = nalgebra::UnitQuaternion::from_scaled_axis((w_before + e.omega[0]) * (0.5 * e.dt)) * q;
+            q = nalgebra::UnitQuaternion::from_scaled_axis((w_before + e.spin(0)) * (0.5 * e.dt_s())) * q;
         }
-        if !(e.pos[0].iter().all(|x| x.is_finite()) && e.vel[0].iter().all(|x| x.is_finite()))
-            || (e.counters.steps % 1024 == 0 && !e.all_finite())
+        let (x0, v0) = (e.position(0), e.velocity(0));
+        if !(x0.iter().all(|x| x.is_finite()) && v0.iter().all(|x| x.is_finite()))
+            || (e.counters().steps % 1024 == 0 && !e.all_finite())
         {
-            return Err(DemError::Numerical { time_s: e.t, what: "non-finite position or velocity".into() });
+            return Err(non_finite(&e));
         }
     }
     if !e.all_finite() {
-        return Err(DemError::Numerical { time_s: e.t, what: "non-finite position or velocity".into() });
+        return Err(non_finite(&e));
     }
     if let Some((_, sink)) = dump.as_mut() {
         sink(&snapshot(&e));
     }
-    if track && agg.is_none() {
-        agg = Some(attached_agglomerate(&e, &q, start));
+    if track && w.agg.is_none() {
+        w.agg = Some(attached_agglomerate(&e, &q, start));
     }
-    let (main, v, w) = match settle_state {
-        Some(x) => x,
-        None => {
-            let (mut r, v, w) = take(&e);
-            r.after_off_s = e.t - t_off.unwrap_or(e.t);
-            (r, v, w)
-        }
-    };
+    let t_out = Instant::now();
+    let agg = w.agg.take();
+    let mut outcome = finish(&e, cfg, w, energy_initial_j, reseat);
+    e.add_outcome_time(t_out.elapsed().as_secs_f64());
+    outcome.timers = e.timers();
+    outcome.wall_time_s = clock.elapsed().as_secs_f64();
+    Ok((outcome, agg))
+}
+
+/// The outcome from the engine's final state and what the loop saw.
+fn finish(e: &Engine, cfg: &ImpactConfig, w: Watch, energy_initial_j: f64, reseat: Option<Reseat>) -> Outcome {
+    let t = e.time_s();
+    let (main, v, sp) = w.settle.unwrap_or_else(|| {
+        let (mut r, v, sp) = carrier_state(e);
+        r.after_off_s = t - w.t_off.unwrap_or(t);
+        (r, v, sp)
+    });
     let n_api = e.api_count() as u32;
     let speed = cfg.speed_m_s;
-    let (vx0, vz0) = (e.v0.x, e.v0.z);
+    let (v_in, w_in) = e.initial_motion();
+    let (vx0, vz0) = (v_in.x, v_in.z);
     let tiny = 1e-12 * speed.max(f64::MIN_POSITIVE);
-    let vel = nalgebra::Vector3::from(v);
-    let spin = nalgebra::Vector3::from(w);
-    let rc = e.radius[0];
+    let (vel, spin) = (nalgebra::Vector3::from(v), nalgebra::Vector3::from(sp));
+    let rc = e.radius(0);
     let count = |f: f64| (f * n_api.max(1) as f64).round() as u32;
-    let energy_final_j = e.total_energy();
-    let outcome = Outcome {
+    Outcome {
         detached_fraction: main.detached_fraction,
         north_fraction: main.north_fraction,
         south_fraction: main.south_fraction,
@@ -518,38 +589,38 @@ fn run(
         api_count: n_api,
         detached_count: if n_api == 0 { 0 } else { count(main.detached_fraction) },
         deposited_count: if n_api == 0 { 0 } else { count(main.deposited_fraction) },
-        readings,
+        readings: w.readings,
         wall: cfg.wall,
-        first_contact_s: first_contact,
-        t_off_s: t_off,
+        first_contact_s: w.first_contact,
+        t_off_s: w.t_off,
         read_at_s: main.time_s,
-        contact_duration_s: match (first_contact, t_off) {
+        contact_duration_s: match (w.first_contact, w.t_off) {
             (Some(a), Some(b)) => b - a,
-            (Some(a), None) => e.t - a,
+            (Some(a), None) => t - a,
             _ => 0.0,
         },
         carrier_velocity_m_s: v,
-        carrier_spin_rad_s: w,
+        carrier_spin_rad_s: sp,
         velocity_over_speed: (speed > 0.0).then(|| [v[0] / speed, v[1] / speed, v[2] / speed]),
-        spin_radius_over_speed: (speed > 0.0).then(|| [w[0] * rc / speed, w[1] * rc / speed, w[2] * rc / speed]),
+        spin_radius_over_speed: (speed > 0.0).then(|| [sp[0] * rc / speed, sp[1] * rc / speed, sp[2] * rc / speed]),
         restitution_normal: (vz0.abs() > tiny).then(|| -v[2] / vz0),
         restitution_tangential: (vx0.abs() > tiny).then(|| v[0] / vx0),
-        delta_k_j: 0.5 * e.mass[0] * (vel - e.v0).norm_squared(),
-        delta_a_j: 0.5 * e.inertia[0] * (spin - e.w0).norm_squared(),
-        max_overlap_over_radius: e.overlaps.max(),
-        max_overlaps: e.overlaps,
+        delta_k_j: 0.5 * e.mass(0) * (vel - v_in).norm_squared(),
+        delta_a_j: 0.5 * e.inertia(0) * (spin - w_in).norm_squared(),
+        max_overlap_over_radius: e.overlaps().max(),
+        max_overlaps: e.overlaps(),
         energy_initial_j,
-        energy_final_j,
-        dt_s: e.dt,
-        step_rule: e.rule.clone(),
-        steps: e.counters.steps,
-        simulated_time_s: e.t,
-        hit_time_cap: hit_cap,
-        counters: e.counters.clone(),
-        wall_time_s: clock.elapsed().as_secs_f64(),
+        energy_final_j: e.total_energy(),
+        dt_s: e.dt_s(),
+        step_rule: e.step_rule().clone(),
+        steps: e.counters().steps,
+        simulated_time_s: t,
+        hit_time_cap: w.hit_cap,
+        counters: e.counters().clone(),
+        wall_time_s: 0.0,
+        timers: StageTimers::default(),
         reseat,
-    };
-    Ok((outcome, agg))
+    }
 }
 
 #[cfg(test)]

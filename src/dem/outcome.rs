@@ -4,6 +4,7 @@ use serde::{Deserialize, Serialize};
 
 use super::counters::Counters;
 use super::engine::{Engine, OverlapMaxima};
+use super::timers::StageTimers;
 use super::timestep::StepRule;
 use super::WallKind;
 
@@ -78,8 +79,12 @@ pub struct Outcome {
     /// True when the run stopped at `max_time_s` before its outcome was read.
     pub hit_time_cap: bool,
     pub counters: Counters,
-    /// Wall-clock time of the run [s] (the only field that differs between identical runs).
+    /// Wall-clock time of the run [s] (with `timers`, the only fields that differ between
+    /// identical runs).
     pub wall_time_s: f64,
+    /// Wall time per stage of the step (neighbour search, forces, integration, outcome).
+    #[serde(default)]
+    pub timers: StageTimers,
     /// A re-impact (started from an [`super::Agglomerate`]): how its APIs were re-seated.
     /// None (and absent from the JSON) for a fresh lattice.
     #[serde(default, skip_serializing_if = "Option::is_none")]
@@ -89,11 +94,11 @@ pub struct Outcome {
 /// Counts at the current state: (detached, detached north, detached south, deposited).
 pub(crate) fn classify(e: &Engine) -> (u32, u32, u32, u32) {
     let (mut det, mut north, mut south, mut dep) = (0, 0, 0, 0);
-    for i in 1..e.n {
+    for i in 1..e.sphere_count() {
         let (detached, deposited) = api_status(e, i);
         if detached {
             det += 1;
-            if e.south[i] {
+            if e.is_south(i) {
                 south += 1;
             } else {
                 north += 1;
@@ -109,20 +114,20 @@ pub(crate) fn classify(e: &Engine) -> (u32, u32, u32, u32) {
 /// (detached, deposited) of API i at the current state (the DESIGN §3 test).
 #[inline]
 pub(crate) fn api_status(e: &Engine, i: usize) -> (bool, bool) {
-    let (xc, vc) = (e.pos[0], e.vel[0]);
-    let law = &e.ca;
+    let (xc, vc) = (e.position(0), e.velocity(0));
+    let law = &e.laws().carrier_api;
     let range = law.range_gap_m;
     let reach = law.r_sum_m + range;
     let m_eff = law.normal.m_eff_kg;
-    let r = e.pos[i] - xc;
+    let r = e.position(i) - xc;
     let d = r.norm();
     let gap = d - law.r_sum_m;
-    if e.captured[i] {
+    if e.is_captured(i) {
         // A captured API leaves the carrier once the carrier is beyond the cut-off.
         let off = gap > range;
         return (off, off);
     }
-    let u = e.vel[i] - vc;
+    let u = e.velocity(i) - vc;
     let ru = r.dot(&u);
     let detached = if gap > range {
         // (a) Beyond the cut-off: detached unless its straight path re-enters the range.
@@ -147,11 +152,11 @@ pub(crate) fn api_status(e: &Engine, i: usize) -> (bool, bool) {
             0.5 * m_eff * u_r * u_r > w
         }
     };
-    let wall_gap = e.pos[i].z - e.radius[i];
+    let wall_gap = e.position(i).z - e.radius(i);
     let deposited = detached
         && (wall_gap < 0.0
-            || (wall_gap < range.max(0.0) && e.vel[i].z.abs() < DEPOSIT_REST_SPEED_M_S)
-            || (e.wall != WallKind::Elastic && wall_gap <= 0.0));
+            || (wall_gap < range.max(0.0) && e.velocity(i).z.abs() < DEPOSIT_REST_SPEED_M_S)
+            || (e.wall_kind() != WallKind::Elastic && wall_gap <= 0.0));
     (detached, deposited)
 }
 
@@ -160,7 +165,7 @@ pub(crate) fn reading(e: &Engine, after_off_s: f64) -> Reading {
     let n = e.api_count().max(1) as f64;
     Reading {
         after_off_s,
-        time_s: e.t,
+        time_s: e.time_s(),
         detached_fraction: det as f64 / n,
         north_fraction: north as f64 / n,
         south_fraction: south as f64 / n,

@@ -19,7 +19,7 @@
 
 use serde::{Deserialize, Serialize};
 
-use super::engine::PairLaw;
+use super::contact::PairLaw;
 use super::ImpactConfig;
 
 /// The step chosen for one impact and why.

@@ -6,6 +6,8 @@
 //! is cut off where it falls below 1e-3 F_c (g ≈ 14 nm for z0 = 0.4 nm): that is the DEM's
 //! range, not the closed form's z_cut-off of 1 nm.
 
+use super::lanes::Lane;
+
 /// Fraction of F_c below which the force is cut off.
 pub const CUTOFF_FRACTION: f64 = 1e-3;
 
@@ -70,6 +72,23 @@ impl Bradley {
         } else {
             self.f_c_n * shape(1.0 + gap_m / self.z0_m)
         }
+    }
+
+    /// [`Bradley::force`] on several contacts: the same value per lane; the tail of the law
+    /// is evaluated only when some lane lies between contact and the cut-off.
+    #[inline(always)]
+    pub fn force_lanes<L: Lane>(&self, gap_m: L) -> L {
+        let zero = L::splat(0.0);
+        let tail = L::and(zero.lt(gap_m), gap_m.lt(L::splat(self.cutoff_gap_m)));
+        let outside = if L::any(tail) {
+            let x = L::splat(1.0) + gap_m / L::splat(self.z0_m);
+            let i2 = L::splat(1.0) / (x * x);
+            let i8 = (i2 * i2) * (i2 * i2);
+            L::select(tail, L::splat(self.f_c_n) * (L::splat(4.0 / 3.0) * (i2 - L::splat(0.25) * i8)), zero)
+        } else {
+            zero
+        };
+        L::select(gap_m.le(zero), L::splat(self.f_c_n), outside)
     }
 
     /// Work needed to pull the pair from gap g out to the cut-off, ∫_g^cut F dg [J].

@@ -4,6 +4,8 @@
 //! approaching, so damping adds to the repulsion on the way in). The sum is clamped at ≥ 0:
 //! damping never pulls two bodies together (adhesion is a separate law).
 
+use super::lanes::Lane;
+
 /// One pair type's normal law, with the products the step loop needs precomputed.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct NormalLaw {
@@ -37,9 +39,15 @@ impl NormalLaw {
     /// motion within a step, never reverse it. `dt_s = 0` gives the literal explicit Eq. 3.
     #[inline]
     pub fn force(&self, delta_m: f64, v_n_m_s: f64, dt_s: f64) -> f64 {
+        self.force_lanes(delta_m, v_n_m_s, dt_s)
+    }
+
+    /// [`NormalLaw::force`] on one or several contacts at once (same operations per lane).
+    #[inline(always)]
+    pub fn force_lanes<L: Lane>(&self, delta_m: L, v_n_m_s: L, dt_s: f64) -> L {
         let sd = delta_m.sqrt();
-        let c = implicit_damping(self.c_sqrt_r * sd, self.m_eff_kg, dt_s);
-        (self.k_sqrt_r * delta_m * sd - c * v_n_m_s).max(0.0)
+        let c = implicit_damping_lanes(L::splat(self.c_sqrt_r) * sd, self.m_eff_kg, dt_s);
+        (L::splat(self.k_sqrt_r) * delta_m * sd - c * v_n_m_s).max(L::splat(0.0))
     }
 
     /// Elastic energy stored at overlap δ: ∫ k_n √R δ^{3/2} dδ = 2/5 k_n √R δ^{5/2} [J].
@@ -72,7 +80,13 @@ impl NormalLaw {
 /// when c dt/m ≪ 1; dt = 0 returns c unchanged.
 #[inline]
 pub fn implicit_damping(c: f64, m_kg: f64, dt_s: f64) -> f64 {
-    c / (1.0 + c * dt_s / m_kg)
+    implicit_damping_lanes(c, m_kg, dt_s)
+}
+
+/// [`implicit_damping`] per lane.
+#[inline(always)]
+pub fn implicit_damping_lanes<L: Lane>(c: L, m_kg: f64, dt_s: f64) -> L {
+    c / (L::splat(1.0) + c * L::splat(dt_s) / L::splat(m_kg))
 }
 
 #[cfg(test)]

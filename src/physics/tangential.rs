@@ -9,6 +9,8 @@ use nalgebra::Vector3;
 
 type V3 = Vector3<f64>;
 
+use super::lanes::{Lane, W3};
+
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct TangentialLaw {
     /// k_t = 8 G* [Pa].
@@ -53,27 +55,44 @@ impl TangentialLaw {
     /// and whether the contact slides.
     #[inline]
     pub fn force(&self, xi: &mut V3, n: &V3, v_t: &V3, delta_m: f64, f_n: f64, dt_s: f64) -> (V3, bool) {
-        rotate_into_plane(xi, n);
-        *xi += v_t * dt_s;
-        let sd = delta_m.sqrt();
-        let k = self.k_sqrt_r * sd;
-        let c = crate::physics::normal::implicit_damping(self.c_sqrt_r * sd, self.m_t_kg, dt_s);
-        let mut f = -(*xi * k + v_t * c);
-        let cap = self.friction * f_n;
-        let f2 = f.norm_squared();
-        if f2 > cap * cap {
-            // Sliding: cap the force and truncate the spring to what the cap leaves for it.
-            f *= if f2 > 0.0 { cap / f2.sqrt() } else { 0.0 };
-            if k > 0.0 {
-                *xi = -(f + v_t * c) / k;
-            }
-            (f, true)
-        } else {
-            (f, false)
-        }
+        let mut w = W3::from_v3(xi);
+        let (f, slide) = self.force_lanes(&mut w, W3::from_v3(n), W3::from_v3(v_t), delta_m, f_n, dt_s);
+        *xi = w.to_v3();
+        (f.to_v3(), slide)
     }
 
-    /// Energy held by the history spring, ½ k_t √R √δ |ξ|² [J] (exact for a fixed δ).
+    /// [`TangentialLaw::force`] on one or several contacts (same operations per lane). The
+    /// sliding branch is taken only when some lane slides.
+    #[inline(always)]
+    pub fn force_lanes<L: Lane>(
+        &self,
+        xi: &mut W3<L>,
+        n: W3<L>,
+        v_t: W3<L>,
+        delta_m: L,
+        f_n: L,
+        dt_s: f64,
+    ) -> (W3<L>, L::Mask) {
+        rotate_into_plane_lanes(xi, n);
+        *xi = xi.add(v_t.scale(L::splat(dt_s)));
+        let sd = delta_m.sqrt();
+        let k = L::splat(self.k_sqrt_r) * sd;
+        let c = crate::physics::normal::implicit_damping_lanes(L::splat(self.c_sqrt_r) * sd, self.m_t_kg, dt_s);
+        let mut f = xi.scale(k).add(v_t.scale(c)).neg();
+        let cap = L::splat(self.friction) * f_n;
+        let f2 = f.norm_squared();
+        let slide = f2.gt(cap * cap);
+        if L::any(slide) {
+            let zero = L::splat(0.0);
+            let s = L::select(f2.gt(zero), cap / f2.sqrt(), zero);
+            let fs = f.scale(s);
+            let xs = W3::select(k.gt(zero), fs.add(v_t.scale(c)).neg().over(k), *xi);
+            f = W3::select(slide, fs, f);
+            *xi = W3::select(slide, xs, *xi);
+        }
+        (f, slide)
+    }
+
     pub fn energy(&self, xi: &V3, delta_m: f64) -> f64 {
         0.5 * self.stiffness(delta_m) * xi.norm_squared()
     }
@@ -83,13 +102,24 @@ impl TangentialLaw {
 /// contact instead of shrinking as the pair rolls round each other.
 #[inline]
 pub fn rotate_into_plane(xi: &mut V3, n: &V3) {
+    let mut w = W3::from_v3(xi);
+    rotate_into_plane_lanes(&mut w, W3::from_v3(n));
+    *xi = w.to_v3();
+}
+
+/// [`rotate_into_plane`] per lane.
+#[inline(always)]
+pub fn rotate_into_plane_lanes<L: Lane>(xi: &mut W3<L>, n: W3<L>) {
+    let zero = L::splat(0.0);
     let l2 = xi.norm_squared();
-    if l2 == 0.0 {
+    let set = l2.ne(zero);
+    if !L::any(set) {
         return;
     }
-    let p = *xi - n * n.dot(xi);
+    let p = xi.sub(n.scale(n.dot(*xi)));
     let p2 = p.norm_squared();
-    *xi = if p2 > 0.0 { p * (l2 / p2).sqrt() } else { V3::zeros() };
+    let rotated = W3::select(p2.gt(zero), p.scale((l2 / p2).sqrt()), W3::zero());
+    *xi = W3::select(set, rotated, *xi);
 }
 
 #[cfg(test)]

@@ -69,6 +69,7 @@ pub fn dem_runner(spec: &SweepSpec) -> impl Fn(&Job) -> Result<JobResult, String
         // Keep the journal a function of the spec alone (wall time is in the progress bar).
         if let Some(o) = outcome.as_object_mut() {
             o.remove("wall_time_s");
+            o.remove("timers");
         }
         Ok(JobResult {
             detached_fraction: out.detached_fraction,

@@ -1,0 +1,268 @@
+//! Carrier–API contacts: one per API, every step — the engine's main cost.
+//!
+//! Run as a batch over the structure of arrays, eight APIs at a time compiled for AVX-512 or
+//! AVX2 (chosen at run time from what the CPU has), or four at a time portably (SSE2). A batch
+//! whose APIs are all beyond the adhesion range costs only their distances. The carrier's share (the sum of
+//! the reactions) is added API by API in index order, as a scalar loop would, so every path —
+//! AVX2, portable, and the one-contact path [`scalar`] (used with rolling resistance) — gives
+//! the same bits.
+
+use nalgebra::Vector3;
+
+use super::super::bodies::{Bodies, Xyz, PAD};
+use super::super::contact::{pair_force, pair_force_one, KernelOpts, PairIn, PairLaw};
+use crate::physics::lanes::{Fv, Lane, W3};
+
+type V3 = Vector3<f64>;
+
+/// Which implementation runs the batch.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum KernelPath {
+    /// Eight lanes in one 512-bit register.
+    Avx512,
+    /// Eight lanes in two 256-bit registers.
+    Avx2,
+    /// Four lanes, SSE2 (any x86-64, and other targets).
+    Portable,
+    /// One contact at a time (rolling resistance, or the developer switch `scalar_pairs`).
+    Scalar,
+}
+
+impl KernelPath {
+    /// The fastest path this CPU runs (`portable`: never AVX2).
+    pub fn detect(portable: bool) -> Self {
+        #[cfg(target_arch = "x86_64")]
+        if !portable {
+            if std::arch::is_x86_feature_detected!("avx512f") {
+                return KernelPath::Avx512;
+            }
+            if std::arch::is_x86_feature_detected!("avx2") {
+                return KernelPath::Avx2;
+            }
+        }
+        let _ = portable;
+        KernelPath::Portable
+    }
+}
+
+/// Per-API state of its carrier contact.
+pub struct CarrierApiState {
+    /// Tangential history spring ξ [m].
+    pub hist: Xyz,
+    /// Surface gap at the last evaluation (∞ beyond range) [m].
+    pub gap: Vec<f64>,
+}
+
+impl CarrierApiState {
+    pub fn new(n: usize) -> Self {
+        let len = n + PAD;
+        CarrierApiState {
+            hist: Xyz { x: vec![0.0; len], y: vec![0.0; len], z: vec![0.0; len] },
+            gap: vec![f64::INFINITY; len],
+        }
+    }
+}
+
+/// What the batch hands back to the step.
+#[derive(Debug, Clone, Copy)]
+pub struct CarrierApiSum {
+    /// Force and torque on the carrier.
+    pub f_carrier: V3,
+    pub t_carrier: V3,
+    /// APIs inside the range, APIs overlapping the carrier.
+    pub interactions: u64,
+    pub live: u64,
+    /// Largest overlap / API radius this step.
+    pub max_overlap: f64,
+}
+
+/// Inputs of the batch that are not per-API state.
+#[derive(Clone, Copy)]
+pub struct Batch<'a> {
+    pub law: &'a PairLaw,
+    pub opts: KernelOpts,
+    /// External force per sphere (tests), added before the contacts.
+    pub ext: Option<&'a Xyz>,
+    /// Developer switch `beyond_cutoff`: evaluate the law for every API, discard it beyond range.
+    pub beyond_cutoff: bool,
+}
+
+/// Every carrier–API contact: writes each API's force (and torque), returns the carrier's.
+pub fn evaluate(path: KernelPath, b: &mut Bodies, st: &mut CarrierApiState, job: Batch) -> CarrierApiSum {
+    match path {
+        #[cfg(target_arch = "x86_64")]
+        // SAFETY: `Avx512` is only chosen when the CPU reports AVX-512F (KernelPath::detect).
+        KernelPath::Avx512 => unsafe { lanes_avx512(b, st, job) },
+        #[cfg(target_arch = "x86_64")]
+        // SAFETY: `Avx2` is only chosen when the CPU reports AVX2 (KernelPath::detect).
+        KernelPath::Avx2 => unsafe { lanes_avx2(b, st, job) },
+        KernelPath::Scalar => scalar(b, st, job),
+        _ => lanes_portable(b, st, job),
+    }
+}
+
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx512f")]
+unsafe fn lanes_avx512(b: &mut Bodies, st: &mut CarrierApiState, job: Batch) -> CarrierApiSum {
+    lanes::<8>(b, st, job)
+}
+
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx2")]
+unsafe fn lanes_avx2(b: &mut Bodies, st: &mut CarrierApiState, job: Batch) -> CarrierApiSum {
+    lanes::<8>(b, st, job)
+}
+
+fn lanes_portable(b: &mut Bodies, st: &mut CarrierApiState, job: Batch) -> CarrierApiSum {
+    lanes::<4>(b, st, job)
+}
+
+#[inline(always)]
+fn load3<const N: usize>(q: &Xyz, i: usize) -> W3<Fv<N>> {
+    W3::new(Fv::load(&q.x, i), Fv::load(&q.y, i), Fv::load(&q.z, i))
+}
+
+#[inline(always)]
+fn store3<const N: usize>(q: &mut Xyz, i: usize, v: W3<Fv<N>>) {
+    v.x.store(&mut q.x, i);
+    v.y.store(&mut q.y, i);
+    v.z.store(&mut q.z, i);
+}
+
+/// Force base of sphere i: 0 + the external force (exactly what a zeroed accumulator holds).
+#[inline(always)]
+fn base3<const N: usize>(ext: Option<&Xyz>, i: usize) -> W3<Fv<N>> {
+    let z = W3::<Fv<N>>::zero();
+    match ext {
+        Some(e) => z.add(load3(e, i)),
+        None => z,
+    }
+}
+
+#[inline(always)]
+fn lanes<const N: usize>(b: &mut Bodies, st: &mut CarrierApiState, job: Batch) -> CarrierApiSum {
+    let law = job.law;
+    let reach2 = Fv::<N>::splat(law.reach_m() * law.reach_m());
+    let (xc, vc, wc) = (b.pos.get(0), b.vel.get(0), b.omega.get(0));
+    let (pc, vcw, wcw) = (W3::<Fv<N>>::splat(xc.into()), W3::splat(vc.into()), W3::splat(wc.into()));
+    let splat = Fv::<N>::splat;
+    let (rc, r_sum, inf, zero) = (splat(b.radius[0]), splat(law.r_sum_m), splat(f64::INFINITY), splat(0.0));
+    let mut sum =
+        CarrierApiSum { f_carrier: V3::zeros(), t_carrier: V3::zeros(), interactions: 0, live: 0, max_overlap: 0.0 };
+    let mut max_overlap = 0.0_f64;
+    let mut i = 1;
+    while i < b.n {
+        let d = load3(&b.pos, i).sub(pc);
+        let r2 = d.norm_squared();
+        let in_range = r2.le(reach2);
+        let base = base3(job.ext, i);
+        if !Fv::any(in_range) && !job.beyond_cutoff {
+            store3(&mut b.force, i, base.add(W3::zero()));
+            if job.opts.rotation {
+                store3(&mut b.torque, i, W3::<Fv<N>>::zero());
+            }
+            inf.store(&mut st.gap, i);
+            store3(&mut st.hist, i, W3::<Fv<N>>::zero());
+            i += N;
+            continue;
+        }
+        let r = r2.sqrt();
+        let gap_raw = r - r_sum;
+        let gap = Fv::select(in_range, gap_raw, inf);
+        let touching = gap.lt(zero);
+        let ri = Fv::load(&b.radius, i);
+        let c = PairIn {
+            n: d.over(r),
+            gap: if job.beyond_cutoff { gap_raw } else { gap },
+            ri,
+            rj: rc,
+            vi: load3(&b.vel, i),
+            vj: vcw,
+            wi: load3(&b.omega, i),
+            wj: wcw,
+        };
+        let mut h = W3::select(touching, load3(&st.hist, i), W3::zero());
+        let out = pair_force(law, &c, &mut h, job.opts);
+        let f = W3::select(in_range, out.f_i, W3::zero());
+        store3(&mut b.force, i, base.add(f));
+        if job.opts.rotation {
+            store3(&mut b.torque, i, W3::<Fv<N>>::zero().add(W3::select(in_range, out.t_i, W3::zero())));
+        }
+        gap.store(&mut st.gap, i);
+        store3(&mut st.hist, i, W3::select(touching, h, W3::zero()));
+        let tj = W3::select(in_range, out.t_j, W3::zero());
+        // The carrier's share in index order (padding lanes add exact zeros).
+        for k in 0..N {
+            sum.f_carrier -= V3::new(f.x.0[k], f.y.0[k], f.z.0[k]);
+            sum.t_carrier += V3::new(tj.x.0[k], tj.y.0[k], tj.z.0[k]);
+        }
+        sum.interactions += in_range.count();
+        sum.live += touching.count();
+        // Largest overlap; over the (common) API radius once at the end: division by a positive
+        // constant is monotone, so max(δ)/R is max(δ/R) exactly.
+        max_overlap = max_overlap.max(Fv::select(touching, -gap, zero).max_lane());
+        i += N;
+    }
+    if b.n > 1 {
+        debug_assert!(b.radius[1..b.n].iter().all(|&r| r == b.radius[1]), "APIs share one radius");
+        sum.max_overlap = max_overlap / b.radius[1];
+    }
+    sum
+}
+
+/// One contact at a time, in index order: the reference the batch reproduces, and the path
+/// with rolling resistance.
+pub fn scalar(b: &mut Bodies, st: &mut CarrierApiState, job: Batch) -> CarrierApiSum {
+    let law = job.law;
+    let reach2 = law.reach_m() * law.reach_m();
+    let (xc, vc, wc, rc) = (b.pos.get(0), b.vel.get(0), b.omega.get(0), b.radius[0]);
+    let mut sum =
+        CarrierApiSum { f_carrier: V3::zeros(), t_carrier: V3::zeros(), interactions: 0, live: 0, max_overlap: 0.0 };
+    for i in 1..b.n {
+        let base = job.ext.map_or(V3::zeros(), |e| V3::zeros() + e.get(i));
+        let d = b.pos.get(i) - xc;
+        let r2 = d.norm_squared();
+        if job.opts.rotation {
+            b.torque.set(i, &V3::zeros());
+        }
+        b.force.set(i, &base);
+        // `<=` keeps a pair exactly at contact without adhesion (range 0) live.
+        if r2 > reach2 {
+            st.gap[i] = f64::INFINITY;
+            st.hist.set(i, &V3::zeros());
+            continue;
+        }
+        sum.interactions += 1;
+        let r = r2.sqrt();
+        let gap = r - law.r_sum_m;
+        st.gap[i] = gap;
+        if gap >= 0.0 {
+            st.hist.set(i, &V3::zeros());
+        } else {
+            sum.live += 1;
+            sum.max_overlap = sum.max_overlap.max(-gap / b.radius[i]);
+        }
+        let c = PairIn {
+            n: W3::from_v3(&(d / r)),
+            gap,
+            ri: b.radius[i],
+            rj: rc,
+            vi: W3::from_v3(&b.vel.get(i)),
+            vj: W3::from_v3(&vc),
+            wi: W3::from_v3(&b.omega.get(i)),
+            wj: W3::from_v3(&wc),
+        };
+        let mut h = W3::from_v3(&st.hist.get(i));
+        let o = pair_force_one(law, &c, &mut h, job.opts);
+        st.hist.set(i, &h.to_v3());
+        let f = o.f_i.to_v3();
+        b.force.set(i, &(base + f));
+        sum.f_carrier -= f;
+        if job.opts.rotation {
+            b.torque.set(i, &(V3::zeros() + o.t_i.to_v3()));
+            sum.t_carrier += o.t_j.to_v3();
+        }
+    }
+    sum
+}
