@@ -10,7 +10,7 @@ TMP=$(mktemp -d)
 cmp_py='import json,sys
 a=json.load(open(sys.argv[1])); b=json.load(open(sys.argv[2]))
 for d in (a,b):
-    d.pop("wall_time_s",None); d.pop("timers",None); d.get("counters",{}).pop("spin_steps",None)
+    d.pop("wall_time_s",None); d.pop("timers",None); d.get("counters",{}).pop("spin_steps",None); d.get("counters",{}).pop("carrier_api_evaluated",None)
 print("IDENTICAL" if a==b else "DIFFERENT: "+" ".join(k for k in set(a)|set(b) if a.get(k)!=b.get(k)))'
 n=0; bad=0
 run_case() {

@@ -12,7 +12,7 @@ use super::scene::Scene;
 type V3 = Vector3<f64>;
 
 /// Slots after the last sphere (≥ lanes − 1 of the widest batch).
-pub const PAD: usize = 8;
+pub const PAD: usize = 16;
 /// Where padding spheres sit: beyond any interaction range, finite when squared.
 const FAR_M: f64 = 1e30;
 
@@ -106,6 +106,33 @@ impl Bodies {
             inv_inertia,
             captured: vec![false; len],
             south: sc.south.clone(),
+        }
+    }
+
+    /// Room for `len` spheres plus padding, all at rest far away (a scratch set).
+    pub fn scratch(len: usize) -> Self {
+        let l = len + PAD;
+        Bodies {
+            n: 0,
+            pos: Xyz::filled(l, FAR_M),
+            vel: Xyz::zeros(l),
+            omega: Xyz::zeros(l),
+            force: Xyz::zeros(l),
+            torque: Xyz::zeros(l),
+            radius: vec![0.0; l],
+            mass: vec![0.0; l],
+            inertia: vec![0.0; l],
+            inv_mass: vec![0.0; l],
+            inv_inertia: vec![0.0; l],
+            captured: vec![false; l],
+            south: vec![false; l],
+        }
+    }
+
+    /// Park slots `from..from + PAD` far away (after a scratch set has shrunk).
+    pub fn park_padding(&mut self, from: usize) {
+        for k in from..from + PAD {
+            self.pos.set(k, &V3::repeat(FAR_M));
         }
     }
 

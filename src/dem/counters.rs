@@ -9,6 +9,10 @@ pub struct Counters {
     pub steps: u64,
     /// Carrier–API distance tests (one per API per step).
     pub carrier_api_tests: u64,
+    /// Carrier–API contacts run through the pair kernel (lanes, including lanes beyond range
+    /// in a batch that has some API in range), summed over steps.
+    #[serde(default)]
+    pub carrier_api_evaluated: u64,
     /// Carrier–API pairs inside the adhesion range or in contact, summed over steps.
     pub carrier_api_interactions: u64,
     /// API–API candidate pairs from the neighbour list tested, summed over steps.

@@ -227,6 +227,11 @@ impl Engine {
         if self.dev.all_api_pairs && self.bodies.n >= 3 {
             self.pairs.append_all_other_pairs(self.bodies.n, &mut self.pair_marks);
         }
+        if self.dev.beyond_cutoff {
+            self.carrier_api.set_all_active();
+        } else {
+            self.carrier_api.set_active(&self.bodies, self.laws.carrier_api.reach_m(), self.pairs.skin_m);
+        }
         self.rebuild_pairs = false;
     }
 
@@ -260,6 +265,7 @@ impl Engine {
         self.overlaps.carrier_api = self.overlaps.carrier_api.max(ca.max_overlap);
         self.counters.carrier_api_tests += (n - 1) as u64;
         self.counters.carrier_api_interactions += ca.interactions;
+        self.counters.carrier_api_evaluated += ca.evaluated;
         self.timers.carrier_api_s += lap(&mut clock);
 
         let aa = api_api::evaluate(b, &self.pairs.pairs, &mut self.slots, &self.laws.api_api, self.opts);

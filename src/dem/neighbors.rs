@@ -43,10 +43,14 @@ pub struct ApiPairList {
     skin_min_m: f64,
     /// Skin chosen at the last rebuild (grows with the fastest API, see [`ApiPairList::build`]).
     pub skin_m: f64,
+    /// Per cell of the grid (dense, zero outside a build): APIs in it, first slot, next slot.
+    cell_count: Vec<u32>,
     cell_start: Vec<u32>,
+    cell_next: Vec<u32>,
+    /// Occupied cells of the current build, ascending.
+    occupied: Vec<u32>,
     cell_items: Vec<u32>,
     cell_of: Vec<u32>,
-    cell_next: Vec<u32>,
 }
 
 /// Geometry of the API–API interaction: sum of radii plus the adhesion range.
@@ -63,10 +67,12 @@ impl ApiPairList {
             ref_rel: Xyz::zeros(n + PAD),
             skin_min_m: skin_m,
             skin_m,
+            cell_count: Vec::new(),
             cell_start: Vec::new(),
+            cell_next: Vec::new(),
+            occupied: Vec::with_capacity(n),
             cell_items: vec![0; n],
             cell_of: vec![0; n],
-            cell_next: Vec::new(),
         }
     }
 
@@ -94,6 +100,8 @@ impl ApiPairList {
     }
 
     /// Counting sort of the APIs into a grid of cells ≥ `range` wide (stable, deterministic).
+    /// Only occupied cells are touched: once detached APIs have spread the grid to 40³ cells,
+    /// almost all are empty.
     fn sort_into_cells(&mut self, n: usize, range: f64) -> [usize; 3] {
         let (mut lo, mut hi) = (V3::repeat(f64::INFINITY), V3::repeat(f64::NEG_INFINITY));
         for i in 1..n {
@@ -105,21 +113,30 @@ impl ApiPairList {
         let h = range.max(ext.max() / MAX_CELLS_PER_AXIS as f64);
         let dims = [(ext.x / h) as usize + 1, (ext.y / h) as usize + 1, (ext.z / h) as usize + 1];
         let ncell = dims[0] * dims[1] * dims[2];
-        self.cell_start.clear();
-        self.cell_start.resize(ncell + 1, 0);
+        if self.cell_count.len() < ncell {
+            self.cell_count.resize(ncell, 0);
+            self.cell_start.resize(ncell, 0);
+            self.cell_next.resize(ncell, 0);
+        }
+        self.occupied.clear();
         let inv_h = 1.0 / h;
         for i in 1..n {
             let c = (self.ref_rel.get(i) - lo) * inv_h;
             let c = [(c.x as usize).min(dims[0] - 1), (c.y as usize).min(dims[1] - 1), (c.z as usize).min(dims[2] - 1)];
             let id = (c[2] * dims[1] + c[1]) * dims[0] + c[0];
             self.cell_of[i] = id as u32;
-            self.cell_start[id + 1] += 1;
+            if self.cell_count[id] == 0 {
+                self.occupied.push(id as u32);
+            }
+            self.cell_count[id] += 1;
         }
-        for k in 0..ncell {
-            self.cell_start[k + 1] += self.cell_start[k];
+        self.occupied.sort_unstable();
+        let mut start = 0;
+        for &c in &self.occupied {
+            self.cell_start[c as usize] = start;
+            self.cell_next[c as usize] = start;
+            start += self.cell_count[c as usize];
         }
-        self.cell_next.clear();
-        self.cell_next.extend_from_slice(&self.cell_start[..ncell]);
         for i in 1..n {
             let c = self.cell_of[i] as usize;
             self.cell_items[self.cell_next[c] as usize] = i as u32;
@@ -128,17 +145,16 @@ impl ApiPairList {
         dims
     }
 
-    /// Every pair closer than √r2max: each cell against itself and its half stencil.
+    /// Every pair closer than √r2max: each occupied cell, in ascending order, against itself and
+    /// its half stencil.
     fn sweep_cells(&mut self, dims: [usize; 3], r2max: f64) {
-        let ncell = dims[0] * dims[1] * dims[2];
         let inside = |x: i64, y: i64, z: i64| {
             x >= 0 && y >= 0 && z >= 0 && x < dims[0] as i64 && y < dims[1] as i64 && z < dims[2] as i64
         };
-        for c in 0..ncell {
-            let (s0, s1) = (self.cell_start[c] as usize, self.cell_start[c + 1] as usize);
-            if s0 == s1 {
-                continue;
-            }
+        for &c in &self.occupied {
+            let c = c as usize;
+            let s0 = self.cell_start[c] as usize;
+            let s1 = s0 + self.cell_count[c] as usize;
             let cx = (c % dims[0]) as i64;
             let cy = ((c / dims[0]) % dims[1]) as i64;
             let cz = (c / (dims[0] * dims[1])) as i64;
@@ -156,13 +172,21 @@ impl ApiPairList {
                         continue;
                     }
                     let id = ((z as usize) * dims[1] + y as usize) * dims[0] + x as usize;
-                    for &j in &self.cell_items[self.cell_start[id] as usize..self.cell_start[id + 1] as usize] {
+                    let cnt = self.cell_count[id] as usize;
+                    if cnt == 0 {
+                        continue;
+                    }
+                    let t0 = self.cell_start[id] as usize;
+                    for &j in &self.cell_items[t0..t0 + cnt] {
                         if (ri - self.ref_rel.get(j as usize)).norm_squared() < r2max {
                             self.pairs.push((i.min(j), i.max(j)));
                         }
                     }
                 }
             }
+        }
+        for &c in &self.occupied {
+            self.cell_count[c as usize] = 0;
         }
     }
 

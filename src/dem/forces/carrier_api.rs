@@ -52,7 +52,23 @@ pub struct CarrierApiState {
     pub hist: Xyz,
     /// Surface gap at the last evaluation (∞ beyond range) [m].
     pub gap: Vec<f64>,
+    /// APIs that may come within range before the neighbour lists' next rebuild, ascending
+    /// (see [`CarrierApiState::set_active`]); `None`: every API.
+    active: Option<Vec<u32>>,
+    /// The active APIs gathered (carrier at 0), when they are few enough to be worth it.
+    gathered: Option<Box<(Bodies, Contacts)>>,
 }
+
+/// Per-API contact state of a gathered set.
+pub struct Contacts {
+    hist: Xyz,
+    gap: Vec<f64>,
+    ext: Xyz,
+}
+
+/// Below this fraction of APIs active, the batch gathers them first (a gather and a scatter
+/// cost about as much as one contact).
+const GATHER_BELOW: f64 = 0.5;
 
 impl CarrierApiState {
     pub fn new(n: usize) -> Self {
@@ -60,7 +76,37 @@ impl CarrierApiState {
         CarrierApiState {
             hist: Xyz { x: vec![0.0; len], y: vec![0.0; len], z: vec![0.0; len] },
             gap: vec![f64::INFINITY; len],
+            active: None,
+            gathered: None,
         }
+    }
+
+    /// Mark the APIs that can reach the carrier's range before the lists are rebuilt: no API
+    /// moves by more than `skin_m` relative to the carrier until then, so one farther than
+    /// reach + skin now stays out of range, and its contact stays empty (gap ∞, no history).
+    pub fn set_active(&mut self, b: &Bodies, reach_m: f64, skin_m: f64) {
+        let far = reach_m + 1.01 * skin_m + 1e-12;
+        let (far2, xc) = (far * far, b.pos.get(0));
+        let mut active = self.active.take().unwrap_or_default();
+        active.clear();
+        for i in 1..b.n {
+            if (b.pos.get(i) - xc).norm_squared() <= far2 {
+                active.push(i as u32);
+            } else {
+                self.gap[i] = f64::INFINITY;
+                self.hist.set(i, &V3::zeros());
+            }
+        }
+        self.active = Some(active);
+    }
+
+    /// Every API active (the developer switch `beyond_cutoff`, or before the first list).
+    pub fn set_all_active(&mut self) {
+        self.active = None;
+    }
+
+    fn gather_set(&self, n_api: usize) -> Option<&[u32]> {
+        self.active.as_deref().filter(|a| (a.len() as f64) < GATHER_BELOW * n_api as f64)
     }
 }
 
@@ -73,6 +119,8 @@ pub struct CarrierApiSum {
     /// APIs inside the range, APIs overlapping the carrier.
     pub interactions: u64,
     pub live: u64,
+    /// Lanes run through the kernel.
+    pub evaluated: u64,
     /// Largest overlap / API radius this step.
     pub max_overlap: f64,
 }
@@ -90,6 +138,13 @@ pub struct Batch<'a> {
 
 /// Every carrier–API contact: writes each API's force (and torque), returns the carrier's.
 pub fn evaluate(path: KernelPath, b: &mut Bodies, st: &mut CarrierApiState, job: Batch) -> CarrierApiSum {
+    if path != KernelPath::Scalar && st.gather_set(b.n - 1).is_some() {
+        return gathered(path, b, st, job);
+    }
+    run(path, b, st, job)
+}
+
+fn run(path: KernelPath, b: &mut Bodies, st: &mut CarrierApiState, job: Batch) -> CarrierApiSum {
     match path {
         #[cfg(target_arch = "x86_64")]
         // SAFETY: `Avx512` is only chosen when the CPU reports AVX-512F (KernelPath::detect).
@@ -102,10 +157,64 @@ pub fn evaluate(path: KernelPath, b: &mut Bodies, st: &mut CarrierApiState, job:
     }
 }
 
+/// The active APIs only: gathered (in index order, so the carrier's share is summed in the
+/// same order), run as a batch, scattered back; the others get their force base and no torque.
+fn gathered(path: KernelPath, b: &mut Bodies, st: &mut CarrierApiState, job: Batch) -> CarrierApiSum {
+    let n = b.n;
+    let mut g = st.gathered.take().unwrap_or_else(|| {
+        Box::new((Bodies::scratch(n), Contacts { hist: Xyz::zeros(n + PAD), gap: vec![0.0; n + PAD], ext: Xyz::zeros(n + PAD) }))
+    });
+    let active = st.active.as_deref().unwrap_or(&[]);
+    let (gb, gc) = &mut *g;
+    let m = active.len() + 1;
+    for (k, i) in std::iter::once(0).chain(active.iter().map(|&i| i as usize)).enumerate() {
+        gb.pos.set(k, &b.pos.get(i));
+        gb.vel.set(k, &b.vel.get(i));
+        gb.omega.set(k, &b.omega.get(i));
+        gb.radius[k] = b.radius[i];
+        gc.hist.set(k, &st.hist.get(i));
+        if let Some(e) = job.ext {
+            gc.ext.set(k, &e.get(i));
+        }
+    }
+    gb.n = m;
+    gb.park_padding(m);
+    // Everyone's base; the active APIs' contacts are written over it below.
+    for i in 1..n {
+        let base = job.ext.map_or(V3::zeros(), |e| V3::zeros() + e.get(i));
+        b.force.set(i, &base);
+    }
+    if job.opts.rotation {
+        for q in [&mut b.torque.x, &mut b.torque.y, &mut b.torque.z] {
+            q[1..n].fill(0.0);
+        }
+    }
+    let mut gst = CarrierApiState {
+        hist: std::mem::replace(&mut gc.hist, Xyz::zeros(0)),
+        gap: std::mem::take(&mut gc.gap),
+        active: None,
+        gathered: None,
+    };
+    let sum = run(path, gb, &mut gst, Batch { ext: job.ext.map(|_| &gc.ext), ..job });
+    for (k, &i) in active.iter().enumerate() {
+        let (i, k) = (i as usize, k + 1);
+        b.force.set(i, &gb.force.get(k));
+        if job.opts.rotation {
+            b.torque.set(i, &gb.torque.get(k));
+        }
+        st.gap[i] = gst.gap[k];
+        st.hist.set(i, &gst.hist.get(k));
+    }
+    gc.hist = gst.hist;
+    gc.gap = gst.gap;
+    st.gathered = Some(g);
+    sum
+}
+
 #[cfg(target_arch = "x86_64")]
 #[target_feature(enable = "avx512f")]
 unsafe fn lanes_avx512(b: &mut Bodies, st: &mut CarrierApiState, job: Batch) -> CarrierApiSum {
-    lanes::<8>(b, st, job)
+    lanes::<16>(b, st, job)
 }
 
 #[cfg(target_arch = "x86_64")]
@@ -149,7 +258,7 @@ fn lanes<const N: usize>(b: &mut Bodies, st: &mut CarrierApiState, job: Batch) -
     let splat = Fv::<N>::splat;
     let (rc, r_sum, inf, zero) = (splat(b.radius[0]), splat(law.r_sum_m), splat(f64::INFINITY), splat(0.0));
     let mut sum =
-        CarrierApiSum { f_carrier: V3::zeros(), t_carrier: V3::zeros(), interactions: 0, live: 0, max_overlap: 0.0 };
+        CarrierApiSum { f_carrier: V3::zeros(), t_carrier: V3::zeros(), interactions: 0, live: 0, evaluated: 0, max_overlap: 0.0 };
     let mut max_overlap = 0.0_f64;
     let mut i = 1;
     while i < b.n {
@@ -167,6 +276,7 @@ fn lanes<const N: usize>(b: &mut Bodies, st: &mut CarrierApiState, job: Batch) -
             i += N;
             continue;
         }
+        sum.evaluated += N as u64;
         let r = r2.sqrt();
         let gap_raw = r - r_sum;
         let gap = Fv::select(in_range, gap_raw, inf);
@@ -218,7 +328,7 @@ pub fn scalar(b: &mut Bodies, st: &mut CarrierApiState, job: Batch) -> CarrierAp
     let reach2 = law.reach_m() * law.reach_m();
     let (xc, vc, wc, rc) = (b.pos.get(0), b.vel.get(0), b.omega.get(0), b.radius[0]);
     let mut sum =
-        CarrierApiSum { f_carrier: V3::zeros(), t_carrier: V3::zeros(), interactions: 0, live: 0, max_overlap: 0.0 };
+        CarrierApiSum { f_carrier: V3::zeros(), t_carrier: V3::zeros(), interactions: 0, live: 0, evaluated: 0, max_overlap: 0.0 };
     for i in 1..b.n {
         let base = job.ext.map_or(V3::zeros(), |e| V3::zeros() + e.get(i));
         let d = b.pos.get(i) - xc;
@@ -234,6 +344,7 @@ pub fn scalar(b: &mut Bodies, st: &mut CarrierApiState, job: Batch) -> CarrierAp
             continue;
         }
         sum.interactions += 1;
+        sum.evaluated += 1;
         let r = r2.sqrt();
         let gap = r - law.r_sum_m;
         st.gap[i] = gap;
