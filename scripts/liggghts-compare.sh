@@ -4,7 +4,7 @@
 # wall, 45 deg), interleaved (ours, theirs, ours, theirs, ...), N repetitions per speed.
 #
 # Usage: scripts/liggghts-compare.sh [--install] [--reps N] [--speeds "1 10 20"] [--out DIR]
-#                                    [--peer DIR] [--peer-gap M] [--lig-dt S]
+#                                    [--peer DIR] [--peer-gap M] [--lig-dt S] [--readings-us L]
 #   --install     apt-get install -y liggghts first (nothing is installed otherwise)
 #   --reps N      repetitions per code and speed (default 3)
 #   --speeds L    impact speeds in m/s (default "1 10 20")
@@ -13,6 +13,8 @@
 #   --peer-gap M  initial gap lowest API - wall of the LIGGGHTS scene [m]; default 1e-8, the
 #                 gap of our scene (the deck's own gen_scene.py uses 3e-7); "deck" keeps the deck's
 #   --lig-dt S    LIGGGHTS time step (default: the deck's 1e-9 s)
+#   --readings-us L  our run's readings after t_off (e.g. 2: what a table impact needs, t_off +
+#                 settle; default: the run default 0,1,2,5 µs, which lasts to t_off + 5 µs)
 # For each speed, our engine runs first (its outcome tells the simulated time it needs: t_off +
 # the last reading), and LIGGGHTS then simulates exactly that time. The table (markdown) goes
 # to stdout and to DIR/summary.md; every raw output stays in DIR.
@@ -26,6 +28,7 @@ PEER="$REPO/../shared/peers/liggghts"
 PEER_GAP=1e-8
 LIG_DT=1.0e-9
 INSTALL=0
+READINGS=""
 while [ $# -gt 0 ]; do
   case "$1" in
     --install) INSTALL=1 ;;
@@ -35,6 +38,7 @@ while [ $# -gt 0 ]; do
     --peer) PEER=$2; shift ;;
     --peer-gap) PEER_GAP=$2; shift ;;
     --lig-dt) LIG_DT=$2; shift ;;
+    --readings-us) READINGS=$2; shift ;;
     -h|--help) sed -n '2,20p' "$0"; exit 0 ;;
     *) echo "unknown option $1 (see --help)" >&2; exit 2 ;;
   esac
@@ -76,7 +80,7 @@ unset WALLIMPACT_DEM_DEV || true
   echo "host: $(nproc --all) x $(grep -m1 'model name' /proc/cpuinfo | cut -d: -f2 | sed 's/^ //')"
   dpkg-query -W -f='${Package} ${Version}\n' liggghts libliggghts3 2>/dev/null || true
   echo "ours: $(cd "$REPO" && git rev-parse --short HEAD)$(cd "$REPO" && git diff --quiet HEAD -- src || echo '+dirty')"
-  echo "peer gap: $PEER_GAP, LIGGGHTS dt: $LIG_DT, reps: $REPS, speeds: $SPEEDS"
+  echo "peer gap: $PEER_GAP, LIGGGHTS dt: $LIG_DT, reps: $REPS, speeds: $SPEEDS, our readings: ${READINGS:-default (0,1,2,5 us)}"
 } > "$OUT/versions.txt"
 
 now() { date +%s.%N; }
@@ -85,7 +89,7 @@ for r in $(seq 1 "$REPS"); do
     tag="v${v}_r$r"
     load=$(cut -d' ' -f1 /proc/loadavg)
     t0=$(now)
-    "$OURS" run --preset table1 --speed "$v" --angle-deg 45 --spin-y 0 --wall elastic --json > "$OUT/ours.$tag.json"
+    "$OURS" run --preset table1 --speed "$v" --angle-deg 45 --spin-y 0 --wall elastic ${READINGS:+--readings-us "$READINGS"} --json > "$OUT/ours.$tag.json"
     t1=$(now)
     echo "{\"process_s\": $(awk "BEGIN{printf \"%.6f\", $t1 - $t0}"), \"load1\": $load}" > "$OUT/ours.$tag.time"
     tsim=$(python3 -c "import json,sys; print(repr(json.load(open(sys.argv[1]))['simulated_time_s']))" "$OUT/ours.$tag.json")

@@ -778,8 +778,41 @@ fn run(a: &RunArgs) -> Result<(), String> {
             out.wall_time_s,
             if out.hit_time_cap { "  [HIT TIME CAP]" } else { "" }
         );
+        print_cost(&out);
     }
     Ok(())
+}
+
+/// Where the run's time went (stage timers) beside what it did (work counters), per step.
+fn print_cost(out: &dem::Outcome) {
+    let (t, c) = (&out.timers, &out.counters);
+    let steps = c.steps.max(1) as f64;
+    let us = |s: f64| s * 1e6 / steps;
+    println!(
+        "  per step [µs]: neighbours {:.2}, forces {:.2} (carrier-API {:.2}, API-API {:.2}, wall {:.2}), \
+         integration {:.2}, outcome {:.2}; setup {:.2} ms",
+        us(t.neighbor_s),
+        us(t.forces_s),
+        us(t.carrier_api_s),
+        us(t.api_api_s),
+        us(t.wall_s),
+        us(t.integration_s),
+        us(t.outcome_s),
+        t.setup_s * 1e3
+    );
+    println!(
+        "  per step [count]: carrier-API in range {:.0} of {:.0} (kernel lanes {:.0}), API-API pairs {:.0} \
+         (in range {:.1}), wall tests {:.1}, live contacts {:.0}; list rebuilds {} + wall {}",
+        c.carrier_api_interactions as f64 / steps,
+        c.carrier_api_tests as f64 / steps,
+        c.carrier_api_evaluated as f64 / steps,
+        c.api_api_pair_tests as f64 / steps,
+        c.api_api_interactions as f64 / steps,
+        c.wall_tests as f64 / steps,
+        c.contact_steps as f64 / steps,
+        c.neighbor_rebuilds,
+        c.wall_list_rebuilds
+    );
 }
 
 #[derive(Args, Debug)]

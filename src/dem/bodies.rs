@@ -49,10 +49,11 @@ impl Xyz {
         self.y[i] = v.y;
         self.z[i] = v.z;
     }
-    pub fn fill_zero(&mut self, n: usize) {
-        self.x[..n].fill(0.0);
-        self.y[..n].fill(0.0);
-        self.z[..n].fill(0.0);
+    /// Zero the vectors `from..to`.
+    pub fn fill_zero_from(&mut self, from: usize, to: usize) {
+        self.x[from..to].fill(0.0);
+        self.y[from..to].fill(0.0);
+        self.z[from..to].fill(0.0);
     }
 }
 

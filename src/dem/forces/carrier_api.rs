@@ -167,27 +167,38 @@ fn gathered(path: KernelPath, b: &mut Bodies, st: &mut CarrierApiState, job: Bat
     let active = st.active.as_deref().unwrap_or(&[]);
     let (gb, gc) = &mut *g;
     let m = active.len() + 1;
-    for (k, i) in std::iter::once(0).chain(active.iter().map(|&i| i as usize)).enumerate() {
-        gb.pos.set(k, &b.pos.get(i));
-        gb.vel.set(k, &b.vel.get(i));
-        gb.omega.set(k, &b.omega.get(i));
-        gb.radius[k] = b.radius[i];
-        gc.hist.set(k, &st.hist.get(i));
-        if let Some(e) = job.ext {
-            gc.ext.set(k, &e.get(i));
+    let pick = |dst: &mut [f64], src: &[f64]| {
+        dst[0] = src[0];
+        for (d, &i) in dst[1..m].iter_mut().zip(active) {
+            *d = src[i as usize];
         }
+    };
+    for (d, s) in [(&mut gb.pos, &b.pos), (&mut gb.vel, &b.vel), (&mut gb.omega, &b.omega), (&mut gc.hist, &st.hist)] {
+        pick(&mut d.x, &s.x);
+        pick(&mut d.y, &s.y);
+        pick(&mut d.z, &s.z);
+    }
+    pick(&mut gb.radius, &b.radius);
+    if let Some(e) = job.ext {
+        pick(&mut gc.ext.x, &e.x);
+        pick(&mut gc.ext.y, &e.y);
+        pick(&mut gc.ext.z, &e.z);
     }
     gb.n = m;
     gb.park_padding(m);
     // Everyone's base; the active APIs' contacts are written over it below.
-    for i in 1..n {
-        let base = job.ext.map_or(V3::zeros(), |e| V3::zeros() + e.get(i));
-        b.force.set(i, &base);
+    match job.ext {
+        Some(e) => {
+            for (f, e) in [(&mut b.force.x, &e.x), (&mut b.force.y, &e.y), (&mut b.force.z, &e.z)] {
+                for (f, e) in f[1..n].iter_mut().zip(&e[1..n]) {
+                    *f = 0.0 + e;
+                }
+            }
+        }
+        None => b.force.fill_zero_from(1, n),
     }
     if job.opts.rotation {
-        for q in [&mut b.torque.x, &mut b.torque.y, &mut b.torque.z] {
-            q[1..n].fill(0.0);
-        }
+        b.torque.fill_zero_from(1, n);
     }
     let mut gst = CarrierApiState {
         hist: std::mem::replace(&mut gc.hist, Xyz::zeros(0)),
@@ -196,15 +207,23 @@ fn gathered(path: KernelPath, b: &mut Bodies, st: &mut CarrierApiState, job: Bat
         gathered: None,
     };
     let sum = run(path, gb, &mut gst, Batch { ext: job.ext.map(|_| &gc.ext), ..job });
-    for (k, &i) in active.iter().enumerate() {
-        let (i, k) = (i as usize, k + 1);
-        b.force.set(i, &gb.force.get(k));
-        if job.opts.rotation {
-            b.torque.set(i, &gb.torque.get(k));
+    let put = |dst: &mut [f64], src: &[f64]| {
+        for (&v, &i) in src[1..m].iter().zip(active) {
+            dst[i as usize] = v;
         }
-        st.gap[i] = gst.gap[k];
-        st.hist.set(i, &gst.hist.get(k));
+    };
+    put(&mut b.force.x, &gb.force.x);
+    put(&mut b.force.y, &gb.force.y);
+    put(&mut b.force.z, &gb.force.z);
+    if job.opts.rotation {
+        put(&mut b.torque.x, &gb.torque.x);
+        put(&mut b.torque.y, &gb.torque.y);
+        put(&mut b.torque.z, &gb.torque.z);
     }
+    put(&mut st.gap, &gst.gap);
+    put(&mut st.hist.x, &gst.hist.x);
+    put(&mut st.hist.y, &gst.hist.y);
+    put(&mut st.hist.z, &gst.hist.z);
     gc.hist = gst.hist;
     gc.gap = gst.gap;
     st.gathered = Some(g);
