@@ -101,6 +101,23 @@ enum Commands {
     ///
     /// Example: wallimpact-dem plot --tables tables --out docs/figures
     Plot(PlotArgs),
+    /// Time-step convergence study (the dt_safety rule): η at every grid node at s/4, s/2, s
+    /// and 2s for each candidate safety factor s, against the s/4 result; a bare-carrier Hertz
+    /// check; cost per safety value.
+    ///
+    /// Example (the paper's grid, the default): wallimpact-dem dt-study --preset table1 --wall elastic --candidates 1,0.5 --json target/dt-study.json
+    ///
+    /// Each distinct safety value is simulated once (s/4 of s = 1 is s/2 of s = 0.5) at the
+    /// orientation seed --seed; --spread-seeds are simulated at --spread-safety only, to put the
+    /// step's changes beside the lattice orientation's. η is read at t_off + --settle-us with no
+    /// other readings. A node fails when |η(s) − η(s/4)| > 0.005; the rule picks the largest s
+    /// with no failing node whose Hertz errors (contact duration against the analytic Hertz
+    /// time, e_n against 1, bare carrier without damping or friction) are within 0.1 %. Safety
+    /// values the engine refuses (it accepts (0, 1]) are reported and left out. Finished runs
+    /// are cached in --cache: a rerun (other candidates, other output) redoes nothing cached;
+    /// delete the cache after changing the engine. Markdown on stdout, progress on stderr.
+    /// See docs/dem.md, "Integration and the time-step rule".
+    DtStudy(DtStudyArgs),
 }
 
 #[derive(Args, Debug)]
@@ -1031,6 +1048,108 @@ fn repeat_cmd(a: &RepeatArgs) -> Result<(), String> {
     Ok(())
 }
 
+#[derive(Args, Debug)]
+struct DtStudyArgs {
+    /// Parameter preset: table1 or tong2015.
+    #[arg(long, default_value = "table1")]
+    preset: String,
+    /// JSON file with a full parameter set (a serialised `ParamSet`); overrides --preset.
+    #[arg(long, value_name = "FILE")]
+    params: Option<std::path::PathBuf>,
+    /// Wall kind: elastic, sticky or sticky-damping.
+    #[arg(long, default_value = "elastic")]
+    wall: WallKind,
+    /// Candidate safety factors s [-], comma list; each is compared at s/4, s/2, s, 2s.
+    #[arg(long, default_value = "1,0.5")]
+    candidates: String,
+    /// Orientation seed of the convergence runs [integer].
+    #[arg(long, default_value_t = 1)]
+    seed: u64,
+    /// Other seeds, run at --spread-safety only, for the orientation spread per node (comma
+    /// list; empty for none).
+    #[arg(long, default_value = "2")]
+    spread_seeds: String,
+    /// Safety factor of the orientation-spread runs [-].
+    #[arg(long, default_value_t = 0.5)]
+    spread_safety: f64,
+    /// Impact speeds [m/s]: comma list and/or start:stop:step ranges.
+    #[arg(long, default_value = "1:20:1", allow_hyphen_values = true)]
+    speeds: String,
+    /// Impact angles from the wall plane [degrees].
+    #[arg(long, default_value = "5,10,20,30,45,60,75,90", allow_hyphen_values = true)]
+    angles_deg: String,
+    /// Spins about +y [rad/s] (tong2015's shipped table uses -1e4,-5e3,0,5e3,1e4).
+    #[arg(long, default_value = "-1e5,-5e4,0,5e4,1e5", allow_hyphen_values = true)]
+    spins_y: String,
+    /// η is read at t_off + settle [µs].
+    #[arg(long, default_value_t = 2.0)]
+    settle_us: f64,
+    /// Speeds of the bare-carrier Hertz check [m/s].
+    #[arg(long, default_value = "1,10,20")]
+    hertz_speeds: String,
+    /// Angles of the bare-carrier Hertz check [degrees].
+    #[arg(long, default_value = "90,45")]
+    hertz_angles_deg: String,
+    /// Only the Hertz check (no grid).
+    #[arg(long)]
+    skip_grid: bool,
+    /// Cache of finished grid runs (JSON lines).
+    #[arg(long, default_value = "target/dt-study-cache.jsonl")]
+    cache: std::path::PathBuf,
+    /// Write the whole study (every node and run, every comparison) as JSON to FILE.
+    #[arg(long, value_name = "FILE")]
+    json: Option<std::path::PathBuf>,
+    /// Write every run as CSV to FILE.
+    #[arg(long, value_name = "FILE")]
+    csv: Option<std::path::PathBuf>,
+    /// Worker threads [count] (default: all cores).
+    #[arg(long)]
+    threads: Option<usize>,
+    /// No progress bar.
+    #[arg(long)]
+    quiet: bool,
+}
+
+fn dt_study_cmd(a: &DtStudyArgs) -> Result<(), String> {
+    use wallimpact::report::dt_study;
+    use wallimpact::sweep::axis::parse_axis;
+    let axis = |s: &str, name: &str| parse_axis(s).map_err(|e| format!("--{name}: {e}"));
+    let degrees = |s: &str, name: &str| axis(s, name).map(|v| v.iter().map(|d| d.to_radians()).collect::<Vec<_>>());
+    let opts = dt_study::StudyOptions {
+        params: load_params(&a.preset, &a.params)?.validate().map_err(|e| e.to_string())?,
+        wall: a.wall,
+        candidates: axis(&a.candidates, "candidates")?,
+        seed: a.seed,
+        spread_seeds: parse_seeds(&a.spread_seeds)?,
+        spread_safety: a.spread_safety,
+        speeds_m_s: axis(&a.speeds, "speeds")?,
+        angles_rad: degrees(&a.angles_deg, "angles-deg")?,
+        spins_y_rad_s: axis(&a.spins_y, "spins-y")?,
+        settle_s: a.settle_us * 1e-6,
+        hertz_speeds_m_s: axis(&a.hertz_speeds, "hertz-speeds")?,
+        hertz_angles_rad: degrees(&a.hertz_angles_deg, "hertz-angles-deg")?,
+        skip_grid: a.skip_grid,
+        cache: Some(a.cache.clone()),
+        progress: !a.quiet,
+    };
+    if let Some(t) = a.threads {
+        rayon::ThreadPoolBuilder::new().num_threads(t).build_global().map_err(|e| e.to_string())?;
+    }
+    let report = dt_study::run(&opts)?;
+    println!("<!-- printed by: {} -->", command_line());
+    print!("{}", dt_study::markdown(&report));
+    if let Some(path) = &a.json {
+        let text = serde_json::to_string(&report).map_err(|e| e.to_string())?;
+        std::fs::write(path, text + "\n").map_err(|e| format!("cannot write {}: {e}", path.display()))?;
+        eprintln!("wrote {}", path.display());
+    }
+    if let Some(path) = &a.csv {
+        std::fs::write(path, dt_study::csv(&report)).map_err(|e| format!("cannot write {}: {e}", path.display()))?;
+        eprintln!("wrote {}", path.display());
+    }
+    Ok(())
+}
+
 fn main() -> ExitCode {
     let cli = Cli::parse();
     let result = match &cli.command {
@@ -1045,6 +1164,7 @@ fn main() -> ExitCode {
         Commands::Repeat(a) => repeat_cmd(a),
         Commands::RepeatCompare(a) => repeat_compare_cmd(a),
         Commands::ReboundAccuracy(a) => rebound_accuracy_cmd(a),
+        Commands::DtStudy(a) => dt_study_cmd(a),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,

@@ -2,6 +2,7 @@
 //! tables. Used by the `wallimpact-dem` binary only; nothing here is on the per-call path.
 
 pub mod accuracy;
+pub mod dt_study;
 pub mod figures;
 pub mod rebound;
 pub mod repeat;

@@ -1,0 +1,942 @@
+//! Time-step convergence study (`wallimpact-dem dt-study`, issue #11).
+//!
+//! For each candidate safety factor s, η at every node of a grid (speed × angle × w_y, one
+//! orientation seed) at dt_safety s/4, s/2, s and 2s (each distinct safety value is run once
+//! and shared between the candidates), compared with the s/4 result: max, p99 and mean |Δη|,
+//! the nodes where |Δη| > 0.005 and where they lie. Beside it the orientation spread
+//! |η(seed) − η(other seed)| at one safety value, node by node, to judge the step's changes
+//! against what any perturbation of the lattice does; and the Hertz check of a bare carrier
+//! (no damping, no friction) on the elastic wall: contact duration against the analytic Hertz
+//! time and e_n against 1. The rule of issue #11 picks the largest candidate whose η stays
+//! within 0.005 of its ¼-step η at every node and whose Hertz errors stay within 0.1 %.
+//!
+//! Everything goes through the public DEM API (`dem::simulate`, `dem::simulate_with_dump`).
+//! The statistics are pure functions ([`percentile`], [`compare`], [`by_angle`]) with unit tests.
+
+use rayon::prelude::*;
+use serde::{Deserialize, Serialize};
+use std::collections::HashMap;
+use std::io::Write;
+use std::path::PathBuf;
+use std::sync::Mutex;
+use std::time::Instant;
+
+use crate::dem::{self, DemError, DemSettings, ImpactConfig, WallKind};
+use crate::params::ParamSet;
+
+/// η tolerance of the rule: |η(s) − η(s/4)| ≤ 0.005 at every node.
+pub const ETA_TOLERANCE: f64 = 0.005;
+/// Hertz tolerance of the rule: contact duration and e_n within 0.1 %.
+pub const HERTZ_TOLERANCE: f64 = 1e-3;
+/// The exact constant of the undamped Hertz contact time t = C (m*² / (R* E*² v))^(1/5):
+/// C = 2 √π Γ(7/5) / Γ(9/10) · (15/16)^(2/5) = 2.868266 (the usual 2.87 is 0.06 % high,
+/// more than half the 0.1 % budget, so the exact value is used here).
+pub const HERTZ_CONSTANT: f64 = 2.868_265_699_195_333;
+
+/// What to study.
+#[derive(Debug, Clone)]
+pub struct StudyOptions {
+    pub params: ParamSet,
+    pub wall: WallKind,
+    /// Candidate safety factors s (each compared at s/4, s/2, s, 2s).
+    pub candidates: Vec<f64>,
+    /// Orientation seed of the convergence runs.
+    pub seed: u64,
+    /// Further seeds, run at `spread_safety` only, for the orientation spread per node.
+    pub spread_seeds: Vec<u64>,
+    pub spread_safety: f64,
+    pub speeds_m_s: Vec<f64>,
+    pub angles_rad: Vec<f64>,
+    pub spins_y_rad_s: Vec<f64>,
+    /// η is read at t_off + settle (no other readings).
+    pub settle_s: f64,
+    /// Hertz check of the bare carrier: speeds and angles.
+    pub hertz_speeds_m_s: Vec<f64>,
+    pub hertz_angles_rad: Vec<f64>,
+    /// Skip the grid (Hertz check and cost only).
+    pub skip_grid: bool,
+    /// JSON-lines cache of finished grid runs (keyed by the full impact config and the crate
+    /// version): a rerun, or a study with other candidates, redoes nothing that is cached.
+    pub cache: Option<PathBuf>,
+    pub progress: bool,
+}
+
+/// One grid node.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct Node {
+    pub speed_m_s: f64,
+    pub angle_deg: f64,
+    pub spin_y_rad_s: f64,
+}
+
+/// What is kept of one grid impact.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct Run {
+    pub node: usize,
+    pub safety: f64,
+    pub seed: u64,
+    pub eta: f64,
+    pub detached_count: u32,
+    pub api_count: u32,
+    pub restitution_normal: Option<f64>,
+    pub t_off_s: Option<f64>,
+    pub dt_s: f64,
+    pub steps: u64,
+    pub wall_time_s: f64,
+    pub hit_time_cap: bool,
+}
+
+/// |test − reference| over the nodes.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct Comparison {
+    pub test_safety: f64,
+    pub reference_safety: f64,
+    pub nodes: usize,
+    pub max_abs: f64,
+    pub p99_abs: f64,
+    pub mean_abs: f64,
+    /// Mean of test − reference (a bias).
+    pub mean_signed: f64,
+    /// Node indices with |Δ| > tolerance.
+    pub failing: Vec<usize>,
+    /// The node of max |Δ|.
+    pub worst: Option<usize>,
+}
+
+/// Nearest-rank percentile (p in [0, 100]) of `values`; NaN for none.
+pub fn percentile(values: &[f64], p: f64) -> f64 {
+    if values.is_empty() {
+        return f64::NAN;
+    }
+    let mut v = values.to_vec();
+    v.sort_by(|a, b| a.total_cmp(b));
+    let rank = ((p / 100.0) * v.len() as f64).ceil() as usize;
+    v[rank.clamp(1, v.len()) - 1]
+}
+
+/// Compare `test` with `reference` node by node (same length, same node order).
+pub fn compare(test: &[f64], reference: &[f64], tolerance: f64, test_safety: f64, reference_safety: f64) -> Comparison {
+    assert_eq!(test.len(), reference.len(), "compare: node counts differ");
+    let d: Vec<f64> = test.iter().zip(reference).map(|(t, r)| t - r).collect();
+    let abs: Vec<f64> = d.iter().map(|x| x.abs()).collect();
+    let n = d.len();
+    let worst = (0..n).max_by(|&a, &b| abs[a].total_cmp(&abs[b]));
+    Comparison {
+        test_safety,
+        reference_safety,
+        nodes: n,
+        max_abs: worst.map_or(f64::NAN, |i| abs[i]),
+        p99_abs: percentile(&abs, 99.0),
+        mean_abs: if n == 0 { f64::NAN } else { abs.iter().sum::<f64>() / n as f64 },
+        mean_signed: if n == 0 { f64::NAN } else { d.iter().sum::<f64>() / n as f64 },
+        // A tiny allowance so that a difference of exactly the tolerance (in whole APIs) passes.
+        failing: (0..n).filter(|&i| abs[i] > tolerance * (1.0 + 1e-9)).collect(),
+        worst,
+    }
+}
+
+/// Per-angle summary of |Δ| and of the orientation spread.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct AngleRow {
+    pub angle_deg: f64,
+    pub nodes: usize,
+    pub failing: usize,
+    pub max_abs: f64,
+    pub mean_abs: f64,
+    /// Speeds of the failing nodes (min, max) [m/s].
+    pub failing_speeds: Option<(f64, f64)>,
+    /// Distinct w_y of the failing nodes [rad/s].
+    pub failing_spins: Vec<f64>,
+    /// Orientation spread |η(seed) − η(other seed)| at these nodes (max, mean), if run.
+    pub spread_max: Option<f64>,
+    pub spread_mean: Option<f64>,
+    /// Failing nodes whose |Δ| is at most the orientation spread at that node.
+    pub failing_within_spread: Option<usize>,
+}
+
+/// Group |Δ| (node by node, `diff_abs`) and the failing nodes by angle, in the nodes' order of
+/// first appearance; `spread` is the per-node orientation spread when it was run.
+pub fn by_angle(nodes: &[Node], diff_abs: &[f64], failing: &[usize], spread: Option<&[f64]>) -> Vec<AngleRow> {
+    let mut angles: Vec<f64> = Vec::new();
+    for n in nodes {
+        if !angles.contains(&n.angle_deg) {
+            angles.push(n.angle_deg);
+        }
+    }
+    angles
+        .into_iter()
+        .map(|a| {
+            let idx: Vec<usize> = (0..nodes.len()).filter(|&i| nodes[i].angle_deg == a).collect();
+            let fail: Vec<usize> = failing.iter().copied().filter(|&i| nodes[i].angle_deg == a).collect();
+            let speeds: Vec<f64> = fail.iter().map(|&i| nodes[i].speed_m_s).collect();
+            let mut spins: Vec<f64> = Vec::new();
+            for &i in &fail {
+                if !spins.contains(&nodes[i].spin_y_rad_s) {
+                    spins.push(nodes[i].spin_y_rad_s);
+                }
+            }
+            spins.sort_by(|x, y| x.total_cmp(y));
+            let sp: Option<Vec<f64>> = spread.map(|s| idx.iter().map(|&i| s[i]).collect());
+            AngleRow {
+                angle_deg: a,
+                nodes: idx.len(),
+                failing: fail.len(),
+                max_abs: idx.iter().map(|&i| diff_abs[i]).fold(0.0, f64::max),
+                mean_abs: idx.iter().map(|&i| diff_abs[i]).sum::<f64>() / idx.len().max(1) as f64,
+                failing_speeds: (!speeds.is_empty())
+                    .then(|| (speeds.iter().copied().fold(f64::INFINITY, f64::min), speeds.iter().copied().fold(0.0, f64::max))),
+                failing_spins: spins,
+                spread_max: sp.as_ref().map(|v| v.iter().copied().fold(0.0, f64::max)),
+                spread_mean: sp.as_ref().map(|v| v.iter().sum::<f64>() / v.len().max(1) as f64),
+                failing_within_spread: spread.map(|s| fail.iter().filter(|&&i| diff_abs[i] <= s[i]).count()),
+            }
+        })
+        .collect()
+}
+
+/// The safety values a set of candidates needs (s/4, s/2, s, 2s each), ascending, distinct.
+pub fn safety_values(candidates: &[f64]) -> Vec<f64> {
+    let mut v: Vec<f64> = candidates.iter().flat_map(|&s| [0.25 * s, 0.5 * s, s, 2.0 * s]).collect();
+    v.sort_by(|a, b| a.total_cmp(b));
+    v.dedup_by(|a, b| (*a - *b).abs() <= 1e-12 * b.abs());
+    v
+}
+
+/// Find the index of `x` in `values` (to 1e-12 relative).
+fn find(values: &[f64], x: f64) -> Option<usize> {
+    values.iter().position(|v| (v - x).abs() <= 1e-12 * x.abs())
+}
+
+/// Root in [0, h] of the cubic Hermite interpolant of a gap g with rates v at both ends
+/// (g0 and g1 of opposite sign or g1 = 0), by bisection; returns the time offset.
+pub fn hermite_root(g0: f64, v0: f64, g1: f64, v1: f64, h: f64) -> f64 {
+    let p = |s: f64| {
+        let (s2, s3) = (s * s, s * s * s);
+        (2.0 * s3 - 3.0 * s2 + 1.0) * g0 + (s3 - 2.0 * s2 + s) * h * v0 + (-2.0 * s3 + 3.0 * s2) * g1 + (s3 - s2) * h * v1
+    };
+    let (mut lo, mut hi) = (0.0, 1.0);
+    let sign0 = g0 > 0.0;
+    for _ in 0..80 {
+        let mid = 0.5 * (lo + hi);
+        if (p(mid) > 0.0) == sign0 {
+            lo = mid
+        } else {
+            hi = mid
+        }
+    }
+    0.5 * (lo + hi) * h
+}
+
+/// The first contact interval of a gap history (t, gap, gap rate), interpolated: (t_in, t_out).
+pub fn contact_interval(samples: &[(f64, f64, f64)]) -> Option<(f64, f64)> {
+    let mut t_in = None;
+    for w in samples.windows(2) {
+        let ((t0, g0, v0), (t1, g1, v1)) = (w[0], w[1]);
+        let h = t1 - t0;
+        if h <= 0.0 {
+            continue;
+        }
+        match t_in {
+            None if g0 > 0.0 && g1 <= 0.0 => t_in = Some(t0 + hermite_root(g0, v0, g1, v1, h)),
+            Some(a) if g0 <= 0.0 && g1 > 0.0 => return Some((a, t0 + hermite_root(g0, v0, g1, v1, h))),
+            _ => {}
+        }
+    }
+    None
+}
+
+/// One Hertz case of the bare carrier.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct HertzRow {
+    pub safety: f64,
+    pub speed_m_s: f64,
+    pub angle_deg: f64,
+    pub dt_s: f64,
+    pub steps: u64,
+    /// Steps inside the (interpolated) contact.
+    pub contact_steps: f64,
+    pub analytic_s: f64,
+    /// Contact duration from the interpolated zero crossings of the gap.
+    pub contact_s: f64,
+    pub contact_rel_err: f64,
+    /// The outcome's `contact_duration_s` (t_off − first contact, whole steps).
+    pub outcome_contact_s: f64,
+    pub outcome_contact_rel_err: f64,
+    pub restitution_normal: f64,
+    pub restitution_err: f64,
+    pub wall_time_s: f64,
+}
+
+/// The undamped, frictionless bare carrier of `params` on the elastic wall.
+pub fn bare_carrier_config(params: &ParamSet, speed_m_s: f64, angle_rad: f64, safety: f64, settle_s: f64) -> ImpactConfig {
+    let mut p = params.clone();
+    p.damping.normal = 0.0;
+    p.damping.tangential = 0.0;
+    p.friction = 0.0;
+    let mut cfg = ImpactConfig::new(p, speed_m_s, angle_rad);
+    cfg.api_count = Some(0);
+    cfg.wall = WallKind::Elastic;
+    cfg.settings = DemSettings { settle_s, dt_safety: safety, readings_after_off_s: vec![], ..DemSettings::default() };
+    cfg
+}
+
+/// Analytic Hertz contact time of the carrier on the wall at normal speed v_n.
+pub fn hertz_time(params: &ParamSet, normal_speed_m_s: f64) -> f64 {
+    let e_star = crate::physics::mixing::effective_youngs_modulus(&params.carrier, &params.wall);
+    let (m, r) = (params.carrier.mass_kg, params.carrier.radius_m());
+    HERTZ_CONSTANT * (m * m / (r * e_star * e_star * normal_speed_m_s)).powf(0.2)
+}
+
+/// Run one Hertz case (every step dumped; the contact found by interpolating the gap).
+pub fn hertz_case(params: &ParamSet, speed_m_s: f64, angle_rad: f64, safety: f64, settle_s: f64) -> Result<HertzRow, DemError> {
+    let cfg = bare_carrier_config(params, speed_m_s, angle_rad, safety, settle_s);
+    let r = params.carrier.radius_m();
+    let mut samples: Vec<(f64, f64, f64)> = Vec::new();
+    // An interval far below dt: a snapshot at every step.
+    let out = dem::simulate_with_dump(&cfg, 1e-18, &mut |s: &dem::Snapshot| {
+        samples.push((s.time_s, s.positions_m[0][2] - r, s.velocities_m_s[0][2]));
+    })?;
+    let analytic = hertz_time(params, speed_m_s * angle_rad.sin());
+    let contact = contact_interval(&samples).map_or(f64::NAN, |(a, b)| b - a);
+    let e_n = out.restitution_normal.unwrap_or(f64::NAN);
+    Ok(HertzRow {
+        safety,
+        speed_m_s,
+        angle_deg: angle_rad.to_degrees(),
+        dt_s: out.dt_s,
+        steps: out.steps,
+        contact_steps: contact / out.dt_s,
+        analytic_s: analytic,
+        contact_s: contact,
+        contact_rel_err: contact / analytic - 1.0,
+        outcome_contact_s: out.contact_duration_s,
+        outcome_contact_rel_err: out.contact_duration_s / analytic - 1.0,
+        restitution_normal: e_n,
+        restitution_err: e_n - 1.0,
+        wall_time_s: out.wall_time_s,
+    })
+}
+
+/// Cost of one safety value over the grid (study seed only).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct Cost {
+    pub safety: f64,
+    pub impacts: usize,
+    pub total_steps: u64,
+    pub mean_steps: f64,
+    /// Sum of the impacts' wall times (each on one core; cached runs keep their first time).
+    pub total_wall_s: f64,
+    pub mean_wall_s: f64,
+    /// dt range over the grid [s].
+    pub dt_min_s: f64,
+    pub dt_max_s: f64,
+}
+
+/// The comparisons of one candidate s.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct Candidate {
+    pub safety: f64,
+    /// s, s/2, 2s against s/4 (2s missing when the engine refuses it).
+    pub at_s: Option<Comparison>,
+    pub at_half: Option<Comparison>,
+    pub at_double: Option<Comparison>,
+    pub by_angle_s: Vec<AngleRow>,
+    /// Largest |contact error| and |e_n − 1| of the Hertz cases at s.
+    pub hertz_contact_max: Option<f64>,
+    pub hertz_en_max: Option<f64>,
+    pub eta_ok: bool,
+    pub hertz_ok: bool,
+    /// Why a comparison is missing.
+    pub notes: Vec<String>,
+}
+
+/// Everything the study produced.
+#[derive(Debug, Clone, Serialize, Deserialize)]
+pub struct Report {
+    pub preset: String,
+    pub wall: WallKind,
+    pub api_count: u32,
+    pub seed: u64,
+    pub spread_seeds: Vec<u64>,
+    pub spread_safety: f64,
+    pub settle_s: f64,
+    pub safety_values: Vec<f64>,
+    /// Safety values the engine refused, with its message.
+    pub refused: Vec<(f64, String)>,
+    pub nodes: Vec<Node>,
+    pub runs: Vec<Run>,
+    pub hertz: Vec<HertzRow>,
+    pub cost: Vec<Cost>,
+    pub candidates: Vec<Candidate>,
+    /// Orientation spread per node (max over the spread seeds of |η(seed) − η(spread seed)|).
+    pub spread: Option<Vec<f64>>,
+    /// The candidate the rule picks (largest passing), if any.
+    pub pick: Option<f64>,
+    pub grid_wall_s: f64,
+}
+
+fn grid_config(o: &StudyOptions, node: &Node, safety: f64, seed: u64) -> ImpactConfig {
+    let mut cfg = ImpactConfig::new(o.params.clone(), node.speed_m_s, node.angle_deg.to_radians());
+    cfg.spin_y_rad_s = node.spin_y_rad_s;
+    cfg.wall = o.wall;
+    cfg.seed = seed;
+    cfg.settings = DemSettings { settle_s: o.settle_s, dt_safety: safety, readings_after_off_s: vec![], ..DemSettings::default() };
+    cfg
+}
+
+#[derive(Serialize, Deserialize)]
+struct CacheLine {
+    key: String,
+    run: Run,
+}
+
+fn cache_key(cfg: &ImpactConfig) -> String {
+    format!("{}|{}", env!("CARGO_PKG_VERSION"), serde_json::to_string(cfg).unwrap_or_default())
+}
+
+/// Run the study.
+pub fn run(o: &StudyOptions) -> Result<Report, String> {
+    if o.candidates.is_empty() || o.candidates.iter().any(|s| !(s.is_finite() && *s > 0.0)) {
+        return Err("--candidates: give positive safety factors, e.g. 1,0.5".into());
+    }
+    let wanted = safety_values(&o.candidates);
+
+    // Hertz check first: it also tells which safety values the engine accepts.
+    let mut refused = Vec::new();
+    let mut safeties = Vec::new();
+    let mut hertz = Vec::new();
+    for &s in &wanted {
+        let mut ok = true;
+        for &v in &o.hertz_speeds_m_s {
+            for &a in &o.hertz_angles_rad {
+                match hertz_case(&o.params, v, a, s, o.settle_s) {
+                    Ok(r) => hertz.push(r),
+                    Err(DemError::Config(m)) => {
+                        refused.push((s, m));
+                        ok = false;
+                        break;
+                    }
+                    Err(e) => return Err(format!("Hertz check at safety {s}, {v} m/s, {}°: {e}", a.to_degrees())),
+                }
+            }
+            if !ok {
+                break;
+            }
+        }
+        if ok {
+            safeties.push(s);
+        }
+    }
+    if !o.spread_seeds.is_empty() && find(&safeties, o.spread_safety).is_none() && o.spread_safety > 1.0 {
+        return Err(format!("--spread-safety {} is not accepted by the engine", o.spread_safety));
+    }
+
+    let mut nodes = Vec::new();
+    for &v in &o.speeds_m_s {
+        for &a in &o.angles_rad {
+            for &w in &o.spins_y_rad_s {
+                nodes.push(Node { speed_m_s: v, angle_deg: a.to_degrees(), spin_y_rad_s: w });
+            }
+        }
+    }
+    // Jobs: every safety value at the study seed, the spread seeds at the spread safety.
+    // Smallest safety (most expensive) first, for the load balance.
+    let mut jobs: Vec<(usize, f64, u64)> = Vec::new();
+    if !o.skip_grid {
+        for &s in &safeties {
+            jobs.extend((0..nodes.len()).map(|i| (i, s, o.seed)));
+        }
+        for &k in &o.spread_seeds {
+            jobs.extend((0..nodes.len()).map(|i| (i, o.spread_safety, k)));
+        }
+    }
+
+    let mut cached: HashMap<String, Run> = HashMap::new();
+    if let Some(path) = &o.cache {
+        if let Ok(text) = std::fs::read_to_string(path) {
+            for line in text.lines().filter(|l| !l.trim().is_empty()) {
+                if let Ok(c) = serde_json::from_str::<CacheLine>(line) {
+                    cached.insert(c.key, c.run);
+                }
+            }
+        }
+    }
+    let writer = match &o.cache {
+        Some(path) => {
+            if let Some(dir) = path.parent().filter(|d| !d.as_os_str().is_empty()) {
+                std::fs::create_dir_all(dir).map_err(|e| format!("cannot create {}: {e}", dir.display()))?;
+            }
+            let f = std::fs::OpenOptions::new()
+                .create(true)
+                .append(true)
+                .open(path)
+                .map_err(|e| format!("cannot open the cache {}: {e}", path.display()))?;
+            Some(Mutex::new(std::io::BufWriter::new(f)))
+        }
+        None => None,
+    };
+
+    let bar = if o.progress {
+        let b = indicatif::ProgressBar::new(jobs.len() as u64);
+        b.set_style(
+            indicatif::ProgressStyle::with_template(
+                "{prefix} [{elapsed_precise}] {wide_bar} {pos}/{len} impacts  {per_sec}  ETA {eta}",
+            )
+            .unwrap(),
+        );
+        b.set_prefix(format!("dt-study {} {}", o.params.name, o.wall));
+        b
+    } else {
+        indicatif::ProgressBar::hidden()
+    };
+    let clock = Instant::now();
+    let results: Vec<Result<Run, String>> = jobs
+        .par_iter()
+        .map(|&(i, s, seed)| {
+            let cfg = grid_config(o, &nodes[i], s, seed);
+            let key = cache_key(&cfg);
+            if let Some(r) = cached.get(&key) {
+                bar.inc(1);
+                return Ok(Run { node: i, ..r.clone() });
+            }
+            let out = dem::simulate(&cfg).map_err(|e| {
+                format!("{} m/s {}° w_y {} safety {s} seed {seed}: {e}", nodes[i].speed_m_s, nodes[i].angle_deg, nodes[i].spin_y_rad_s)
+            })?;
+            let run = Run {
+                node: i,
+                safety: s,
+                seed,
+                eta: out.detached_fraction,
+                detached_count: out.detached_count,
+                api_count: out.api_count,
+                restitution_normal: out.restitution_normal,
+                t_off_s: out.t_off_s,
+                dt_s: out.dt_s,
+                steps: out.steps,
+                wall_time_s: out.wall_time_s,
+                hit_time_cap: out.hit_time_cap,
+            };
+            if let Some(w) = &writer {
+                let line = serde_json::to_string(&CacheLine { key, run: run.clone() }).map_err(|e| e.to_string())?;
+                let mut w = w.lock().map_err(|_| "cache writer poisoned".to_string())?;
+                writeln!(w, "{line}").and_then(|_| w.flush()).map_err(|e| format!("writing the cache: {e}"))?;
+            }
+            bar.inc(1);
+            Ok(run)
+        })
+        .collect();
+    bar.finish_and_clear();
+    let grid_wall_s = clock.elapsed().as_secs_f64();
+    let runs: Vec<Run> = results.into_iter().collect::<Result<_, _>>()?;
+
+    // η per (safety, seed), in node order.
+    let eta_of = |s: f64, seed: u64| -> Option<Vec<f64>> {
+        let mut v = vec![f64::NAN; nodes.len()];
+        let mut any = false;
+        for r in runs.iter().filter(|r| r.seed == seed && (r.safety - s).abs() <= 1e-12 * s) {
+            v[r.node] = r.eta;
+            any = true;
+        }
+        any.then_some(v)
+    };
+    let api_count = runs.first().map_or(o.params.api_count, |r| r.api_count);
+
+    let spread = if o.spread_seeds.is_empty() || o.skip_grid {
+        None
+    } else {
+        let base = eta_of(o.spread_safety, o.seed).ok_or("the spread safety must be one of the studied safety values")?;
+        let mut sp = vec![0.0f64; nodes.len()];
+        for &k in &o.spread_seeds {
+            let other = eta_of(o.spread_safety, k).ok_or("spread seed runs missing")?;
+            for i in 0..nodes.len() {
+                sp[i] = sp[i].max((base[i] - other[i]).abs());
+            }
+        }
+        Some(sp)
+    };
+
+    let cost: Vec<Cost> = safeties
+        .iter()
+        .filter_map(|&s| {
+            let rs: Vec<&Run> = runs.iter().filter(|r| r.seed == o.seed && (r.safety - s).abs() <= 1e-12 * s).collect();
+            if rs.is_empty() {
+                return None;
+            }
+            let steps: u64 = rs.iter().map(|r| r.steps).sum();
+            let wall: f64 = rs.iter().map(|r| r.wall_time_s).sum();
+            Some(Cost {
+                safety: s,
+                impacts: rs.len(),
+                total_steps: steps,
+                mean_steps: steps as f64 / rs.len() as f64,
+                total_wall_s: wall,
+                mean_wall_s: wall / rs.len() as f64,
+                dt_min_s: rs.iter().map(|r| r.dt_s).fold(f64::INFINITY, f64::min),
+                dt_max_s: rs.iter().map(|r| r.dt_s).fold(0.0, f64::max),
+            })
+        })
+        .collect();
+
+    let mut candidates = Vec::new();
+    for &s in &o.candidates {
+        let mut notes = Vec::new();
+        let reference = if o.skip_grid { None } else { eta_of(0.25 * s, o.seed) };
+        if reference.is_none() && !o.skip_grid {
+            notes.push(format!("no runs at the ¼ step {}", 0.25 * s));
+        }
+        let cmp = |k: f64| -> Option<Comparison> {
+            let r = reference.as_ref()?;
+            let t = eta_of(k * s, o.seed)?;
+            Some(compare(&t, r, ETA_TOLERANCE, k * s, 0.25 * s))
+        };
+        let (at_s, at_half, at_double) = (cmp(1.0), cmp(0.5), cmp(2.0));
+        if at_double.is_none() {
+            if let Some((_, m)) = refused.iter().find(|(x, _)| (x - 2.0 * s).abs() <= 1e-12 * s) {
+                notes.push(format!("2s = {} refused by the engine: {m}", 2.0 * s));
+            }
+        }
+        let by_angle_s = match (&at_s, &reference) {
+            (Some(c), Some(r)) => {
+                let t = eta_of(s, o.seed).unwrap();
+                let abs: Vec<f64> = t.iter().zip(r).map(|(a, b)| (a - b).abs()).collect();
+                by_angle(&nodes, &abs, &c.failing, spread.as_deref())
+            }
+            _ => Vec::new(),
+        };
+        let hs: Vec<&HertzRow> = hertz.iter().filter(|h| (h.safety - s).abs() <= 1e-12 * s).collect();
+        let hertz_contact_max = (!hs.is_empty()).then(|| hs.iter().map(|h| h.contact_rel_err.abs()).fold(0.0, f64::max));
+        let hertz_en_max = (!hs.is_empty()).then(|| hs.iter().map(|h| h.restitution_err.abs()).fold(0.0, f64::max));
+        let hertz_ok = matches!((hertz_contact_max, hertz_en_max), (Some(c), Some(e)) if c <= HERTZ_TOLERANCE && e <= HERTZ_TOLERANCE);
+        let eta_ok = at_s.as_ref().is_some_and(|c| c.failing.is_empty());
+        candidates.push(Candidate { safety: s, at_s, at_half, at_double, by_angle_s, hertz_contact_max, hertz_en_max, eta_ok, hertz_ok, notes });
+    }
+    let pick = candidates.iter().filter(|c| c.eta_ok && c.hertz_ok).map(|c| c.safety).fold(None, |b: Option<f64>, s| Some(b.map_or(s, |b| b.max(s))));
+
+    Ok(Report {
+        preset: o.params.name.clone(),
+        wall: o.wall,
+        api_count,
+        seed: o.seed,
+        spread_seeds: o.spread_seeds.clone(),
+        spread_safety: o.spread_safety,
+        settle_s: o.settle_s,
+        safety_values: safeties,
+        refused,
+        nodes,
+        runs,
+        hertz,
+        cost,
+        candidates,
+        spread,
+        pick,
+        grid_wall_s,
+    })
+}
+
+fn node_label(n: &Node) -> String {
+    format!("{} m/s {}° w_y {:e}", n.speed_m_s, n.angle_deg, n.spin_y_rad_s)
+}
+
+/// The report as markdown (what the command prints).
+pub fn markdown(r: &Report) -> String {
+    use std::fmt::Write as _;
+    let mut s = String::new();
+    let n = r.api_count.max(1) as f64;
+    let _ = writeln!(
+        s,
+        "Time-step study: {} {} wall, {} nodes, seed {}, η at t_off + {} µs; tolerance |Δη| ≤ {} ({:.2} APIs of {}); safety values {:?}\n",
+        r.preset,
+        r.wall,
+        r.nodes.len(),
+        r.seed,
+        r.settle_s * 1e6,
+        ETA_TOLERANCE,
+        ETA_TOLERANCE * n,
+        r.api_count,
+        r.safety_values
+    );
+    for (x, m) in &r.refused {
+        let _ = writeln!(s, "safety {x} refused by the engine: {m}\n");
+    }
+    if !r.nodes.is_empty() && !r.runs.is_empty() {
+        let _ = writeln!(s, "| candidate s | compared | max \\|Δη\\| | APIs | p99 \\|Δη\\| | APIs | mean \\|Δη\\| | mean Δη | nodes > {ETA_TOLERANCE} | worst node |");
+        let _ = writeln!(s, "|---|---|---|---|---|---|---|---|---|---|");
+        for c in &r.candidates {
+            for (name, cmp) in [("s", &c.at_s), ("s/2", &c.at_half), ("2s", &c.at_double)] {
+                match cmp {
+                    Some(x) => {
+                        let _ = writeln!(
+                            s,
+                            "| {} | {name} = {} vs {} | {:.4} | {:.0} | {:.4} | {:.0} | {:.5} | {:+.5} | {} of {} | {} |",
+                            c.safety,
+                            x.test_safety,
+                            x.reference_safety,
+                            x.max_abs,
+                            x.max_abs * n,
+                            x.p99_abs,
+                            x.p99_abs * n,
+                            x.mean_abs,
+                            x.mean_signed,
+                            x.failing.len(),
+                            x.nodes,
+                            x.worst.map_or("-".into(), |i| node_label(&r.nodes[i]))
+                        );
+                    }
+                    None => {
+                        let _ = writeln!(s, "| {} | {name} | n/a | | | | | | | |", c.safety);
+                    }
+                }
+            }
+        }
+        s.push('\n');
+        for c in &r.candidates {
+            for note in &c.notes {
+                let _ = writeln!(s, "s = {}: {note}", c.safety);
+            }
+            if c.by_angle_s.is_empty() {
+                continue;
+            }
+            let _ = writeln!(
+                s,
+                "\ns = {} against s/4 = {}, by angle (APIs; spread = |η(seed {}) − η(seed {:?})| at safety {}):\n",
+                c.safety,
+                0.25 * c.safety,
+                r.seed,
+                r.spread_seeds,
+                r.spread_safety
+            );
+            let _ = writeln!(s, "| angle | nodes | failing | failing speeds [m/s] | failing w_y | max \\|Δ\\| | mean \\|Δ\\| | spread max | spread mean | failing with \\|Δ\\| ≤ spread |");
+            let _ = writeln!(s, "|---|---|---|---|---|---|---|---|---|---|");
+            for a in &c.by_angle_s {
+                let opt = |x: Option<f64>| x.map_or("-".to_string(), |v| format!("{:.1}", v * n));
+                let _ = writeln!(
+                    s,
+                    "| {}° | {} | {} | {} | {} | {:.0} | {:.2} | {} | {} | {} |",
+                    a.angle_deg,
+                    a.nodes,
+                    a.failing,
+                    a.failing_speeds.map_or("-".into(), |(lo, hi)| format!("{lo}–{hi}")),
+                    if a.failing_spins.is_empty() {
+                        "-".into()
+                    } else {
+                        a.failing_spins.iter().map(|w| format!("{w:e}")).collect::<Vec<_>>().join(", ")
+                    },
+                    a.max_abs * n,
+                    a.mean_abs * n,
+                    opt(a.spread_max),
+                    opt(a.spread_mean),
+                    a.failing_within_spread.map_or("-".into(), |k| format!("{k} of {}", a.failing))
+                );
+            }
+        }
+        if let Some(sp) = &r.spread {
+            let _ = writeln!(
+                s,
+                "\nOrientation spread over the grid (safety {}): max {:.4} ({:.0} APIs), p99 {:.4}, mean {:.4}",
+                r.spread_safety,
+                sp.iter().copied().fold(0.0, f64::max),
+                sp.iter().copied().fold(0.0, f64::max) * n,
+                percentile(sp, 99.0),
+                sp.iter().sum::<f64>() / sp.len().max(1) as f64
+            );
+            let _ = writeln!(
+                s,
+                "nodes where the spread itself exceeds {ETA_TOLERANCE}: {} of {}",
+                sp.iter().filter(|&&x| x > ETA_TOLERANCE * (1.0 + 1e-9)).count(),
+                sp.len()
+            );
+        }
+        let caps = r.runs.iter().filter(|x| x.hit_time_cap).count();
+        if caps > 0 {
+            let _ = writeln!(s, "\n{caps} runs hit the time cap");
+        }
+    }
+    let _ = writeln!(
+        s,
+        "\nHertz check (bare carrier, γn = γt = 0, μ = 0, elastic wall; analytic t = {HERTZ_CONSTANT:.6} (m*²/(R* E*² v_n))^(1/5); contact from interpolated gap crossings; outcome = t_off − first contact in whole steps):\n"
+    );
+    let _ = writeln!(s, "| safety | v [m/s] | angle | dt [ns] | steps in contact | analytic [µs] | contact err | outcome err | e_n − 1 |");
+    let _ = writeln!(s, "|---|---|---|---|---|---|---|---|---|");
+    for h in &r.hertz {
+        let _ = writeln!(
+            s,
+            "| {} | {} | {}° | {:.3} | {:.1} | {:.5} | {:+.2e} | {:+.2e} | {:+.2e} |",
+            h.safety,
+            h.speed_m_s,
+            h.angle_deg.round(),
+            h.dt_s * 1e9,
+            h.contact_steps,
+            h.analytic_s * 1e6,
+            h.contact_rel_err,
+            h.outcome_contact_rel_err,
+            h.restitution_err
+        );
+    }
+    if !r.cost.is_empty() {
+        let _ = writeln!(s, "\nCost over the grid (seed {}; wall time = sum of per-impact times, one core each, 2 workers):\n", r.seed);
+        let _ = writeln!(s, "| safety | impacts | dt [ns] | mean steps | total steps | mean wall [s] | total wall [s] |");
+        let _ = writeln!(s, "|---|---|---|---|---|---|---|");
+        for c in &r.cost {
+            let _ = writeln!(
+                s,
+                "| {} | {} | {:.3}–{:.3} | {:.0} | {} | {:.3} | {:.0} |",
+                c.safety,
+                c.impacts,
+                c.dt_min_s * 1e9,
+                c.dt_max_s * 1e9,
+                c.mean_steps,
+                c.total_steps,
+                c.mean_wall_s,
+                c.total_wall_s
+            );
+        }
+        let _ = writeln!(s, "\ngrid elapsed {:.0} s", r.grid_wall_s);
+    }
+    let _ = writeln!(s, "\n| candidate s | η within {ETA_TOLERANCE} of s/4 at every node | Hertz max contact err | Hertz max \\|e_n − 1\\| | Hertz ≤ 0.1 % |");
+    let _ = writeln!(s, "|---|---|---|---|---|");
+    for c in &r.candidates {
+        let _ = writeln!(
+            s,
+            "| {} | {} | {} | {} | {} |",
+            c.safety,
+            match &c.at_s {
+                Some(x) if x.failing.is_empty() => "yes".to_string(),
+                Some(x) => format!("no ({} nodes fail)", x.failing.len()),
+                None => "n/a".into(),
+            },
+            c.hertz_contact_max.map_or("n/a".into(), |x| format!("{x:.2e}")),
+            c.hertz_en_max.map_or("n/a".into(), |x| format!("{x:.2e}")),
+            if c.hertz_ok { "yes" } else { "no" }
+        );
+    }
+    let _ = writeln!(
+        s,
+        "\nrule (largest s with η within {ETA_TOLERANCE} of the ¼ step everywhere and Hertz within 0.1 %): {}",
+        r.pick.map_or("NO candidate passes".to_string(), |p| format!("dt_safety = {p}"))
+    );
+    s
+}
+
+/// Every run as CSV.
+pub fn csv(r: &Report) -> String {
+    let mut s = String::from("speed_m_s,angle_deg,spin_y_rad_s,safety,seed,eta,detached_count,api_count,restitution_normal,t_off_s,dt_s,steps,wall_time_s,hit_time_cap\n");
+    for x in &r.runs {
+        let n = &r.nodes[x.node];
+        s.push_str(&format!(
+            "{},{},{},{},{},{},{},{},{},{},{},{},{},{}\n",
+            n.speed_m_s,
+            n.angle_deg,
+            n.spin_y_rad_s,
+            x.safety,
+            x.seed,
+            x.eta,
+            x.detached_count,
+            x.api_count,
+            x.restitution_normal.map_or(String::new(), |v| v.to_string()),
+            x.t_off_s.map_or(String::new(), |v| v.to_string()),
+            x.dt_s,
+            x.steps,
+            x.wall_time_s,
+            x.hit_time_cap
+        ));
+    }
+    s
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn nearest_rank_percentile() {
+        let v: Vec<f64> = (1..=100).map(|i| i as f64).collect();
+        assert_eq!(percentile(&v, 99.0), 99.0);
+        assert_eq!(percentile(&v, 100.0), 100.0);
+        assert_eq!(percentile(&v, 0.0), 1.0);
+        // 5 values: rank ceil(0.99 · 5) = 5 → the largest; ceil(0.5 · 5) = 3 → the median.
+        assert_eq!(percentile(&[3.0, 1.0, 5.0, 2.0, 4.0], 99.0), 5.0);
+        assert_eq!(percentile(&[3.0, 1.0, 5.0, 2.0, 4.0], 50.0), 3.0);
+        assert!(percentile(&[], 50.0).is_nan());
+    }
+
+    #[test]
+    fn compare_by_hand() {
+        // In APIs of 882: 0, +3, −5, +4.41 (exactly the tolerance), +12.
+        let n = 882.0;
+        let reference = [0.1, 0.2, 0.3, 0.4, 0.5];
+        let d = [0.0, 3.0 / n, -5.0 / n, 0.005, 12.0 / n];
+        let test: Vec<f64> = reference.iter().zip(d).map(|(r, d)| r + d).collect();
+        let c = compare(&test, &reference, ETA_TOLERANCE, 0.5, 0.125);
+        assert!((c.max_abs - 12.0 / n).abs() < 1e-12);
+        assert_eq!(c.worst, Some(4));
+        assert_eq!(c.failing, vec![2, 4]); // 5 and 12 APIs fail, 4.41 passes
+        let mean_abs = (3.0 / n + 5.0 / n + 0.005 + 12.0 / n) / 5.0;
+        assert!((c.mean_abs - mean_abs).abs() < 1e-12);
+        let mean_signed = (3.0 / n - 5.0 / n + 0.005 + 12.0 / n) / 5.0;
+        assert!((c.mean_signed - mean_signed).abs() < 1e-12);
+        assert!((c.p99_abs - 12.0 / n).abs() < 1e-12);
+    }
+
+    #[test]
+    fn grouping_by_angle() {
+        let nodes = [
+            Node { speed_m_s: 1.0, angle_deg: 5.0, spin_y_rad_s: 0.0 },
+            Node { speed_m_s: 2.0, angle_deg: 5.0, spin_y_rad_s: 1e5 },
+            Node { speed_m_s: 3.0, angle_deg: 5.0, spin_y_rad_s: -1e5 },
+            Node { speed_m_s: 1.0, angle_deg: 90.0, spin_y_rad_s: 0.0 },
+        ];
+        let abs = [0.001, 0.010, 0.020, 0.002];
+        let spread = [0.0, 0.015, 0.010, 0.0];
+        let rows = by_angle(&nodes, &abs, &[1, 2], Some(&spread));
+        assert_eq!(rows.len(), 2);
+        let r = &rows[0];
+        assert_eq!((r.angle_deg, r.nodes, r.failing), (5.0, 3, 2));
+        assert_eq!(r.failing_speeds, Some((2.0, 3.0)));
+        assert_eq!(r.failing_spins, vec![-1e5, 1e5]);
+        assert!((r.max_abs - 0.020).abs() < 1e-15 && (r.mean_abs - 0.031 / 3.0).abs() < 1e-15);
+        assert_eq!(r.spread_max, Some(0.015));
+        assert_eq!(r.failing_within_spread, Some(1)); // 0.010 ≤ 0.015 yes; 0.020 ≤ 0.010 no
+        assert_eq!((rows[1].failing, rows[1].failing_speeds), (0, None));
+    }
+
+    #[test]
+    fn safety_values_shared() {
+        assert_eq!(safety_values(&[1.0, 0.5]), vec![0.125, 0.25, 0.5, 1.0, 2.0]);
+    }
+
+    #[test]
+    fn hermite_root_of_a_line_and_a_parabola() {
+        // g = 1 − 2t on [0, 1]: root 0.5.
+        assert!((hermite_root(1.0, -2.0, -1.0, -2.0, 1.0) - 0.5).abs() < 1e-12);
+        // g = t² − 0.25 on [0, 1] (cubic Hermite is exact for it): root 0.5.
+        assert!((hermite_root(-0.25, 0.0, 0.75, 2.0, 1.0) - 0.5).abs() < 1e-12);
+        // A contact interval from samples of g = (t − 1)(t − 3) − ... : a parabola below 0 on (1, 3).
+        let s: Vec<(f64, f64, f64)> =
+            (0..=8).map(|i| i as f64 * 0.5).map(|t| (t, (t - 1.0) * (t - 3.0), 2.0 * t - 4.0)).collect();
+        let (a, b) = contact_interval(&s).unwrap();
+        // Sample at t = 1 gives g = 0 (counts as contact): the entry crossing is at t0 + h = 1.
+        assert!((a - 1.0).abs() < 1e-9 && (b - 3.0).abs() < 1e-9, "{a} {b}");
+    }
+
+    #[test]
+    fn hertz_constant_is_the_integral() {
+        // C = 2 ∫_0^1 dx / √(1 − x^{5/2}) · (15/16)^{2/5}; with x = 1 − u², dx = −2u du, the
+        // integrand is 2u / √(1 − (1 − u²)^{5/2}), smooth at u = 0 (→ 2 / √(5/2)).
+        let f = |u: f64| {
+            if u == 0.0 {
+                2.0 / 2.5f64.sqrt()
+            } else {
+                2.0 * u / (1.0 - (1.0 - u * u).powf(2.5)).sqrt()
+            }
+        };
+        let m = 20_000;
+        let h = 1.0 / m as f64;
+        let mut sum = f(0.0) + f(1.0);
+        for i in 1..m {
+            sum += f(i as f64 * h) * if i % 2 == 1 { 4.0 } else { 2.0 };
+        }
+        let integral = sum * h / 3.0;
+        let c = 2.0 * integral * (15.0f64 / 16.0).powf(0.4);
+        assert!((c - HERTZ_CONSTANT).abs() < 1e-7, "{c}");
+    }
+}
