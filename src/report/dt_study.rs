@@ -65,6 +65,8 @@ pub struct StudyOptions {
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 pub struct Node {
     pub speed_m_s: f64,
+    /// The angle as simulated [rad] and, for display and grouping, in degrees rounded to 1e-9.
+    pub angle_rad: f64,
     pub angle_deg: f64,
     pub spin_y_rad_s: f64,
 }
@@ -183,8 +185,9 @@ pub fn by_angle(nodes: &[Node], diff_abs: &[f64], failing: &[usize], spread: Opt
                 failing: fail.len(),
                 max_abs: idx.iter().map(|&i| diff_abs[i]).fold(0.0, f64::max),
                 mean_abs: idx.iter().map(|&i| diff_abs[i]).sum::<f64>() / idx.len().max(1) as f64,
-                failing_speeds: (!speeds.is_empty())
-                    .then(|| (speeds.iter().copied().fold(f64::INFINITY, f64::min), speeds.iter().copied().fold(0.0, f64::max))),
+                failing_speeds: (!speeds.is_empty()).then(|| {
+                    (speeds.iter().copied().fold(f64::INFINITY, f64::min), speeds.iter().copied().fold(0.0, f64::max))
+                }),
                 failing_spins: spins,
                 spread_max: sp.as_ref().map(|v| v.iter().copied().fold(0.0, f64::max)),
                 spread_mean: sp.as_ref().map(|v| v.iter().sum::<f64>() / v.len().max(1) as f64),
@@ -212,7 +215,10 @@ fn find(values: &[f64], x: f64) -> Option<usize> {
 pub fn hermite_root(g0: f64, v0: f64, g1: f64, v1: f64, h: f64) -> f64 {
     let p = |s: f64| {
         let (s2, s3) = (s * s, s * s * s);
-        (2.0 * s3 - 3.0 * s2 + 1.0) * g0 + (s3 - 2.0 * s2 + s) * h * v0 + (-2.0 * s3 + 3.0 * s2) * g1 + (s3 - s2) * h * v1
+        (2.0 * s3 - 3.0 * s2 + 1.0) * g0
+            + (s3 - 2.0 * s2 + s) * h * v0
+            + (-2.0 * s3 + 3.0 * s2) * g1
+            + (s3 - s2) * h * v1
     };
     let (mut lo, mut hi) = (0.0, 1.0);
     let sign0 = g0 > 0.0;
@@ -268,7 +274,13 @@ pub struct HertzRow {
 }
 
 /// The undamped, frictionless bare carrier of `params` on the elastic wall.
-pub fn bare_carrier_config(params: &ParamSet, speed_m_s: f64, angle_rad: f64, safety: f64, settle_s: f64) -> ImpactConfig {
+pub fn bare_carrier_config(
+    params: &ParamSet,
+    speed_m_s: f64,
+    angle_rad: f64,
+    safety: f64,
+    settle_s: f64,
+) -> ImpactConfig {
     let mut p = params.clone();
     p.damping.normal = 0.0;
     p.damping.tangential = 0.0;
@@ -288,7 +300,13 @@ pub fn hertz_time(params: &ParamSet, normal_speed_m_s: f64) -> f64 {
 }
 
 /// Run one Hertz case (every step dumped; the contact found by interpolating the gap).
-pub fn hertz_case(params: &ParamSet, speed_m_s: f64, angle_rad: f64, safety: f64, settle_s: f64) -> Result<HertzRow, DemError> {
+pub fn hertz_case(
+    params: &ParamSet,
+    speed_m_s: f64,
+    angle_rad: f64,
+    safety: f64,
+    settle_s: f64,
+) -> Result<HertzRow, DemError> {
     let cfg = bare_carrier_config(params, speed_m_s, angle_rad, safety, settle_s);
     let r = params.carrier.radius_m();
     let mut samples: Vec<(f64, f64, f64)> = Vec::new();
@@ -376,11 +394,12 @@ pub struct Report {
 }
 
 fn grid_config(o: &StudyOptions, node: &Node, safety: f64, seed: u64) -> ImpactConfig {
-    let mut cfg = ImpactConfig::new(o.params.clone(), node.speed_m_s, node.angle_deg.to_radians());
+    let mut cfg = ImpactConfig::new(o.params.clone(), node.speed_m_s, node.angle_rad);
     cfg.spin_y_rad_s = node.spin_y_rad_s;
     cfg.wall = o.wall;
     cfg.seed = seed;
-    cfg.settings = DemSettings { settle_s: o.settle_s, dt_safety: safety, readings_after_off_s: vec![], ..DemSettings::default() };
+    cfg.settings =
+        DemSettings { settle_s: o.settle_s, dt_safety: safety, readings_after_off_s: vec![], ..DemSettings::default() };
     cfg
 }
 
@@ -435,7 +454,12 @@ pub fn run(o: &StudyOptions) -> Result<Report, String> {
     for &v in &o.speeds_m_s {
         for &a in &o.angles_rad {
             for &w in &o.spins_y_rad_s {
-                nodes.push(Node { speed_m_s: v, angle_deg: a.to_degrees(), spin_y_rad_s: w });
+                nodes.push(Node {
+                    speed_m_s: v,
+                    angle_rad: a,
+                    angle_deg: (a.to_degrees() * 1e9).round() / 1e9,
+                    spin_y_rad_s: w,
+                });
             }
         }
     }
@@ -500,7 +524,10 @@ pub fn run(o: &StudyOptions) -> Result<Report, String> {
                 return Ok(Run { node: i, ..r.clone() });
             }
             let out = dem::simulate(&cfg).map_err(|e| {
-                format!("{} m/s {}° w_y {} safety {s} seed {seed}: {e}", nodes[i].speed_m_s, nodes[i].angle_deg, nodes[i].spin_y_rad_s)
+                format!(
+                    "{} m/s {}° w_y {} safety {s} seed {seed}: {e}",
+                    nodes[i].speed_m_s, nodes[i].angle_deg, nodes[i].spin_y_rad_s
+                )
             })?;
             let run = Run {
                 node: i,
@@ -544,7 +571,8 @@ pub fn run(o: &StudyOptions) -> Result<Report, String> {
     let spread = if o.spread_seeds.is_empty() || o.skip_grid {
         None
     } else {
-        let base = eta_of(o.spread_safety, o.seed).ok_or("the spread safety must be one of the studied safety values")?;
+        let base =
+            eta_of(o.spread_safety, o.seed).ok_or("the spread safety must be one of the studied safety values")?;
         let mut sp = vec![0.0f64; nodes.len()];
         for &k in &o.spread_seeds {
             let other = eta_of(o.spread_safety, k).ok_or("spread seed runs missing")?;
@@ -604,13 +632,29 @@ pub fn run(o: &StudyOptions) -> Result<Report, String> {
             _ => Vec::new(),
         };
         let hs: Vec<&HertzRow> = hertz.iter().filter(|h| (h.safety - s).abs() <= 1e-12 * s).collect();
-        let hertz_contact_max = (!hs.is_empty()).then(|| hs.iter().map(|h| h.contact_rel_err.abs()).fold(0.0, f64::max));
+        let hertz_contact_max =
+            (!hs.is_empty()).then(|| hs.iter().map(|h| h.contact_rel_err.abs()).fold(0.0, f64::max));
         let hertz_en_max = (!hs.is_empty()).then(|| hs.iter().map(|h| h.restitution_err.abs()).fold(0.0, f64::max));
         let hertz_ok = matches!((hertz_contact_max, hertz_en_max), (Some(c), Some(e)) if c <= HERTZ_TOLERANCE && e <= HERTZ_TOLERANCE);
         let eta_ok = at_s.as_ref().is_some_and(|c| c.failing.is_empty());
-        candidates.push(Candidate { safety: s, at_s, at_half, at_double, by_angle_s, hertz_contact_max, hertz_en_max, eta_ok, hertz_ok, notes });
+        candidates.push(Candidate {
+            safety: s,
+            at_s,
+            at_half,
+            at_double,
+            by_angle_s,
+            hertz_contact_max,
+            hertz_en_max,
+            eta_ok,
+            hertz_ok,
+            notes,
+        });
     }
-    let pick = candidates.iter().filter(|c| c.eta_ok && c.hertz_ok).map(|c| c.safety).fold(None, |b: Option<f64>, s| Some(b.map_or(s, |b| b.max(s))));
+    let pick = candidates
+        .iter()
+        .filter(|c| c.eta_ok && c.hertz_ok)
+        .map(|c| c.safety)
+        .fold(None, |b: Option<f64>, s| Some(b.map_or(s, |b| b.max(s))));
 
     Ok(Report {
         preset: o.params.name.clone(),
@@ -773,8 +817,13 @@ pub fn markdown(r: &Report) -> String {
         );
     }
     if !r.cost.is_empty() {
-        let _ = writeln!(s, "\nCost over the grid (seed {}; wall time = sum of per-impact times, one core each, 2 workers):\n", r.seed);
-        let _ = writeln!(s, "| safety | impacts | dt [ns] | mean steps | total steps | mean wall [s] | total wall [s] |");
+        let _ = writeln!(
+            s,
+            "\nCost over the grid (seed {}; wall time = sum of per-impact times, one core each, 2 workers):\n",
+            r.seed
+        );
+        let _ =
+            writeln!(s, "| safety | impacts | dt [ns] | mean steps | total steps | mean wall [s] | total wall [s] |");
         let _ = writeln!(s, "|---|---|---|---|---|---|---|");
         for c in &r.cost {
             let _ = writeln!(
@@ -880,10 +929,10 @@ mod tests {
     #[test]
     fn grouping_by_angle() {
         let nodes = [
-            Node { speed_m_s: 1.0, angle_deg: 5.0, spin_y_rad_s: 0.0 },
-            Node { speed_m_s: 2.0, angle_deg: 5.0, spin_y_rad_s: 1e5 },
-            Node { speed_m_s: 3.0, angle_deg: 5.0, spin_y_rad_s: -1e5 },
-            Node { speed_m_s: 1.0, angle_deg: 90.0, spin_y_rad_s: 0.0 },
+            Node { speed_m_s: 1.0, angle_rad: 0.0, angle_deg: 5.0, spin_y_rad_s: 0.0 },
+            Node { speed_m_s: 2.0, angle_rad: 0.0, angle_deg: 5.0, spin_y_rad_s: 1e5 },
+            Node { speed_m_s: 3.0, angle_rad: 0.0, angle_deg: 5.0, spin_y_rad_s: -1e5 },
+            Node { speed_m_s: 1.0, angle_rad: 0.0, angle_deg: 90.0, spin_y_rad_s: 0.0 },
         ];
         let abs = [0.001, 0.010, 0.020, 0.002];
         let spread = [0.0, 0.015, 0.010, 0.0];
