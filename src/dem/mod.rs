@@ -86,8 +86,9 @@ impl std::fmt::Display for WallKind {
 pub struct DemSettings {
     /// η is read at t_off + settle [s] (default 2 µs).
     pub settle_s: f64,
-    /// dt = dt_safety · τ_min (see [`timestep`]); default 0.5 (η identical and e_n within 1e-4
-    /// of 0.25 and 0.125 at the reference points, docs/dem.md).
+    /// dt = dt_safety · τ_min (see [`timestep`]); default 0.5: the largest factor whose Hertz
+    /// contact time stays within 0.1 %, and whose η moves no more than 0.25 against 0.125 does
+    /// over the paper grid (`wallimpact-dem dt-study`, docs/dem.md).
     pub dt_safety: f64,
     /// Hard cap on simulated time, a safeguard only (reported when hit) [s]; default 100 µs.
     pub max_time_s: f64,
