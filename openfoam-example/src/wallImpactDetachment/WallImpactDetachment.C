@@ -3,11 +3,28 @@
 #include "Pstream.H"
 #include "OSspecific.H"
 
-#include <algorithm>
 #include <iomanip>
 #include <sstream>
 
 // * * * * * * * * * * * * * Private Member Functions  * * * * * * * * * * * //
+
+template<class CloudType>
+Foam::wallImpactCloud& Foam::WallImpactDetachment<CloudType>::wallCloud()
+{
+    if (!wallCloud_)
+    {
+        wallCloud_ = dynamic_cast<wallImpactCloud*>(&this->owner());
+        if (!wallCloud_)
+        {
+            FatalErrorInFunction
+                << "wallImpactDetachment needs the cloud that carries the API "
+                << "load (WallImpactCloud, solver "
+                << "icoUncoupledWallImpactParcelFoam)" << exit(FatalError);
+        }
+    }
+    return *wallCloud_;
+}
+
 
 template<class CloudType>
 void Foam::WallImpactDetachment<CloudType>::readSettings()
@@ -15,12 +32,11 @@ void Foam::WallImpactDetachment<CloudType>::readSettings()
     const dictionary& dict = this->coeffDict();
 
     modelName_ = dict.get<word>("model");
-    apiLoad_ = dict.get<scalar>("apiLoad");
     const scalar e = dict.lookupOrDefault<scalar>("e", 1.0);
     const scalar mu = dict.lookupOrDefault<scalar>("mu", 0.0);
     spinFromFriction_ = dict.lookupOrDefault<bool>("spinFromFriction", true);
     reboundName_ = dict.lookupOrDefault<word>("rebound", "constant");
-    impactLog_ = dict.lookupOrDefault<bool>("impactLog", true);
+    impactLog_ = dict.lookupOrDefault<bool>("impactLog", false);
 
     auto checkRebound = [](const dictionary& d, const word& r)
     {
@@ -34,13 +50,6 @@ void Foam::WallImpactDetachment<CloudType>::readSettings()
         }
     };
     checkRebound(dict, reboundName_);
-
-    if (!(apiLoad_ >= 0))
-    {
-        FatalIOErrorInFunction(dict)
-            << "apiLoad (API mass per carrier particle, kg) must be >= 0, got "
-            << apiLoad_ << exit(FatalIOError);
-    }
 
     const polyBoundaryMesh& bm = mesh_.boundaryMesh();
     patches_.setSize(bm.size());
@@ -174,7 +183,8 @@ void Foam::WallImpactDetachment<CloudType>::readSettings()
     }
 
     Info<< "    wallImpactDetachment: model " << modelName_
-        << ", apiLoad " << apiLoad_ << " kg/carrier, rebound " << reboundName_
+        << ", apiLoad " << dict.get<scalar>("apiLoad")
+        << " kg/carrier, rebound " << reboundName_
         << ", e " << e << ", mu " << mu
         << ", spinFromFriction " << spinFromFriction_ << nl;
     for (label k = 0; k < 2; ++k)
@@ -207,215 +217,198 @@ void Foam::WallImpactDetachment<CloudType>::readSettings()
 
 
 template<class CloudType>
-void Foam::WallImpactDetachment<CloudType>::openFiles()
+void Foam::WallImpactDetachment<CloudType>::readTotals()
 {
-    const fileName dir
-    (
-        mesh_.time().globalPath()/"postProcessing"/"wallImpactDetachment"
-    );
-    mkDir(dir);
+    const label nP = nPatches();
+    total0_.setSize(nP*nPatchEntries + nGlobalEntries);
+    total0_ = Zero;
 
-    if (impactLog_)
+    // Absent at a start from t = 0: the lists stay empty, the totals zero
+    const char* patchNames[nPatchEntries] =
+        {"released", "deposited", "impacts", "clamped", "escapedParcels",
+         "escapedCarriers", "escapedLoad"};
+    for (label e = 0; e < nPatchEntries; ++e)
     {
-        impactFile_.reset(new OFstream(dir/"impacts.dat"));
-        impactFile_().precision(17);
-        impactFile_()
-            << "# time origProc origId patch kind nParticle speed_m_s "
-            << "angle_rad spin_y_rad_s fraction deposited_fraction clamped "
-            << "load_before_kg released_kg deposited_kg remaining_used "
-            << "remaining_after rebound vx_out vy_out vz_out spin_y_out "
-            << "rank stale reflected" << nl
-            << "# remaining_used: the remaining API fraction the rank passed "
-            << "to the library; remaining_after: the master's, after this "
-            << "impact; v*_out: velocity after the impact relative to the "
-            << "wall in the impact frame (z: wall normal into the fluid), "
-            << "spin_y_out: angular velocity after about the frame's y; "
-            << "stale: remaining_used differed from the master's value "
-            << "(a carrier hit on two ranks within one step); reflected: a "
-            << "DEM rebound still moving into the wall, normal component "
-            << "mirrored" << nl;
+        scalarList v;
+        this->getModelProperty(patchNames[e], v);
+        if (v.size() && v.size() != nP)
+        {
+            FatalErrorInFunction
+                << "model property " << patchNames[e] << " has " << v.size()
+                << " patches, the mesh " << nP << exit(FatalError);
+        }
+        forAll(v, patchi)
+        {
+            total0_[patchi*nPatchEntries + e] = v[patchi];
+        }
     }
-
-    totalsFile_.reset(new OFstream(dir/"totals.dat"));
-    totalsFile_().precision(17);
-    totalsFile_()
-        << "# time nInjectedOpenFOAM nRegistered nInDomainOpenFOAM "
-        << "nInDomainModel nEscaped injected_kg released_kg deposited_kg "
-        << "onCarriersInDomain_kg onEscapedCarriers_kg residual_kg nImpacts "
-        << "nStale nCrossRank nBroadcast" << nl;
+    const char* globalNames[nGlobalEntries] =
+        {"injected", "injectedCarriers", "reflected"};
+    for (label e = 0; e < nGlobalEntries; ++e)
+    {
+        scalar v = 0;
+        this->getModelProperty(globalNames[e], v);
+        total0_[nP*nPatchEntries + e] = v;
+    }
 }
 
 
 template<class CloudType>
-void Foam::WallImpactDetachment<CloudType>::apply
-(
-    const scalar* r,
-    const label proci,
-    std::map<std::pair<label, label>, label>& stepRank,
-    std::map<std::pair<label, label>, bool>& touched
-)
+void Foam::WallImpactDetachment<CloudType>::writeTotals(const scalarList& total)
 {
-    const label type = static_cast<label>(r[0]);
-    const std::pair<label, label> key
+    const label nP = nPatches();
+    const char* patchNames[nPatchEntries] =
+        {"released", "deposited", "impacts", "clamped", "escapedParcels",
+         "escapedCarriers", "escapedLoad"};
+    for (label e = 0; e < nPatchEntries; ++e)
+    {
+        scalarList v(nP);
+        forAll(v, patchi)
+        {
+            v[patchi] = total[patchi*nPatchEntries + e];
+        }
+        this->setModelProperty(patchNames[e], v);
+    }
+    const char* globalNames[nGlobalEntries] =
+        {"injected", "injectedCarriers", "reflected"};
+    for (label e = 0; e < nGlobalEntries; ++e)
+    {
+        this->setModelProperty(globalNames[e], total[nP*nPatchEntries + e]);
+    }
+}
+
+
+template<class CloudType>
+void Foam::WallImpactDetachment<CloudType>::writeFileHeader(Ostream& os)
+{
+    PatchInteractionModel<CloudType>::writeFileHeader(os);
+
+    // Cumulative since t = 0 (kg, counts)
+    this->writeTabbed(os, "nImpacts");
+    this->writeTabbed(os, "injected_kg");
+    this->writeTabbed(os, "released_kg");
+    this->writeTabbed(os, "deposited_kg");
+    this->writeTabbed(os, "onCarriersInDomain_kg");
+    this->writeTabbed(os, "onEscapedCarriers_kg");
+    this->writeTabbed(os, "residual_kg");
+    this->writeTabbed(os, "injectedCarriers");
+    this->writeTabbed(os, "carriersInDomain");
+    this->writeTabbed(os, "parcelsInDomain");
+    this->writeTabbed(os, "escapedCarriers");
+    forAll(patches_, patchi)
+    {
+        const word& name = mesh_.boundaryMesh()[patchi].name();
+        if (patches_[patchi].configured)
+        {
+            this->writeTabbed(os, name + ":impacts");
+            this->writeTabbed(os, name + ":released_kg");
+            this->writeTabbed(os, name + ":deposited_kg");
+        }
+    }
+}
+
+
+template<class CloudType>
+void Foam::WallImpactDetachment<CloudType>::openImpactLog()
+{
+    const fileName dir(this->baseFileDir()/this->prefix_/
+        Time::timeName(this->startTime_));
+    mkDir(dir);
+    const word name
     (
-        static_cast<label>(r[1]), static_cast<label>(r[2])
+        Pstream::parRun()
+      ? "impacts.processor" + Foam::name(Pstream::myProcNo()) + ".dat"
+      : "impacts.dat"
     );
-    const label patchi = static_cast<label>(r[3]);
-
-    auto it = parcels_.find(key);
-    if (it == parcels_.end())
-    {
-        parcelState s;
-        s.load = apiLoad_*r[5];
-        injectedLoad_ += s.load;
-        ++nRegistered_;
-        it = parcels_.insert(std::make_pair(key, s)).first;
-    }
-    parcelState& ps = it->second;
-
-    if (type == rtImpact)
-    {
-        const bool sticky = patches_[patchi].sticky;
-        const scalar before = ps.load;
-        const scalar dDep = before*r[10];
-        const scalar dRel = before*r[9] - dDep;
-        ps.load = before - dRel - dDep;
-
-        // The rank's cached remaining against the master's chain: equal
-        // unless the carrier had an impact on another rank earlier in
-        // this step (the cache is re-synchronised only between steps)
-        const bool stale = (r[12] != ps.remaining);
-        ps.remaining = ps.remaining*(1.0 - r[9]);
-        touched[key] = true;
-
-        auto sr = stepRank.insert(std::make_pair(key, proci));
-        if (!sr.second && sr.first->second != proci && sr.first->second >= 0)
-        {
-            ++nCrossRank_;
-            sr.first->second = -1;      // count each carrier once per step
-        }
-
-        patchTotals& pt = totals_[patchi];
-        pt.released += dRel;
-        pt.deposited += dDep;
-        ++pt.impacts;
-        pt.clamped += static_cast<label>(r[11]);
-        pt.stale += stale;
-        nStale_ += stale;
-        nReflected_ += static_cast<label>(r[18]);
-        ++nImpacts_;
-
-        if (impactFile_.valid())
-        {
-            impactFile_()
-                << r[4] << ' ' << key.first << ' ' << key.second << ' '
-                << mesh_.boundaryMesh()[patchi].name() << ' '
-                << (sticky ? "sticky" : "elastic") << ' ' << r[5] << ' '
-                << r[6] << ' ' << r[7] << ' ' << r[8] << ' ' << r[9] << ' '
-                << r[10] << ' ' << static_cast<label>(r[11]) << ' ' << before
-                << ' ' << dRel << ' ' << dDep << ' ' << r[12] << ' '
-                << ps.remaining << ' ' << (r[13] > 0 ? "dem" : "constant")
-                << ' ' << r[14] << ' ' << r[15] << ' ' << r[16] << ' '
-                << r[17] << ' ' << proci << ' ' << label(stale) << ' '
-                << static_cast<label>(r[18]) << nl;
-        }
-    }
-    else if (type == rtEscape)
-    {
-        ps.escaped = true;
-        ++totals_[patchi].escaped;
-        totals_[patchi].escapedLoad += ps.load;
-        touched[key] = true;
-    }
+    impactFile_.reset(new OFstream(dir/name));
+    impactFile_().precision(17);
+    impactFile_()
+        << "# time origProc origId patch kind nParticle speed_m_s angle_rad "
+        << "spin_y_rad_s fraction deposited_fraction clamped "
+        << "load_before_kg_per_carrier remaining_used rebound vx_out vy_out "
+        << "vz_out spin_y_out reflected" << nl
+        << "# v*_out: velocity after the impact relative to the wall in the "
+        << "impact frame (z: wall normal into the fluid); spin_y_out: angular "
+        << "velocity after about the frame's y" << nl;
 }
 
 
 template<class CloudType>
 void Foam::WallImpactDetachment<CloudType>::writeSummary
 (
-    const label nInjectedOF,
-    const label nInDomainOF
+    const scalarList& total,
+    const scalar onCarriers,
+    const scalar nCarriers,
+    const label nParcels,
+    const scalar apiLoad0
 ) const
 {
-    scalar released = 0, deposited = 0, escapedLoad = 0, inDomain = 0;
-    label nEscaped = 0, nInDomain = 0;
-    for (const auto& kv : parcels_)
+    const label nP = nPatches();
+    auto g = [&](const globalEntry e) { return total[nP*nPatchEntries + e]; };
+    auto pe = [&](const label patchi, const patchEntry e)
     {
-        if (!kv.second.escaped)
-        {
-            inDomain += kv.second.load;
-            ++nInDomain;
-        }
-    }
+        return total[patchi*nPatchEntries + e];
+    };
+
+    scalar released = 0, deposited = 0, escapedLoad = 0, escapedCarriers = 0,
+        impacts = 0;
 
     std::ostringstream js;
     js << std::setprecision(17);
     js << "{\n  \"time\": " << mesh_.time().value()
        << ",\n  \"model\": \"" << modelName_ << "\""
        << ",\n  \"rebound\": \"" << reboundName_ << "\""
-       << ",\n  \"apiLoad_kg_per_carrier\": " << apiLoad_
+       << ",\n  \"apiLoad_kg_per_carrier\": " << apiLoad0
        << ",\n  \"nProcs\": " << Pstream::nProcs()
-       << ",\n  \"impactsByRank\": [";
-    forAll(impactsByRank_, i)
-    {
-        js << (i ? ", " : "") << impactsByRank_[i];
-    }
-    js << "]"
        << ",\n  \"patches\": {";
     bool first = true;
-    forAll(totals_, patchi)
+    forAll(patches_, patchi)
     {
-        const patchTotals& pt = totals_[patchi];
-        const polyPatch& pp = mesh_.boundaryMesh()[patchi];
-        if (!patches_[patchi].configured && pt.escaped == 0)
+        if (!patches_[patchi].configured && pe(patchi, peEscapedParcels) == 0)
         {
             continue;
         }
-        released += pt.released;
-        deposited += pt.deposited;
-        escapedLoad += pt.escapedLoad;
-        nEscaped += pt.escaped;
-        js << (first ? "" : ",") << "\n    \"" << pp.name().c_str() << "\": {"
+        released += pe(patchi, peReleased);
+        deposited += pe(patchi, peDeposited);
+        escapedLoad += pe(patchi, peEscapedLoad);
+        escapedCarriers += pe(patchi, peEscapedCarriers);
+        impacts += pe(patchi, peImpacts);
+        js << (first ? "" : ",") << "\n    \""
+           << mesh_.boundaryMesh()[patchi].name().c_str() << "\": {"
            << "\"kind\": \""
            << (patches_[patchi].configured
                ? (patches_[patchi].sticky ? "sticky" : "elastic") : "outlet")
-           << "\", \"impacts\": " << pt.impacts
-           << ", \"clamped\": " << pt.clamped
-           << ", \"staleRemaining\": " << pt.stale
-           << ", \"released_kg\": " << pt.released
-           << ", \"deposited_kg\": " << pt.deposited
-           << ", \"escapedCarriers\": " << pt.escaped
-           << ", \"onEscapedCarriers_kg\": " << pt.escapedLoad << "}";
+           << "\", \"impacts\": " << label(pe(patchi, peImpacts))
+           << ", \"clamped\": " << label(pe(patchi, peClamped))
+           << ", \"released_kg\": " << pe(patchi, peReleased)
+           << ", \"deposited_kg\": " << pe(patchi, peDeposited)
+           << ", \"escapedParcels\": " << label(pe(patchi, peEscapedParcels))
+           << ", \"escapedCarriers\": " << pe(patchi, peEscapedCarriers)
+           << ", \"onEscapedCarriers_kg\": " << pe(patchi, peEscapedLoad)
+           << "}";
         first = false;
     }
-    const scalar onCarriers = inDomain + escapedLoad;
+    const scalar injected = g(geInjected);
     js << "\n  },\n  \"total\": {"
-       << "\n    \"nInjectedOpenFOAM\": " << nInjectedOF
-       << ",\n    \"nRegistered\": " << nRegistered_
-       << ",\n    \"nInDomainOpenFOAM\": " << nInDomainOF
-       << ",\n    \"nInDomainModel\": " << nInDomain
-       << ",\n    \"escapedCarriers\": " << nEscaped
-       << ",\n    \"impacts\": " << nImpacts_
-       << ",\n    \"reflectedRebounds\": " << nReflected_
-       << ",\n    \"injected_kg\": " << injectedLoad_
+       << "\n    \"injectedCarriers\": " << g(geInjectedCarriers)
+       << ",\n    \"carriersInDomain\": " << nCarriers
+       << ",\n    \"parcelsInDomain\": " << nParcels
+       << ",\n    \"escapedCarriers\": " << escapedCarriers
+       << ",\n    \"impacts\": " << label(impacts)
+       << ",\n    \"reflectedRebounds\": " << label(g(geReflected))
+       << ",\n    \"injected_kg\": " << injected
        << ",\n    \"released_kg\": " << released
        << ",\n    \"deposited_kg\": " << deposited
-       << ",\n    \"onCarriersInDomain_kg\": " << inDomain
+       << ",\n    \"onCarriersInDomain_kg\": " << onCarriers
        << ",\n    \"onEscapedCarriers_kg\": " << escapedLoad
-       << ",\n    \"onCarriers_kg\": " << onCarriers
+       << ",\n    \"onCarriers_kg\": " << onCarriers + escapedLoad
        << ",\n    \"residual_kg\": "
-       << (injectedLoad_ - released - deposited - onCarriers)
-       << "\n  },\n  \"remainingSync\": {"
-       << "\n    \"staleImpacts\": " << nStale_
-       << ",\n    \"crossRankSameStep\": " << nCrossRank_
-       << ",\n    \"broadcastEntries\": " << nBroadcast_
-       << ",\n    \"maxBroadcastPerStep\": " << maxBroadcast_
+       << (injected - released - deposited - onCarriers - escapedLoad)
        << "\n  }\n}\n";
 
-    const fileName dir
-    (
-        mesh_.time().globalPath()/"postProcessing"/"wallImpactDetachment"
-    );
+    const fileName dir(this->baseFileDir()/this->prefix_/
+        Time::timeName(this->startTime_));
+    mkDir(dir);
     OFstream os(dir/"summary.json");
     os << js.str().c_str();
 }
@@ -433,27 +426,28 @@ Foam::WallImpactDetachment<CloudType>::WallImpactDetachment
     PatchInteractionModel<CloudType>(dict, cloud, typeName),
     mesh_(cloud.mesh()),
     modelName_(),
-    apiLoad_(0),
     spinFromFriction_(true),
     reboundName_("constant"),
-    impactLog_(true),
+    impactLog_(false),
     patches_(),
-    records_(),
-    totals_(mesh_.boundaryMesh().size()),
-    injectedLoad_(0),
-    nRegistered_(0),
-    nImpacts_(0),
-    impactsByRank_(Pstream::nProcs(), Zero),
-    nStale_(0),
-    nCrossRank_(0),
-    nReflected_(0),
-    nBroadcast_(0),
-    maxBroadcast_(0)
+    local_(nPatches()*nPatchEntries + nGlobalEntries, Zero),
+    total0_(),
+    wallCloud_(nullptr)
 {
     readSettings();
-    if (Pstream::master())
+    readTotals();
+
+    // The totals line is the model's output: on unless switched off
+    this->writeToFile_ =
+        Pstream::master()
+     && this->coeffDict().lookupOrDefault("writeToFile", true);
+    if (this->writeToFile_ && !this->filePtr_.valid())
     {
-        openFiles();
+        this->filePtr_ = this->createFile(this->fileName_);
+    }
+    if (impactLog_)
+    {
+        openImpactLog();
     }
 }
 
@@ -467,25 +461,13 @@ Foam::WallImpactDetachment<CloudType>::WallImpactDetachment
     PatchInteractionModel<CloudType>(pim),
     mesh_(pim.mesh_),
     modelName_(pim.modelName_),
-    apiLoad_(pim.apiLoad_),
     spinFromFriction_(pim.spinFromFriction_),
     reboundName_(pim.reboundName_),
     impactLog_(false),          // a copy (cloud copy) does not write
     patches_(pim.patches_),
-    records_(),
-    announced_(pim.announced_),
-    remaining_(pim.remaining_),
-    parcels_(pim.parcels_),
-    totals_(pim.totals_),
-    injectedLoad_(pim.injectedLoad_),
-    nRegistered_(pim.nRegistered_),
-    nImpacts_(pim.nImpacts_),
-    impactsByRank_(pim.impactsByRank_),
-    nStale_(pim.nStale_),
-    nCrossRank_(pim.nCrossRank_),
-    nReflected_(pim.nReflected_),
-    nBroadcast_(pim.nBroadcast_),
-    maxBroadcast_(pim.maxBroadcast_)
+    local_(pim.local_),
+    total0_(pim.total0_),
+    wallCloud_(nullptr)
 {
     for (label k = 0; k < 2; ++k)
     {
@@ -506,9 +488,6 @@ bool Foam::WallImpactDetachment<CloudType>::correct
 )
 {
     const label patchi = pp.index();
-    const Time& runTime = mesh_.time();
-    const scalar t =
-        runTime.value() - (1 - p.currentTimeFraction())*runTime.deltaTValue();
 
     if (!isA<wallPolyPatch>(pp))
     {
@@ -517,16 +496,15 @@ bool Foam::WallImpactDetachment<CloudType>::correct
             return false;       // symmetry, empty, wedge, cyclic: default
         }
 
-        // Outlet: the carrier leaves the domain with its remaining API
+        // Outlet: the carriers leave the domain with their API
+        wallCloud().removing(&p);
         keepParticle = false;
         p.active(false);
         p.U() = Zero;
-        remaining_.erase(std::make_pair(p.origProc(), p.origId()));
-        const scalar r[recordWidth] =
-            {scalar(rtEscape), scalar(p.origProc()), scalar(p.origId()),
-             scalar(patchi), t, p.nParticle(), 0, 0, 0, 0, 0, 0, 0, 0, 0, 0,
-             0, 0, 0};
-        records_.append(UList<scalar>(const_cast<scalar*>(r), recordWidth));
+        local(patchi, peEscapedParcels) += 1;
+        local(patchi, peEscapedCarriers) += p.nParticle();
+        local(patchi, peEscapedLoad) += p.nParticle()*p.apiLoad();
+        this->addToEscapedParcels(p.nParticle()*p.mass());
         return true;
     }
 
@@ -541,10 +519,10 @@ bool Foam::WallImpactDetachment<CloudType>::correct
 
     vector U = p.U() - Up;
 
-    // The carrier's remaining API fraction as this rank knows it
-    const std::pair<label, label> key(p.origProc(), p.origId());
-    auto rit = remaining_.find(key);
-    const scalar remaining = (rit == remaining_.end()) ? 1 : rit->second;
+    // The carrier's remaining fraction of its full load
+    const scalar load0 = wallCloud().apiLoad0();
+    const scalar before = p.apiLoad();
+    const scalar remaining = load0 > 0 ? min(max(before/load0, 0), 1) : 0;
 
     const label k = ps.sticky ? 1 : 0;
     wallImpact::impactResult res;
@@ -553,7 +531,16 @@ bool Foam::WallImpactDetachment<CloudType>::correct
         models_[k].get(), withRebound_[k], ps.dem,
         U, p.omega(), nw, remaining, res
     );
-    remaining_[key] = res.remainingAfter;
+
+    // Per carrier, then the parcel's nParticle carriers
+    const scalar dDep = before*res.deposited;
+    const scalar dRel = before*res.fraction - dDep;
+    p.apiLoad() = before - dRel - dDep;
+
+    local(patchi, peReleased) += p.nParticle()*dRel;
+    local(patchi, peDeposited) += p.nParticle()*dDep;
+    local(patchi, peImpacts) += 1;
+    local(patchi, peClamped) += res.clamped;
 
     bool reflected = false;
     if (ps.dem)
@@ -567,6 +554,7 @@ bool Foam::WallImpactDetachment<CloudType>::correct
             // normal component so that the carrier leaves the face
             U -= 2*UnOut*nw;
             reflected = true;
+            local(geReflected) += 1;
         }
         p.U() = U + Up;
         p.angularMomentum() = p.momentOfInertia()*res.omega;
@@ -592,20 +580,26 @@ bool Foam::WallImpactDetachment<CloudType>::correct
         }
     }
 
-    // The carrier after the impact in the impact frame, for the log
-    const WiImpact& f = res.frame;
-    const vector ex(f.x_axis[0], f.x_axis[1], f.x_axis[2]);
-    const vector ey(f.y_axis[0], f.y_axis[1], f.y_axis[2]);
-    const vector ez(f.z_axis[0], f.z_axis[1], f.z_axis[2]);
-    const vector omegaOut(p.omega());
-
-    const scalar r[recordWidth] =
-        {scalar(rtImpact), scalar(key.first), scalar(key.second),
-         scalar(patchi), t, p.nParticle(), f.speed_m_s, f.angle_rad,
-         f.spin_y_rad_s, res.fraction, res.deposited, scalar(res.clamped),
-         remaining, scalar(ps.dem), U & ex, U & ey, U & ez, omegaOut & ey,
-         scalar(reflected)};
-    records_.append(UList<scalar>(const_cast<scalar*>(r), recordWidth));
+    if (impactFile_.valid())
+    {
+        const Time& runTime = mesh_.time();
+        const scalar t =
+            runTime.value()
+          - (1 - p.currentTimeFraction())*runTime.deltaTValue();
+        const WiImpact& f = res.frame;
+        const vector ex(f.x_axis[0], f.x_axis[1], f.x_axis[2]);
+        const vector ey(f.y_axis[0], f.y_axis[1], f.y_axis[2]);
+        const vector ez(f.z_axis[0], f.z_axis[1], f.z_axis[2]);
+        impactFile_()
+            << t << ' ' << p.origProc() << ' ' << p.origId() << ' '
+            << pp.name() << ' ' << (ps.sticky ? "sticky" : "elastic") << ' '
+            << p.nParticle() << ' ' << f.speed_m_s << ' ' << f.angle_rad
+            << ' ' << f.spin_y_rad_s << ' ' << res.fraction << ' '
+            << res.deposited << ' ' << label(res.clamped) << ' ' << before
+            << ' ' << remaining << ' ' << (ps.dem ? "dem" : "constant") << ' '
+            << (U & ex) << ' ' << (U & ey) << ' ' << (U & ez) << ' '
+            << (p.omega() & ey) << ' ' << label(reflected) << nl;
+    }
 
     return true;
 }
@@ -616,167 +610,99 @@ void Foam::WallImpactDetachment<CloudType>::info(Ostream& os)
 {
     PatchInteractionModel<CloudType>::info(os);
 
-    // Announce the parcels present on this rank that it has not announced
-    // yet, so that carriers which never hit a wall are counted too
+    const label nP = nPatches();
+    {
+        scalar load = 0, carriers = 0;
+        wallCloud().takeInjected(load, carriers);
+        local(geInjected) += load;
+        local(geInjectedCarriers) += carriers;
+    }
+
+    // The API on the carriers in the domain: a sum over this rank's parcels
+    scalar onCarriers = 0, nCarriers = 0;
     for (const typename CloudType::parcelType& p : this->owner())
     {
-        const std::pair<label, label> key(p.origProc(), p.origId());
-        if (announced_.insert(std::make_pair(key, true)).second)
+        onCarriers += p.nParticle()*p.apiLoad();
+        nCarriers += p.nParticle();
+    }
+
+    // One reduction per step: the accumulators and the three sums above
+    scalarList sum(local_);
+    sum.append(onCarriers);
+    sum.append(nCarriers);
+    sum.append(scalar(this->owner().size()));
+    Pstream::listCombineGather(sum, plusEqOp<scalar>());
+    Pstream::listCombineScatter(sum);
+    const label nParcels = label(sum.last());
+    nCarriers = sum[sum.size() - 2];
+    onCarriers = sum[sum.size() - 3];
+    sum.setSize(total0_.size());
+
+    scalarList total(total0_);
+    forAll(total, i)
+    {
+        total[i] += sum[i];
+    }
+
+    auto g = [&](const globalEntry e) { return total[nP*nPatchEntries + e]; };
+    scalar released = 0, deposited = 0, escapedLoad = 0, escapedCarriers = 0,
+        impacts = 0;
+    for (label patchi = 0; patchi < nP; ++patchi)
+    {
+        const scalar* t = &total[patchi*nPatchEntries];
+        released += t[peReleased];
+        deposited += t[peDeposited];
+        escapedLoad += t[peEscapedLoad];
+        escapedCarriers += t[peEscapedCarriers];
+        impacts += t[peImpacts];
+    }
+    const scalar injected = g(geInjected);
+    const scalar residual =
+        injected - released - deposited - onCarriers - escapedLoad;
+
+    os  << "    wallImpactDetachment: impacts " << label(impacts)
+        << ", injected " << injected << " kg, released " << released
+        << " kg, deposited " << deposited << " kg, on carriers "
+        << onCarriers + escapedLoad << " kg (in domain " << onCarriers
+        << ", escaped " << escapedLoad << "), residual " << residual
+        << " kg" << nl;
+
+    // Continues the line of PatchInteractionModel::info
+    OFstream& f = this->file();
+    if (this->writeToFile_)
+    {
+        f   << tab << label(impacts) << tab << injected << tab << released
+            << tab << deposited << tab << onCarriers << tab << escapedLoad
+            << tab << residual << tab << g(geInjectedCarriers) << tab
+            << nCarriers << tab << nParcels << tab << escapedCarriers;
+        forAll(patches_, patchi)
         {
-            const scalar r[recordWidth] =
-                {scalar(rtNew), scalar(key.first), scalar(key.second), -1,
-                 mesh_.time().value(), p.nParticle(), 0, 0, 0, 0, 0, 0};
-            records_.append
+            if (patches_[patchi].configured)
+            {
+                const scalar* t = &total[patchi*nPatchEntries];
+                f   << tab << label(t[peImpacts]) << tab << t[peReleased]
+                    << tab << t[peDeposited];
+            }
+        }
+        f   << endl;
+    }
+
+    if (this->writeTime())
+    {
+        writeTotals(total);
+        total0_ = total;
+        local_ = Zero;
+        if (Pstream::master())
+        {
+            writeSummary
             (
-                UList<scalar>(const_cast<scalar*>(r), recordWidth)
+                total, onCarriers, nCarriers, nParcels,
+                wallCloud().apiLoad0()
             );
         }
-    }
-
-    List<scalarList> all(Pstream::nProcs());
-    all[Pstream::myProcNo()].transfer(records_);
-    records_.clear();
-    Pstream::gatherList(all);
-
-    const label nInDomainOF =
-        returnReduce(label(this->owner().size()), sumOp<label>());
-    label nInjectedOF = 0;
-    forAll(this->owner().injectors(), i)
-    {
-        nInjectedOF += this->owner().injectors()[i].parcelsAddedTotal();
-    }
-
-    // Master: book the step's records; the remaining fractions that changed
-    // go back to every rank as (origProc, origId, remaining) triples, with
-    // remaining -1 for a carrier that escaped (the ranks drop it)
-    scalarList updates;
-    if (Pstream::master())
-    {
-        // One chronological order, the same in serial and in parallel
-        typedef std::pair<const scalar*, label> rec;
-        std::vector<rec> recs;
-        forAll(all, proci)
-        {
-            const scalarList& l = all[proci];
-            for (label i = 0; i + recordWidth <= l.size(); i += recordWidth)
-            {
-                recs.push_back(rec(&l[i], proci));
-                impactsByRank_[proci] += (l[i] == rtImpact);
-            }
-        }
-        std::stable_sort
-        (
-            recs.begin(), recs.end(),
-            [](const rec& ra, const rec& rb)
-            {
-                const scalar* a = ra.first;
-                const scalar* b = rb.first;
-                if (a[4] != b[4]) return a[4] < b[4];
-                if (a[1] != b[1]) return a[1] < b[1];
-                if (a[2] != b[2]) return a[2] < b[2];
-                return a[0] > b[0];     // impacts/escapes before announcements
-            }
-        );
-        std::map<std::pair<label, label>, label> stepRank;
-        std::map<std::pair<label, label>, bool> touched;
-        for (const rec& r : recs)
-        {
-            apply(r.first, r.second, stepRank, touched);
-        }
-
-        updates.setSize(3*label(touched.size()));
-        label i = 0;
-        for (const auto& kv : touched)
-        {
-            const parcelState& ps = parcels_[kv.first];
-            updates[i++] = kv.first.first;
-            updates[i++] = kv.first.second;
-            updates[i++] = ps.escaped ? -1 : ps.remaining;
-        }
-        const label n = label(touched.size());
-        nBroadcast_ += n;
-        maxBroadcast_ = max(maxBroadcast_, n);
-    }
-
-    // Every rank: the master's values replace the local ones
-    Pstream::scatter(updates);
-    for (label i = 0; i + 3 <= updates.size(); i += 3)
-    {
-        const std::pair<label, label> key
-        (
-            static_cast<label>(updates[i]), static_cast<label>(updates[i + 1])
-        );
-        if (updates[i + 2] < 0)
-        {
-            remaining_.erase(key);
-        }
-        else
-        {
-            remaining_[key] = updates[i + 2];
-        }
-    }
-
-    if (!Pstream::master())
-    {
-        return;
-    }
-
-    scalar released = 0, deposited = 0, escapedLoad = 0, inDomain = 0;
-    label nEscaped = 0, nInDomain = 0;
-    forAll(totals_, patchi)
-    {
-        released += totals_[patchi].released;
-        deposited += totals_[patchi].deposited;
-        escapedLoad += totals_[patchi].escapedLoad;
-        nEscaped += totals_[patchi].escaped;
-    }
-    for (const auto& kv : parcels_)
-    {
-        if (!kv.second.escaped)
-        {
-            inDomain += kv.second.load;
-            ++nInDomain;
-        }
-    }
-    const scalar residual =
-        injectedLoad_ - released - deposited - inDomain - escapedLoad;
-
-    os  << "    wallImpactDetachment: impacts " << nImpacts_
-        << " (stale remaining " << nStale_ << ", cross-rank in one step "
-        << nCrossRank_ << ")"
-        << ", API injected " << injectedLoad_ << " kg, released "
-        << released << ", deposited " << deposited << ", on carriers "
-        << inDomain + escapedLoad << " (escaped " << escapedLoad
-        << "), residual " << residual << nl;
-
-    if (nInDomain != nInDomainOF)
-    {
-        WarningInFunction
-            << "the model tracks " << nInDomain << " carriers in the domain, "
-            << "OpenFOAM has " << nInDomainOF << " (parcels removed by "
-            << "something other than an outlet?)" << endl;
-    }
-
-    totalsFile_()
-        << mesh_.time().value() << ' ' << nInjectedOF << ' ' << nRegistered_
-        << ' ' << nInDomainOF << ' ' << nInDomain << ' ' << nEscaped << ' '
-        << injectedLoad_ << ' ' << released << ' ' << deposited << ' '
-        << inDomain << ' ' << escapedLoad << ' ' << residual << ' '
-        << nImpacts_ << ' ' << nStale_ << ' ' << nCrossRank_ << ' '
-        << nBroadcast_ << nl;
-
-    const Time& runTime = mesh_.time();
-    if
-    (
-        runTime.writeTime()
-     || runTime.value() + 0.5*runTime.deltaTValue() >= runTime.endTime().value()
-    )
-    {
         if (impactFile_.valid())
         {
             impactFile_().flush();
         }
-        totalsFile_().flush();
-        writeSummary(nInjectedOF, nInDomainOF);
     }
 }

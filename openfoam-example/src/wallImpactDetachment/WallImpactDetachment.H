@@ -28,8 +28,10 @@ Description
             e           0.9;            // rebound constant: exactly as
             mu          0.1;            //   standardWallInteraction 'rebound'
             spinFromFriction true;      // optional (default true)
-            apiLoad     1e-12;          // API mass per carrier particle [kg]
-            impactLog   true;           // optional (default true)
+            apiLoad     1e-12;          // API per carrier at injection [kg]
+            impactLog   false;          // optional (default false)
+            writeToFile true;           // optional (default true)
+            writePrecision 17;          // optional
             patches                     // every wall patch, by name or regex
             {
                 walls { wall elastic; }         // uses tables/elastic
@@ -53,32 +55,30 @@ Description
     CollidingParcel::momentOfInertia).  e, mu and spinFromFriction are not
     used on such a patch.
 
-    Remaining load: each rank keeps a cache of the remaining API fraction
-    (of the full load) per carrier, keyed by (origProc, origId), updated at
-    each of its impacts and re-synchronised from the master after each step
-    for the carriers that had impacts (only those entries are broadcast).
-    The library gets it at every impact (wi_rebound or
-    wi_detachment_fraction_remaining).  A carrier that hits walls on two
-    ranks within one step gets a stale value on the second rank: the master
-    detects and counts it ('stale' impacts, summary.json).
+    API load: each carrier's load is a parcel property (WallImpactParcel,
+    field 'apiLoad', kg per carrier), set at injection by WallImpactCloud
+    from 'apiLoad' above.  At an impact the library gets the remaining
+    fraction apiLoad/apiLoad0 of the carrier in hand; nothing about a parcel
+    is kept anywhere else, so a restart, any number of ranks and processor
+    transfers need no bookkeeping here.
 
-    Booking: of the API left on a carrier, the detached fraction goes to the
-    wall patch's 'deposited' account as far as the library says it deposits
-    (wi_detachment: WiDetachment.deposited; a sticky-wall table has it, the
-    closed form and elastic tables give 0) and to 'released' (air) for the
-    rest.  The wall kind selects the table; the closed form has one model
-    for every kind.
+    Booking: of the load on the parcel (nParticle*apiLoad), the detached
+    fraction goes to the wall patch's 'deposited' account as far as the
+    library says it deposits (a sticky-wall table has it, the closed form
+    and elastic tables give 0) and to 'released' (air) for the rest.
 
     Non-wall, non-constraint patches (outlets) remove the carrier: it escapes
     with the API still on it.
 
-    Bookkeeping: every rank records its hits of the time step; info() (called
-    collectively once per step) gathers them on the master, which applies them
-    in time order to one table of parcels keyed by (origProc, origId), so the
-    remaining load follows a carrier across ranks and impacts. The master
-    writes postProcessing/wallImpactDetachment/{impacts.dat,totals.dat,
-    summary.json}. Each rank holds its own WiModel (tables are read once per
-    rank at start-up).
+    Totals: each rank adds up its own impacts; info() (collective, once per
+    step) sums the ranks' accumulators.  The cumulative totals are kept in
+    the cloud's model properties at every write time (as
+    StandardWallInteraction keeps its counters), so a restart counts from
+    t = 0.  The master writes one line per step to
+    postProcessing/lagrangian/<cloud>/patchInteractionModel/<startTime>/
+    wallImpactDetachment.dat (a restart opens a new <startTime> folder) and,
+    at write times, summary.json beside it.  With 'impactLog true' every rank
+    also writes its impacts there (impacts.dat, impacts.processorN.dat).
 \*---------------------------------------------------------------------------*/
 
 #ifndef WallImpactDetachment_H
@@ -86,12 +86,8 @@ Description
 
 #include "PatchInteractionModel.H"
 #include "wallImpactLibrary.H"
-#include "wordRes.H"
+#include "wallImpactCloud.H"
 #include "OFstream.H"
-
-#include <map>
-#include <utility>
-#include <vector>
 
 namespace Foam
 {
@@ -113,33 +109,20 @@ public:
         scalar mu = 0;
     };
 
-    //- Master-side state of one parcel
-    struct parcelState
+    //- Accumulated quantities; per patch: released, deposited [kg],
+    //  impacts, clamped, escaped parcels, escaped carriers, API on them [kg]
+    enum patchEntry
     {
-        scalar load = 0;        // API still on the parcel [kg]
-        scalar remaining = 1;   // remaining fraction of the full load
-        bool escaped = false;
+        peReleased, peDeposited, peImpacts, peClamped, peEscapedParcels,
+        peEscapedCarriers, peEscapedLoad, nPatchEntries
     };
 
-    //- Master-side totals of one patch
-    struct patchTotals
+    //- ... and for the whole cloud: injected API [kg], injected carriers,
+    //  DEM rebounds mirrored
+    enum globalEntry
     {
-        scalar released = 0;
-        scalar deposited = 0;
-        label impacts = 0;
-        label clamped = 0;
-        label stale = 0;
-        label escaped = 0;
-        scalar escapedLoad = 0;
+        geInjected, geInjectedCarriers, geReflected, nGlobalEntries
     };
-
-    //- Width of one record in the per-step exchange buffer
-    //  0 type, 1 origProc, 2 origId, 3 patch, 4 time, 5 nParticle,
-    //  6 speed, 7 angle, 8 spin_y, 9 fraction, 10 deposited, 11 clamped,
-    //  12 remaining (rank's cache), 13 dem, 14-16 velocity after (impact
-    //  frame, relative to the wall), 17 spin_y after, 18 reflected
-    static const label recordWidth = 19;
-    enum recordType { rtNew = 0, rtImpact = 1, rtEscape = 2 };
 
 
 private:
@@ -147,7 +130,6 @@ private:
     const fvMesh& mesh_;
 
     word modelName_;
-    scalar apiLoad_;
     bool spinFromFriction_;
     word reboundName_;
     bool impactLog_;
@@ -160,51 +142,61 @@ private:
     //- Whether models_[k] answers wi_rebound
     bool withRebound_[2];
 
-    //- This rank's records of the current step
-    DynamicList<scalar> records_;
+    //- This rank's accumulators since the last write time, laid out as
+    //  nPatches*nPatchEntries then nGlobalEntries
+    scalarList local_;
 
-    //- Keys this rank has already announced as present (rtNew)
-    std::map<std::pair<label, label>, bool> announced_;
+    //- Totals of all ranks from t = 0 to the last write time (model
+    //  properties), same layout
+    scalarList total0_;
 
-    //- Every rank: remaining API fraction per carrier (absent = 1), updated
-    //  at this rank's impacts, re-synchronised from the master each step
-    std::map<std::pair<label, label>, scalar> remaining_;
+    //- The cloud as WallImpactCloud (set at the first use: during the
+    //  model's construction the cloud is not complete)
+    wallImpactCloud* wallCloud_;
 
-    //- Master only: parcels, per-patch totals, global totals
-    std::map<std::pair<label, label>, parcelState> parcels_;
-    List<patchTotals> totals_;
-    scalar injectedLoad_;
-    label nRegistered_;
-    label nImpacts_;
-    labelList impactsByRank_;   // evidence that ranks share the carriers
-    label nStale_;              // impacts computed with a stale remaining
-    label nCrossRank_;          // carrier-steps with impacts on >1 rank
-    label nReflected_;          // DEM rebounds still into the wall, mirrored
-    label nBroadcast_;          // remaining entries broadcast, in total
-    label maxBroadcast_;        // ... and the most in one step
-
+    //- Per-rank impact log
     autoPtr<OFstream> impactFile_;
-    autoPtr<OFstream> totalsFile_;
 
+
+    label nPatches() const
+    {
+        return mesh_.boundaryMesh().size();
+    }
+
+    scalar& local(const label patchi, const patchEntry e)
+    {
+        return local_[patchi*nPatchEntries + e];
+    }
+
+    scalar& local(const globalEntry e)
+    {
+        return local_[nPatches()*nPatchEntries + e];
+    }
+
+    wallImpactCloud& wallCloud();
 
     //- Read the coefficients, load the library models
     void readSettings();
 
-    //- Apply one gathered record of rank proci (master); keys of the
-    //  carriers whose remaining load changed go to 'touched'
-    void apply
+    //- Model properties <-> total0_
+    void readTotals();
+    void writeTotals(const scalarList& total);
+
+    void openImpactLog();
+
+    void writeSummary
     (
-        const scalar* r,
-        const label proci,
-        std::map<std::pair<label, label>, label>& stepRank,
-        std::map<std::pair<label, label>, bool>& touched
-    );
+        const scalarList& total,
+        const scalar onCarriers,
+        const scalar nCarriers,
+        const label nParcels,
+        const scalar apiLoad0
+    ) const;
 
-    //- Open the output files (master)
-    void openFiles();
 
-    //- Write summary.json (master)
-    void writeSummary(const label nInjectedOF, const label nInDomainOF) const;
+protected:
+
+    virtual void writeFileHeader(Ostream& os);
 
 
 public:
@@ -234,7 +226,7 @@ public:
         bool& keepParticle
     );
 
-    //- Collective, once per step: gather, book, report
+    //- Collective, once per step: sum the ranks, report, keep the totals
     virtual void info(Ostream& os);
 };
 

@@ -1,7 +1,6 @@
-// Registers wallImpactDetachment for the cloud of icoUncoupledKinematicParcelFoam.
-// Only the Type macro: the selection table itself lives in
-// liblagrangianIntermediate (makePatchInteractionModel would define a second one).
-#include "basicKinematicCollidingCloud.H"
+// Registers wallImpactDetachment for the cloud of icoUncoupledWallImpactParcelFoam
+// (the selection table is in makeBasicWallImpactParcelSubmodels.C)
+#include "basicWallImpactCloud.H"
 #include "WallImpactDetachment.H"
 
-makePatchInteractionModelType(WallImpactDetachment, basicKinematicCollidingCloud);
+makePatchInteractionModelType(WallImpactDetachment, basicWallImpactCloud);

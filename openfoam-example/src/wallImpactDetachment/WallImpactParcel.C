@@ -1,0 +1,26 @@
+#include "WallImpactParcel.H"
+
+template<class ParcelType>
+Foam::WallImpactParcel<ParcelType>::WallImpactParcel
+(
+    const WallImpactParcel<ParcelType>& p
+)
+:
+    ParcelType(p),
+    apiLoad_(p.apiLoad_)
+{}
+
+
+template<class ParcelType>
+Foam::WallImpactParcel<ParcelType>::WallImpactParcel
+(
+    const WallImpactParcel<ParcelType>& p,
+    const polyMesh& mesh
+)
+:
+    ParcelType(p, mesh),
+    apiLoad_(p.apiLoad_)
+{}
+
+
+#include "WallImpactParcelIO.C"
