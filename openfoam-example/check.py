@@ -1,19 +1,35 @@
 #!/usr/bin/env python3
-"""Runs the bend case serial and with mpirun -np 2 in three modes (closed form;
-DEM tables with the constant rebound; DEM tables with the DEM rebound,
-'Allrun -dem'), recomputes every total and every carrier's remaining load from
-the impact log, and checks conservation and serial == parallel. A fourth pair
-of runs ('dem-coarse', a 10x larger time step) makes carriers hit walls on two
-ranks within one step, to show what the remaining-load synchronisation misses.
+"""Runs the bend case with icoUncoupledWallImpactParcelFoam and checks what the
+API load on the parcels gives:
 
-Python 3 standard library only (CI has no matplotlib). Exit status 0 = pass.
+- every run: conservation at every write time (injected = released + deposited
+  + escaped + the sum of nParticle*apiLoad over the parcels written at that
+  time, read from the lagrangian fields), the injected load against the
+  carriers OpenFOAM's injectors added, the solver log's totals line, and with
+  the impact log: each carrier's load chain from impact to impact (across
+  ranks and restarts) and the per-patch totals recomputed from it;
+- closed form, table and Weibull runs; closed form serial = 2 ranks;
+- table mode with the DEM rebound and the coverage-aware table ('dem', binary
+  writes): serial = 2 ranks (simple) = 4 ranks (scotch) to 1e-6, and the same
+  at a 10x time step (carriers hit walls on two ranks within one step);
+- restart: half (to 0.01 s) + 'startFrom latestTime' to 0.03 s = the
+  uninterrupted run (injected exactly, released and deposited to 1e-6),
+  serial and continued on 2 ranks after decomposePar -latestTime; the first
+  leg's output is kept, the totals count from t = 0;
+- nParticle 2: every total is twice the nParticle 1 run's, the per-carrier
+  loads are the same.
+
+Python 3 standard library only. Exit status 0 = pass.
 usage: check.py [--no-build] [--runs DIR]
 """
 import argparse
+import glob
 import json
 import math
 import os
+import re
 import shutil
+import struct
 import subprocess
 import sys
 import time
@@ -21,215 +37,304 @@ import time
 HERE = os.path.dirname(os.path.abspath(__file__))
 REPO = os.path.dirname(HERE)
 CASE = os.path.join(HERE, "case")
-# relative round-off bounds: one run's books against themselves, and two
-# runs (different rank splits, different summation order) against each other
-TOL_SELF = 1e-12
-TOL_PAR = 1e-9
+APP = "icoUncoupledWallImpactParcelFoam"
+CLOUD = "kinematicCloud"
+PP = os.path.join("postProcessing", "lagrangian", CLOUD, "patchInteractionModel")
+# one run's books against themselves (ascii fields carry 12 digits) ...
+TOL_SELF = 1e-9
+# ... and two runs (rank splits, restart) against each other: the issue's bound
+TOL_RUNS = 1e-6
 
 failures = []
-warnings = []
-
-
-# Set by compare() while a not-strict comparison runs: a difference is reported, not failed.
-reporting_only = False
 
 
 def check(ok, what):
-    print(("  ok    " if ok else ("  diff  " if reporting_only else "  FAIL  ")) + what)
+    print(("  ok    " if ok else "  FAIL  ") + what)
     if not ok:
         failures.append(what)
 
 
-def run_case(runs, name, np, mode, deltaT=None):
-    """mode: None (the committed settings: closed form), "table" or "dem"
-    (Allrun -table / -dem); deltaT: override system/controlDict's."""
-    d = os.path.join(runs, name)
-    shutil.rmtree(d, ignore_errors=True)
-    shutil.copytree(CASE, d, symlinks=True)
-    if deltaT:
-        p = os.path.join(d, "system", "controlDict")
-        s = open(p).read()
-        assert "deltaT          5e-5;" in s, "deltaT line not found in " + p
-        open(p, "w").write(s.replace("deltaT          5e-5;", "deltaT          %s;" % deltaT))
-    env = dict(os.environ, WALLIMPACT_SKIP_BUILD="1", WALLIMPACT_EXAMPLE=HERE,
-               WALLIMPACT_ROOT=REPO)
-    cmd = [os.path.join(d, "Allrun")] + (["-np", str(np)] if np > 1 else []) + (["-" + mode] if mode else [])
+def edit(path, subs):
+    """subs: list of (regex, replacement); each must match once."""
+    s = open(path).read()
+    for pat, rep in subs:
+        s, n = re.subn(pat, rep, s, count=1, flags=re.M)
+        assert n == 1, "%s: no match for %r" % (path, pat)
+    open(path, "w").write(s)
+
+
+def control(d, **kw):
+    subs = []
+    for k, v in kw.items():
+        subs.append((r"^%s\s+.*;" % k, "%-15s %s;" % (k, v)))
+    edit(os.path.join(d, "system", "controlDict"), subs)
+
+
+def allrun(d, args):
+    env = dict(os.environ, WALLIMPACT_SKIP_BUILD="1", WALLIMPACT_EXAMPLE=HERE, WALLIMPACT_ROOT=REPO)
+    cmd = [os.path.join(d, "Allrun")] + args
     t0 = time.monotonic()
     r = subprocess.run(cmd, env=env, stdout=subprocess.PIPE, stderr=subprocess.STDOUT,
                        universal_newlines=True)
     dt = time.monotonic() - t0
     if r.returncode != 0:
         print(r.stdout)
-        raise SystemExit("FAIL: %s (%s) exited %d; logs in %s" % (name, " ".join(cmd), r.returncode, d))
-    print("%s: %s took %.1f s wall (mesh, potentialFoam, solver)"
-          % (name, " ".join(["Allrun"] + cmd[1:]), dt))
+        raise SystemExit("FAIL: %s exited %d; logs in %s" % (" ".join(["Allrun"] + args), r.returncode, d))
+    print("%s: Allrun %s took %.1f s" % (os.path.basename(d), " ".join(args), dt))
     for line in r.stdout.splitlines():
         if line.startswith(("tables:", "note:", "weibull:")):
             print("  " + line)
-    return d, dt
+    return dt
 
 
-def read_run(d):
-    pp = os.path.join(d, "postProcessing", "wallImpactDetachment")
-    summary = json.load(open(os.path.join(pp, "summary.json")))
-    rows = []
-    for line in open(os.path.join(pp, "impacts.dat")):
-        if line.startswith("#") or not line.strip():
+def new_case(runs, name, controls=None, cloud_subs=None):
+    d = os.path.join(runs, name)
+    shutil.rmtree(d, ignore_errors=True)
+    shutil.copytree(CASE, d, symlinks=True)
+    subprocess.run([os.path.join(d, "Allclean")], check=True)
+    if controls:
+        control(d, **controls)
+    if cloud_subs:
+        edit(os.path.join(d, "constant", "kinematicCloudProperties"), cloud_subs)
+    return d
+
+
+# ---------------------------------------------------------------- reading
+
+def foam_list(path):
+    """The values of an IOField<scalar> or <label> (ascii or binary, 'N(...)'
+    or 'N{v}'; labels are 32-bit in this build)."""
+    b = open(path, "rb").read()
+    head_end = b.index(b"}", b.index(b"FoamFile")) + 1
+    binary = re.search(rb"format\s+binary", b[:head_end]) is not None
+    fmt, size = ("i", 4) if re.search(rb"class\s+labelField", b[:head_end]) else ("d", 8)
+    m = re.compile(rb"(\d+)\s*([({])").search(b, head_end)
+    n, kind, p = int(m.group(1)), m.group(2), m.end()
+    if binary:
+        if kind == b"{":
+            return [struct.unpack("<" + fmt, b[p:p + size])[0]] * n
+        return list(struct.unpack("<%d%s" % (n, fmt), b[p:p + size * n]))
+    if kind == b"{":
+        return [float(b[p:b.index(b"}", p)])] * n
+    return [float(x) for x in b[p:b.index(b")", p)].split()]
+
+
+def time_dirs(d):
+    out = []
+    for e in os.listdir(d):
+        try:
+            t = float(e)
+        except ValueError:
             continue
-        f = line.split()
-        rows.append(dict(t=float(f[0]), key=(int(f[1]), int(f[2])), patch=f[3], kind=f[4],
-                         n=float(f[5]), speed=float(f[6]), angle=float(f[7]), spin=float(f[8]),
-                         frac=float(f[9]), dep=float(f[10]), clamped=int(f[11]),
-                         before=float(f[12]), rel=float(f[13]), depkg=float(f[14]),
-                         rem_used=float(f[15]), rem_after=float(f[16]), rebound=f[17],
-                         vout=(float(f[18]), float(f[19]), float(f[20])), wy_out=float(f[21]),
-                         rank=int(f[22]), stale=int(f[23]), reflected=int(f[24])))
-    return summary, rows
+        if t > 0 and os.path.isdir(os.path.join(d, e)):
+            out.append((t, e))
+    return sorted(out)
 
 
-def recompute(summary, rows):
-    """Books the logged fractions again, parcel by parcel in time order, and
-    follows each carrier's remaining fraction (the master's chain r *= 1 - f):
-    it must be what the rank passed to the library, except on the impacts the
-    master flagged stale."""
-    api = summary["apiLoad_kg_per_carrier"]
-    load = {}
-    rem = {}
-    per = {}
-    worst_before = 0.0
-    mismatch = []
-    after_ok = True
-    for r in sorted(rows, key=lambda r: (r["t"], r["key"])):
-        before = load.get(r["key"], api * r["n"])
-        worst_before = max(worst_before, abs(before - r["before"]) / (api * r["n"]))
-        chain = rem.get(r["key"], 1.0)
-        if r["rem_used"] != chain:
-            mismatch.append(r)
-        rem[r["key"]] = chain * (1.0 - r["frac"])
-        after_ok = after_ok and rem[r["key"]] == r["rem_after"]
-        dep = before * r["dep"]
-        rel = before * r["frac"] - dep
-        load[r["key"]] = before - rel - dep
-        p = per.setdefault(r["patch"], dict(released=0.0, deposited=0.0, impacts=0))
-        p["released"] += rel
-        p["deposited"] += dep
-        p["impacts"] += 1
-    return per, worst_before, mismatch, after_ok
+def on_carriers(d, tname):
+    """sum nParticle*apiLoad of the parcels written at time tname, the number of
+    carriers, and the per-carrier loads keyed by (origProcId, origId)."""
+    lag = os.path.join(d, tname, "lagrangian", CLOUD)
+    if not os.path.isdir(lag):
+        return 0.0, 0.0, {}
+    load = foam_list(os.path.join(lag, "apiLoad"))
+    npart = foam_list(os.path.join(lag, "nParticle"))
+    proc = foam_list(os.path.join(lag, "origProcId"))
+    oid = foam_list(os.path.join(lag, "origId"))
+    assert len(load) == len(npart) == len(proc) == len(oid)
+    keyed = {(int(a), int(b)): l for a, b, l in zip(proc, oid, load)}
+    return sum(n * l for n, l in zip(npart, load)), sum(npart), keyed
 
 
-def check_run(name, summary, rows):
+def read_dat(d):
+    """Rows of wallImpactDetachment.dat of every start-time folder, by time;
+    returns (rows, {startFolder: (first time, last time)})."""
+    rows, legs = {}, {}
+    for f in sorted(glob.glob(os.path.join(d, PP, "*", "wallImpactDetachment*.dat")),
+                    key=lambda p: float(os.path.basename(os.path.dirname(p)))):
+        names = None
+        ts = []
+        for line in open(f):
+            if line.startswith("# Time"):
+                names = ["Time"] + [c.strip() for c in line[1:].split("\t")[1:]]
+            elif line.strip() and not line.startswith("#"):
+                v = line.split()
+                r = dict(zip(names, [float(x) for x in v]))
+                rows[r["Time"]] = r
+                ts.append(r["Time"])
+        legs[os.path.basename(os.path.dirname(f))] = (ts[0], ts[-1]) if ts else None
+    return rows, legs
+
+
+def row_at(rows, t):
+    k = min(rows, key=lambda x: abs(x - t))
+    assert abs(k - t) < 1e-9, "no totals row at t = %g" % t
+    return rows[k]
+
+
+def summary(d):
+    folders = sorted(glob.glob(os.path.join(d, PP, "*", "summary.json")),
+                     key=lambda p: float(os.path.basename(os.path.dirname(p))))
+    return json.load(open(folders[-1]))
+
+
+LINE = re.compile(r"wallImpactDetachment: impacts (\d+), injected (\S+) kg, released (\S+) kg, "
+                  r"deposited (\S+) kg, on carriers (\S+) kg \(in domain (\S+), escaped (\S+)\), residual (\S+) kg")
+
+
+def log_line(d):
+    logs = [os.path.join(d, "log." + APP + s) for s in ("", ".continue")]
+    last = None
+    for p in logs:
+        if os.path.exists(p):
+            for line in open(p):
+                if "wallImpactDetachment: impacts" in line:
+                    last = line.strip()
+    return last
+
+
+def injector_carriers(d, nparticle):
+    """Carriers OpenFOAM's injectors added: the last 'parcels added' of each
+    injector in the last log, times nParticle."""
+    logs = [os.path.join(d, "log." + APP + s) for s in (".continue", "")]
+    for p in logs:
+        if os.path.exists(p):
+            text = open(p).read()
+            last = text[text.rindex("Cloud: " + CLOUD):]
+            added = [int(x) for x in re.findall(r"parcels added\s*=\s*(\d+)", last)]
+            return sum(added) * nparticle
+    return None
+
+
+def read_impacts(d):
+    rows = []
+    for f in glob.glob(os.path.join(d, PP, "*", "impacts*.dat")):
+        for line in open(f):
+            if line.startswith("#") or not line.strip():
+                continue
+            v = line.split()
+            rows.append(dict(t=float(v[0]), key=(int(v[1]), int(v[2])), patch=v[3], n=float(v[5]),
+                             speed=float(v[6]), angle=float(v[7]), frac=float(v[9]), dep=float(v[10]),
+                             clamped=int(v[11]), before=float(v[12]), rem=float(v[13]), rebound=v[14],
+                             vz=float(v[17]), reflected=int(v[19])))
+    return sorted(rows, key=lambda r: (r["t"], r["key"]))
+
+
+# ---------------------------------------------------------------- checks
+
+def check_run(name, d, nparticle=1, impact_log=True):
     print("%s: checks" % name)
-    tot = summary["total"]
-    api = summary["apiLoad_kg_per_carrier"]
+    s = summary(d)
+    tot = s["total"]
+    api = s["apiLoad_kg_per_carrier"]
     inj = tot["injected_kg"]
-    check(len(rows) == tot["impacts"] and len(rows) > 0,
-          "impact log has %d rows = %d impacts booked" % (len(rows), tot["impacts"]))
-    check(tot["nRegistered"] == tot["nInjectedOpenFOAM"],
-          "carriers booked %d = parcels OpenFOAM injected %d" % (tot["nRegistered"], tot["nInjectedOpenFOAM"]))
-    check(tot["nInDomainModel"] == tot["nInDomainOpenFOAM"],
-          "carriers in domain: model %d = OpenFOAM %d" % (tot["nInDomainModel"], tot["nInDomainOpenFOAM"]))
-    check(tot["nInDomainModel"] + tot["escapedCarriers"] == tot["nInjectedOpenFOAM"],
-          "in domain %d + escaped %d = injected" % (tot["nInDomainModel"], tot["escapedCarriers"]))
-    byrank = summary.get("impactsByRank", [])
-    check(sum(byrank) == tot["impacts"] and all(n > 0 for n in byrank),
-          "impacts booked on every rank: %s" % byrank)
-    hits = {}
-    for r in rows:
-        hits[r["key"]] = hits.get(r["key"], 0) + 1
-    check(max(hits.values()) > 1,
-          "carriers hit repeatedly: up to %d impacts per carrier, %d carriers hit" % (max(hits.values()), len(hits)))
-    ones = all(r["n"] == 1 for r in rows)
-    check(ones, "one carrier per parcel (nParticle 1) in the log")
-    indep = api * tot["nInjectedOpenFOAM"]
-    check(abs(inj - indep) <= TOL_SELF * indep,
-          "injected %.12g kg = apiLoad x OpenFOAM's injected count %.12g kg" % (inj, indep))
-    per, worst_before, mismatch, after_ok = recompute(summary, rows)
-    check(worst_before <= TOL_SELF, "load before each impact matches the recomputation (max rel %.1e)" % worst_before)
-    sync = summary["remainingSync"]
-    nstale = sum(r["stale"] for r in rows)
-    check(after_ok, "remaining fraction after each impact = the recomputed chain r (1 - f), exactly")
-    check(len(mismatch) == nstale == sync["staleImpacts"] and all(r["stale"] for r in mismatch),
-          "remaining passed to the library = the recomputed chain on all but %d impacts, "
-          "which are the ones flagged stale (log %d, summary %d)" % (len(mismatch), nstale, sync["staleImpacts"]))
-    if summary["nProcs"] == 1:
-        check(nstale == 0 and sync["crossRankSameStep"] == 0, "serial: no stale remaining, no cross-rank impacts")
-    else:
-        print("  info  remaining-load sync: %d impacts with a stale remaining, %d carrier-steps with impacts "
-              "on two ranks, %d entries broadcast (at most %d in one step)"
-              % (nstale, sync["crossRankSameStep"], sync["broadcastEntries"], sync["maxBroadcastPerStep"]))
-    nclamped = sum(r["clamped"] for r in rows)
-    reused = sum(1 for r in rows if r["rem_used"] < 1)
-    print("  info  %d of %d impacts clamped; %d impacts of carriers that had lost API (remaining < 1)"
-          % (nclamped, len(rows), reused))
-    # normal restitution seen: post-impact normal velocity over the incoming one
-    # (per impact, and as sum(v_n') / sum(v_n), which grazing impacts do not dominate)
-    ens = {}
-    for r in rows:
-        vn = r["speed"] * math.sin(r["angle"])
-        if vn > 0:
-            ens.setdefault((r["patch"], r["rebound"]), []).append((r["vout"][2] / vn, r["vout"][2], vn))
-    for (patch, rb), ev in sorted(ens.items()):
-        en = [e for e, _, _ in ev]
-        print("  info  patch %s (rebound %s): mean e_n %.4f (min %.4f, max %.4f; sum v_n'/sum v_n %.4f) over %d impacts"
-              % (patch, rb, sum(en) / len(en), min(en), max(en),
-                 sum(o for _, o, _ in ev) / sum(i for _, _, i in ev), len(en)))
-        if rb == "constant":
-            check(all(abs(e - 0.9) <= 1e-9 for e in en), "patch %s: e_n = e = 0.9 on every impact (rebound constant)" % patch)
-    refl = sum(r["reflected"] for r in rows)
-    check(refl == tot["reflectedRebounds"], "DEM rebounds into the wall, mirrored: %d (summary %d)" % (refl, tot["reflectedRebounds"]))
-    rel_sum = dep_sum = 0.0
-    for patch, p in sorted(per.items()):
-        s = summary["patches"][patch]
-        dr = abs(p["released"] - s["released_kg"]) / inj
-        dd = abs(p["deposited"] - s["deposited_kg"]) / inj
-        check(p["impacts"] == s["impacts"] and dr <= TOL_SELF and dd <= TOL_SELF,
-              "patch %s: %d impacts, released %.6e kg, deposited %.6e kg recomputed (rel %.1e, %.1e)"
-              % (patch, p["impacts"], p["released"], p["deposited"], dr, dd))
-        rel_sum += p["released"]
-        dep_sum += p["deposited"]
-    ondom = tot["onCarriersInDomain_kg"]
-    esc = tot["onEscapedCarriers_kg"]
-    resid = rel_sum + dep_sum + ondom + esc - inj
-    check(abs(resid) <= TOL_SELF * inj,
-          "conservation: released %.6e + deposited %.6e + on carriers in the domain %.6e + escaped %.6e "
-          "= injected %.6e kg (residual %.1e kg)" % (rel_sum, dep_sum, ondom, esc, inj, resid))
-    return dict(per=per, tot=tot, stale=nstale, cross=sync["crossRankSameStep"])
+    rows, legs = read_dat(d)
+
+    # the injected load is what the injectors added, times the coefficient
+    nof = injector_carriers(d, nparticle)
+    check(tot["injectedCarriers"] == nof and nof > 0,
+          "carriers injected %g = OpenFOAM's injectors %s (x nParticle %d)" % (tot["injectedCarriers"], nof, nparticle))
+    check(abs(inj - api * tot["injectedCarriers"]) <= 1e-12 * inj,
+          "injected %.12g kg = apiLoad x carriers injected" % inj)
+    check(tot["carriersInDomain"] + tot["escapedCarriers"] == tot["injectedCarriers"],
+          "carriers in domain %g + escaped %g = injected" % (tot["carriersInDomain"], tot["escapedCarriers"]))
+
+    # conservation at every write time, against the parcels' own fields
+    worst = 0.0
+    tds = time_dirs(d)
+    for t, tname in tds:
+        r = row_at(rows, t)
+        field, ncar, _ = on_carriers(d, tname)
+        books = r["injected_kg"] - r["released_kg"] - r["deposited_kg"] - r["onEscapedCarriers_kg"]
+        worst = max(worst, abs(books - field) / inj, abs(r["onCarriersInDomain_kg"] - field) / inj)
+        check(abs(books - field) <= TOL_SELF * inj and ncar == r["carriersInDomain"],
+              "t = %s: injected - released - deposited - escaped = %.9e kg = sum nParticle*apiLoad of the "
+              "%d parcels written (%.9e kg, %g carriers)" % (tname, books, ncar, field, r["carriersInDomain"]))
+    check(len(tds) >= 3, "%d write times checked (max rel %.1e)" % (len(tds), worst))
+    check(abs(tot["residual_kg"]) <= 1e-12 * inj, "summary residual %.1e kg" % tot["residual_kg"])
+
+    # the log's last totals line
+    line = log_line(d)
+    m = LINE.search(line or "")
+    check(m is not None, "solver log's last model line: %s" % line)
+    if m:
+        vals = [float(x) for x in m.groups()]
+        ok = int(vals[0]) == tot["impacts"] and all(
+            abs(a - b) <= 1e-10 * inj for a, b in
+            zip(vals[1:5], (inj, tot["released_kg"], tot["deposited_kg"], tot["onCarriers_kg"])))
+        check(ok, "the log line's totals = summary.json's (cumulative since t = 0)")
+
+    if impact_log:
+        imp = read_impacts(d)
+        check(len(imp) == tot["impacts"] > 0, "impact log: %d rows = %d impacts" % (len(imp), tot["impacts"]))
+        # each carrier's load chain: the load before an impact is the load after
+        # the previous one (whichever rank or run leg booked it)
+        last = {}
+        worst_chain = 0.0
+        per = {}
+        hits = {}
+        for r in imp:
+            b = r["before"]
+            prev = last.get(r["key"], api)
+            worst_chain = max(worst_chain, abs(b - prev) / api)
+            rel = b * r["frac"] - b * r["dep"]
+            last[r["key"]] = b - rel - b * r["dep"]
+            p = per.setdefault(r["patch"], [0.0, 0.0, 0])
+            p[0] += r["n"] * rel
+            p[1] += r["n"] * b * r["dep"]
+            p[2] += 1
+            hits[r["key"]] = hits.get(r["key"], 0) + 1
+        check(worst_chain <= 1e-14, "carrier load chains: load before each impact = after the previous "
+              "(%d carriers hit, up to %d times; max rel %.1e)" % (len(hits), max(hits.values()), worst_chain))
+        for patch, (rel, dep, n) in sorted(per.items()):
+            sp = s["patches"][patch]
+            check(n == sp["impacts"] and abs(rel - sp["released_kg"]) <= 1e-12 * inj
+                  and abs(dep - sp["deposited_kg"]) <= 1e-12 * inj,
+                  "patch %s: %d impacts, released %.6e kg, deposited %.6e kg recomputed from the log"
+                  % (patch, n, rel, dep))
+        ens = {}
+        for r in imp:
+            vn = r["speed"] * math.sin(r["angle"])
+            if vn > 0:
+                ens.setdefault((r["patch"], r["rebound"]), []).append(r["vz"] / vn)
+        for (patch, rb), en in sorted(ens.items()):
+            print("  info  patch %s (rebound %s): mean e_n %.4f (min %.4f, max %.4f) over %d impacts"
+                  % (patch, rb, sum(en) / len(en), min(en), max(en), len(en)))
+            if rb == "constant":
+                check(all(abs(e - 0.9) <= 1e-9 for e in en), "patch %s: e_n = e = 0.9 on every impact" % patch)
+        nclamped = sum(r["clamped"] for r in imp)
+        reused = sum(1 for r in imp if r["rem"] < 1)
+        print("  info  %d of %d impacts clamped; %d impacts of carriers that had lost API (remaining < 1)"
+              % (nclamped, len(imp), reused))
+    print("  totals: injected %.9e kg, released %.9e, deposited %.9e, on carriers %.9e, %d impacts, "
+          "%g carriers escaped" % (inj, tot["released_kg"], tot["deposited_kg"], tot["onCarriers_kg"],
+                                   tot["impacts"], tot["escapedCarriers"]))
+    return s
 
 
-def compare(a_name, a, b_name, b, strict=True):
-    """strict: every difference is a failure. Not strict (the parallel run had
-    stale remaining loads): the differences are measured and reported."""
-    global failures, reporting_only
-    print("%s vs %s:%s" % (a_name, b_name, "" if strict else
-                           " (%d stale impacts in %s: differences are reported, not failed)" % (b["stale"], b_name)))
-    if not strict:
-        kept = failures
-        failures = []
-        reporting_only = True
-    ta, tb = a["tot"], b["tot"]
+def compare(a_name, a, b_name, b, scale=1.0, tol=TOL_RUNS, exact_injected=False):
+    """b = scale * a, to tol relative to a's injected load."""
+    ta, tb = a["total"], b["total"]
     inj = ta["injected_kg"]
-    for k in ("impacts", "nInjectedOpenFOAM", "escapedCarriers", "nInDomainModel"):
-        check(ta[k] == tb[k], "%s: %d = %d" % (k, ta[k], tb[k]))
+    print("%s vs %s%s:" % (a_name, b_name, "" if scale == 1 else " (x %g)" % scale))
+    if exact_injected:
+        check(tb["injected_kg"] == ta["injected_kg"] * scale,
+              "injected: %.17g = %.17g kg exactly" % (ta["injected_kg"], tb["injected_kg"]))
     worst = 0.0
     for k in ("injected_kg", "released_kg", "deposited_kg", "onCarriers_kg"):
-        d = abs(ta[k] - tb[k]) / inj
+        d = abs(ta[k] * scale - tb[k]) / (inj * scale)
         worst = max(worst, d)
-        check(d <= TOL_PAR, "%s: %.15g = %.15g (rel %.1e)" % (k, ta[k], tb[k], d))
-    for patch in sorted(set(a["per"]) | set(b["per"])):
-        pa = a["per"].get(patch, dict(released=0, deposited=0, impacts=0))
-        pb = b["per"].get(patch, dict(released=0, deposited=0, impacts=0))
-        d = max(abs(pa["released"] - pb["released"]), abs(pa["deposited"] - pb["deposited"])) / inj
+        check(d <= tol, "%s: %.15g, %.15g (rel %.1e)" % (k, ta[k] * scale, tb[k], d))
+    for k in ("injectedCarriers", "escapedCarriers"):
+        check(ta[k] * scale == tb[k], "%s: %g = %g" % (k, ta[k] * scale, tb[k]))
+    for patch in sorted(a["patches"]):
+        pa, pb = a["patches"][patch], b["patches"][patch]
+        d = max(abs(pa["released_kg"] * scale - pb["released_kg"]),
+                abs(pa["deposited_kg"] * scale - pb["deposited_kg"])) / (inj * scale)
         worst = max(worst, d)
-        check(pa["impacts"] == pb["impacts"] and d <= TOL_PAR,
-              "patch %s: impacts %d = %d, released/deposited rel diff %.1e" % (patch, pa["impacts"], pb["impacts"], d))
-    print("  max relative difference: %.2e" % worst)
-    if not strict:
-        if failures:
-            warnings.append("%s vs %s: %d of the serial == parallel comparisons differ (max rel %.1e), "
-                            "from %d impacts with a stale remaining load"
-                            % (a_name, b_name, len(failures), worst, b["stale"]))
-        failures = kept
-        reporting_only = False
+        check(d <= tol, "patch %s: released/deposited rel diff %.1e (impacts %d, %d)"
+              % (patch, d, pa["impacts"], pb["impacts"]))
+    print("  info  impacts %d, %d; max relative difference %.2e" % (ta["impacts"], tb["impacts"], worst))
     return worst
 
 
@@ -241,32 +346,73 @@ def main():
     if not args.no_build:
         subprocess.run([os.path.join(HERE, "Allwmake")], check=True)
     os.makedirs(args.runs, exist_ok=True)
-    # (label, Allrun mode, deltaT override, serial == parallel strict)
-    modes = [("closedForm", None, None, True), ("table", "table", None, True), ("dem", "dem", None, True),
-             ("dem-coarse", "dem", "5e-4", False), ("weibull", "weibull", None, True)]
-    wall = 0.0
-    for label, mode, deltaT, strict in modes:
-        if label == "dem-coarse":
-            print("dem-coarse: deltaT 5e-4 (10x): carriers hit walls on both ranks within one step")
-        res = {}
-        for np in (1, 2):
-            name = "%s-np%d" % (label, np)
-            d, dt = run_case(args.runs, name, np, mode, deltaT)
-            wall += dt
-            summary, rows = read_run(d)
-            res[np] = check_run(name, summary, rows)
-            t = summary["total"]
-            print("  totals: injected %.6e kg, released %.6e, deposited %.6e, on carriers %.6e "
-                  "(escaped carriers %d), %d impacts"
-                  % (t["injected_kg"], t["released_kg"], t["deposited_kg"], t["onCarriers_kg"],
-                     t["escapedCarriers"], t["impacts"]))
-        if label == "dem-coarse":
-            check(res[2]["stale"] > 0, "dem-coarse-np2: the stale-remaining detector fires (%d impacts, "
-                  "%d carrier-steps on two ranks)" % (res[2]["stale"], res[2]["cross"]))
-        compare(label + "-np1", res[1], label + "-np2", res[2], strict=strict or res[2]["stale"] == 0)
-    print("all runs: %.1f s wall" % wall)
-    for w in warnings:
-        print("  WARN  " + w)
+    t_all = time.monotonic()
+    binary = dict(writeFormat="binary")
+
+    # closed form (the committed settings), table, Weibull
+    d = new_case(args.runs, "closedForm-np1")
+    allrun(d, [])
+    cf1 = check_run("closedForm-np1", d)
+    d = new_case(args.runs, "closedForm-np2")
+    allrun(d, ["-np", "2", "-method", "simple"])
+    cf2 = check_run("closedForm-np2", d)
+    compare("closedForm-np1", cf1, "closedForm-np2", cf2)
+    for mode in ("table", "weibull"):
+        d = new_case(args.runs, mode + "-np1")
+        allrun(d, ["-" + mode])
+        check_run(mode + "-np1", d)
+
+    # DEM rebound, coverage-aware table, binary writes: 1 = 2 = 4 ranks
+    dem = {}
+    for np_, method in ((1, None), (2, "simple"), (4, "scotch")):
+        name = "dem-np%d" % np_
+        d = new_case(args.runs, name, binary)
+        allrun(d, ["-dem"] + (["-np", str(np_), "-method", method] if method else []))
+        dem[np_] = check_run(name, d)
+    compare("dem-np1", dem[1], "dem-np2", dem[2])
+    compare("dem-np1", dem[1], "dem-np4", dem[4])
+
+    # the same at 10x the time step: carriers hit walls on two ranks in one step
+    coarse = {}
+    for np_ in (1, 2):
+        name = "dem-coarse-np%d" % np_
+        d = new_case(args.runs, name, dict(binary, deltaT="5e-4"))
+        allrun(d, ["-dem"] + (["-np", "2", "-method", "simple"] if np_ == 2 else []))
+        coarse[np_] = check_run(name, d)
+    compare("dem-coarse-np1", coarse[1], "dem-coarse-np2", coarse[2])
+
+    # restart: to 0.01 s, then startFrom latestTime to 0.03 s
+    for name, np_ in (("dem-restart", 1), ("dem-restart-np2", 2)):
+        d = new_case(args.runs, name, dict(binary, endTime="0.01"))
+        allrun(d, ["-dem"])
+        leg1 = summary(d)
+        _, legs1 = read_dat(d)
+        control(d, startFrom="latestTime", endTime="0.03")
+        allrun(d, ["-dem", "-continue"] + (["-np", "2", "-method", "simple"] if np_ == 2 else []))
+        r = check_run(name, d)
+        _, legs = read_dat(d)
+        print("  info  output folders (first, last time): %s" % legs)
+        check(legs.get("0") == legs1.get("0") and abs(legs1["0"][1] - 0.01) < 1e-9
+              and "0.01" in legs and legs["0.01"][0] > 0.01 and abs(legs["0.01"][1] - 0.03) < 1e-9,
+              "%s: the first leg's totals file (0/, to 0.01 s) is kept, the second leg's (0.01/) goes on to 0.03 s"
+              % name)
+        check(r["total"]["injected_kg"] > leg1["total"]["injected_kg"],
+              "%s: totals count from t = 0 (injected %.6e kg at 0.01 s, %.6e kg at 0.03 s)"
+              % (name, leg1["total"]["injected_kg"], r["total"]["injected_kg"]))
+        compare("dem-np1", dem[1], name, r, exact_injected=True)
+
+    # two carriers per parcel: every total doubles, the per-carrier load is the same
+    d = new_case(args.runs, "dem-nParticle2", binary,
+                 [(r"nParticle\s+1;\s*//.*$", "nParticle       2;")])
+    allrun(d, ["-dem"])
+    n2 = check_run("dem-nParticle2", d, nparticle=2)
+    compare("dem-np1", dem[1], "dem-nParticle2", n2, scale=2.0, tol=1e-12)
+    _, _, l1 = on_carriers(os.path.join(args.runs, "dem-np1"), "0.01")
+    _, _, l2 = on_carriers(d, "0.01")
+    check(l1.keys() == l2.keys() and all(l1[k] == l2[k] for k in l1),
+          "dem-nParticle2: the %d parcels at 0.01 s carry the same apiLoad per carrier as dem-np1's" % len(l1))
+
+    print("all runs and checks: %.1f s wall" % (time.monotonic() - t_all))
     if failures:
         print("openfoam check: FAIL (%d)" % len(failures))
         for f in failures:

@@ -3,8 +3,38 @@
 #include "Pstream.H"
 #include "OSspecific.H"
 
+#include <cstdint>
+#include <cstdio>
+#include <cstdlib>
+#include <cstring>
 #include <iomanip>
 #include <sstream>
+
+namespace
+{
+
+// The cloud's properties are written at the case's writePrecision (6 digits
+// by default), which would round the totals at every restart; their IEEE
+// bits as hex words survive any precision ('x' first: the dictionary
+// re-reads what it stores, and "3e41..." would parse as a number).
+Foam::word hexBits(const double x)
+{
+    std::uint64_t u;
+    std::memcpy(&u, &x, sizeof u);
+    char buf[24];
+    std::snprintf(buf, sizeof buf, "x%016llx", static_cast<unsigned long long>(u));
+    return Foam::word(buf);
+}
+
+double fromHexBits(const Foam::word& w)
+{
+    const std::uint64_t u = std::strtoull(w.c_str() + 1, nullptr, 16);
+    double x;
+    std::memcpy(&x, &u, sizeof x);
+    return x;
+}
+
+} // End anonymous namespace
 
 // * * * * * * * * * * * * * Private Member Functions  * * * * * * * * * * * //
 
@@ -250,6 +280,16 @@ void Foam::WallImpactDetachment<CloudType>::readTotals()
         this->getModelProperty(globalNames[e], v);
         total0_[nP*nPatchEntries + e] = v;
     }
+    // The exact copy, when there is one for this layout
+    wordList exact;
+    this->getModelProperty("exactTotals", exact);
+    if (exact.size() == total0_.size())
+    {
+        forAll(exact, i)
+        {
+            total0_[i] = fromHexBits(exact[i]);
+        }
+    }
 }
 
 
@@ -275,6 +315,12 @@ void Foam::WallImpactDetachment<CloudType>::writeTotals(const scalarList& total)
     {
         this->setModelProperty(globalNames[e], total[nP*nPatchEntries + e]);
     }
+    wordList exact(total.size());
+    forAll(total, i)
+    {
+        exact[i] = hexBits(total[i]);
+    }
+    this->setModelProperty("exactTotals", exact);
 }
 
 
@@ -295,7 +341,7 @@ void Foam::WallImpactDetachment<CloudType>::writeFileHeader(Ostream& os)
     this->writeTabbed(os, "carriersInDomain");
     this->writeTabbed(os, "parcelsInDomain");
     this->writeTabbed(os, "escapedCarriers");
-    forAll(patches_, patchi)
+    for (label patchi = 0; patchi < nPatches(); ++patchi)
     {
         const word& name = mesh_.boundaryMesh()[patchi].name();
         if (patches_[patchi].configured)
@@ -362,7 +408,7 @@ void Foam::WallImpactDetachment<CloudType>::writeSummary
        << ",\n  \"nProcs\": " << Pstream::nProcs()
        << ",\n  \"patches\": {";
     bool first = true;
-    forAll(patches_, patchi)
+    for (label patchi = 0; patchi < nP; ++patchi)
     {
         if (!patches_[patchi].configured && pe(patchi, peEscapedParcels) == 0)
         {
@@ -675,7 +721,7 @@ void Foam::WallImpactDetachment<CloudType>::info(Ostream& os)
             << tab << deposited << tab << onCarriers << tab << escapedLoad
             << tab << residual << tab << g(geInjectedCarriers) << tab
             << nCarriers << tab << nParcels << tab << escapedCarriers;
-        forAll(patches_, patchi)
+        for (label patchi = 0; patchi < nP; ++patchi)
         {
             if (patches_[patchi].configured)
             {

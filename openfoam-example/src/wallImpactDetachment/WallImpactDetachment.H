@@ -158,9 +158,11 @@ private:
     autoPtr<OFstream> impactFile_;
 
 
+    //- The patches every rank has, in the same order (processor patches
+    //  come last and differ between ranks)
     label nPatches() const
     {
-        return mesh_.boundaryMesh().size();
+        return mesh_.boundaryMesh().nNonProcessor();
     }
 
     scalar& local(const label patchi, const patchEntry e)
