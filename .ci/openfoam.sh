@@ -1,9 +1,11 @@
 #!/bin/bash
-# CI step for the OpenFOAM example (issue 5). As root on Debian 12, from a
-# fresh clone, with no network but the Debian and crates registries:
-# installs Debian's OpenFOAM v1912 and the build tools, fetches the matching
-# source tree (headers + wmake), builds libwallimpact and the adapter, runs the
-# case serial and with mpirun -np 2 and checks the totals (check.py).
+# CI step for the OpenFOAM example (issues 5, 12). As root on Debian 12, from
+# a fresh clone, with no network but the Debian and crates registries:
+# installs Debian's OpenFOAM v1912, the build tools and libscotch-dev (Debian's
+# scotchDecomp is a stub; Allwmake builds the real one), fetches the matching
+# source tree (headers + wmake), builds libwallimpact, the parcel library and
+# icoUncoupledWallImpactParcelFoam (Allwmake, timed apart), then runs the
+# cases and their checks (check.py: serial, 2 and 4 ranks, restart).
 set -euo pipefail
 repo=$(cd "$(dirname "$0")/.." && pwd)
 export DEBIAN_FRONTEND=noninteractive
@@ -13,10 +15,11 @@ need=()
 for c in icoUncoupledKinematicParcelFoam mpirun g++ make dpkg-source python3; do
     command -v "$c" >/dev/null || need+=("$c")
 done
+[ -f /usr/include/scotch/scotch.h ] || need+=(libscotch-dev)
 if [ ${#need[@]} -gt 0 ]; then
     echo "openfoam.sh: installing (missing: ${need[*]})"
     apt-get update -qq
-    apt-get install -y -qq --no-install-recommends openfoam g++ make dpkg-dev python3 >/dev/null
+    apt-get install -y -qq --no-install-recommends openfoam g++ make dpkg-dev python3 libscotch-dev >/dev/null
 fi
 echo "openfoam.sh: packages ready after $((SECONDS - start)) s"
 
@@ -24,5 +27,8 @@ echo "openfoam.sh: packages ready after $((SECONDS - start)) s"
 echo "openfoam.sh: source ready after $((SECONDS - start)) s"
 
 (cd "$repo" && cargo build --release --lib)
-python3 "$repo/openfoam-example/check.py"
+build=$SECONDS
+"$repo/openfoam-example/Allwmake"
+echo "openfoam.sh: Allwmake (parcel library, solver, scotchDecomp) took $((SECONDS - build)) s"
+# the cases and checks run again in cargo test (tests/openfoam_case.rs)
 echo "openfoam.sh: done in $((SECONDS - start)) s"

@@ -1,8 +1,10 @@
-//! The OpenFOAM example, end to end: builds the adapter against Debian's OpenFOAM v1912,
-//! runs the bend case serial and with `mpirun -np 2` (closed form, DEM tables with the
-//! constant rebound, DEM tables with the DEM rebound `wi_rebound`, and a coarse-step DEM pair
-//! that exercises the cross-rank remaining-load detection), and checks the totals, the
-//! remaining loads and conservation (`openfoam-example/check.py`). Without OpenFOAM it prints SKIP and passes, unless
+//! The OpenFOAM example, end to end: builds (when not yet built) the parcel library and
+//! `icoUncoupledWallImpactParcelFoam` against Debian's OpenFOAM v1912, runs the bend case
+//! (closed form, table, Weibull; DEM tables with the DEM rebound and the coverage-aware table
+//! serial, on 2 and on 4 ranks, also at a 10x time step; a restart, serial and continued on 2
+//! ranks; parcels of 2 carriers) and checks conservation at every write time against the
+//! parcels' `apiLoad` fields, serial = parallel = restarted to 1e-6 and the load chains
+//! (`openfoam-example/check.py`). Without OpenFOAM it prints SKIP and passes, unless
 //! `WALLIMPACT_REQUIRE_OPENFOAM=1` (CI), where a missing OpenFOAM is a failure.
 
 use std::path::{Path, PathBuf};
@@ -48,10 +50,15 @@ fn openfoam_bend_case_serial_and_parallel() {
         return;
     }
 
+    let t0 = std::time::Instant::now();
     let status = Command::new("python3")
         .arg(root.join("openfoam-example/check.py"))
         .env("FOAM_SOURCE", &source)
         .status()
         .expect("could not start python3");
+    {
+        use std::io::Write;
+        let _ = writeln!(std::io::stderr(), "openfoam check.py: {:.1} s", t0.elapsed().as_secs_f64());
+    }
     assert!(status.success(), "openfoam-example/check.py failed (logs in openfoam-example/build/runs/*/log.*)");
 }
