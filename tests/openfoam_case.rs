@@ -50,12 +50,18 @@ fn openfoam_bend_case_serial_and_parallel() {
         return;
     }
 
+    // The libwallimpact.so that cargo built for this test (target/release, beside deps/):
+    // Allwmake then links it and leaves cargo alone (a nested `cargo build --lib` relinks
+    // the cdylib, ~30 s, when its features differ from the test build's)
+    let mut cmd = Command::new("python3");
+    cmd.arg(root.join("openfoam-example/check.py")).env("FOAM_SOURCE", &source);
+    if let Some(libdir) = std::env::current_exe().ok().and_then(|e| e.parent()?.parent().map(PathBuf::from)) {
+        if libdir.join("libwallimpact.so").is_file() {
+            cmd.env("WALLIMPACT_LIBDIR", &libdir).env("WALLIMPACT_INCLUDE", root.join("include"));
+        }
+    }
     let t0 = std::time::Instant::now();
-    let status = Command::new("python3")
-        .arg(root.join("openfoam-example/check.py"))
-        .env("FOAM_SOURCE", &source)
-        .status()
-        .expect("could not start python3");
+    let status = cmd.status().expect("could not start python3");
     {
         use std::io::Write;
         let _ = writeln!(std::io::stderr(), "openfoam check.py: {:.1} s", t0.elapsed().as_secs_f64());
