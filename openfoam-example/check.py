@@ -278,7 +278,7 @@ def check_run(name, d, nparticle=1, impact_log=True):
             prev = last.get(r["key"], api)
             worst_chain = max(worst_chain, abs(b - prev) / api)
             rel = b * r["frac"] - b * r["dep"]
-            last[r["key"]] = b - rel - b * r["dep"]
+            last[r["key"]] = b * (1 - r["frac"])
             p = per.setdefault(r["patch"], [0.0, 0.0, 0])
             p[0] += r["n"] * rel
             p[1] += r["n"] * b * r["dep"]

@@ -578,10 +578,12 @@ bool Foam::WallImpactDetachment<CloudType>::correct
         U, p.omega(), nw, remaining, res
     );
 
-    // Per carrier, then the parcel's nParticle carriers
+    // Per carrier, then the parcel's nParticle carriers. The load left is
+    // before*(1 - f), not before - released - deposited, which can round to
+    // -1e-27 kg when everything detaches (f = 1)
     const scalar dDep = before*res.deposited;
     const scalar dRel = before*res.fraction - dDep;
-    p.apiLoad() = before - dRel - dDep;
+    p.apiLoad() = before*(1 - res.fraction);
 
     local(patchi, peReleased) += p.nParticle()*dRel;
     local(patchi, peDeposited) += p.nParticle()*dDep;
