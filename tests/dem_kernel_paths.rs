@@ -10,6 +10,8 @@ fn comparable(o: &Outcome) -> serde_json::Value {
     let m = v.as_object_mut().unwrap();
     m.remove("wall_time_s");
     m.remove("timers");
+    // The work counter of kernel lanes depends on the lane width; every other counter may not.
+    m["counters"].as_object_mut().unwrap().remove("carrier_api_evaluated");
     v
 }
 

@@ -3,7 +3,7 @@
 //! resistance), the same for every contact kind — carrier–API, API–API and sphere–wall (a wall
 //! is a sphere of infinite radius and mass at rest).
 //!
-//! Written once over [`Lane`]: the carrier–API batch runs it on four contacts at a time, the
+//! Written once over [`Lane`]: the carrier–API batch runs it on 16, 8 or 4 contacts at a time, the
 //! API–API and wall contacts on one (`f64`); a contact gets the same bits either way.
 
 use crate::params::{Damping, Material};
@@ -13,6 +13,7 @@ use crate::physics::mixing;
 use crate::physics::normal::NormalLaw;
 use crate::physics::rolling::rolling_torque;
 use crate::physics::tangential::TangentialLaw;
+use std::ops::{Add, Neg, Sub};
 
 /// The laws of one contact kind (sphere–sphere or sphere–wall), chosen by the scene.
 #[derive(Debug, Clone, Copy)]

@@ -161,6 +161,7 @@ fn shift2(b: &Bodies, r: &Xyz, i: usize, c: (f64, f64, f64)) -> f64 {
 
 /// Largest squared displacement of an API relative to the carrier since the list was built,
 /// eight APIs at a time (a max is exact in any order).
+#[allow(clippy::needless_range_loop)] // lanes by index: the form that vectorises
 #[inline(always)]
 fn largest_shift2(b: &Bodies, r: &Xyz) -> f64 {
     const W: usize = 8;

@@ -7,6 +7,9 @@
 //! nalgebra's operation order (dot = x·x′ + y·y′ + z·z′ left to right, its cross product) so
 //! that the engine reproduces the results of the nalgebra-based one before it.
 
+// Lane loops index several arrays by lane on purpose: that is the form the compiler vectorises.
+#![allow(clippy::needless_range_loop)]
+
 use std::ops::{Add, Div, Mul, Neg, Sub};
 
 /// A number type the pair kernel runs on: one contact (`f64`, mask `bool`) or several.
@@ -243,18 +246,6 @@ impl<L: Lane> W3<L> {
     pub fn splat(v: [f64; 3]) -> Self {
         W3 { x: L::splat(v[0]), y: L::splat(v[1]), z: L::splat(v[2]) }
     }
-    #[inline(always)]
-    pub fn add(self, o: Self) -> Self {
-        W3 { x: self.x + o.x, y: self.y + o.y, z: self.z + o.z }
-    }
-    #[inline(always)]
-    pub fn sub(self, o: Self) -> Self {
-        W3 { x: self.x - o.x, y: self.y - o.y, z: self.z - o.z }
-    }
-    #[inline(always)]
-    pub fn neg(self) -> Self {
-        W3 { x: -self.x, y: -self.y, z: -self.z }
-    }
     /// Every component times `s` (nalgebra's `v * s`).
     #[inline(always)]
     pub fn scale(self, s: L) -> Self {
@@ -280,6 +271,30 @@ impl<L: Lane> W3<L> {
     #[inline(always)]
     pub fn select(m: L::Mask, a: Self, b: Self) -> Self {
         W3 { x: L::select(m, a.x, b.x), y: L::select(m, a.y, b.y), z: L::select(m, a.z, b.z) }
+    }
+}
+
+impl<L: Lane> Add for W3<L> {
+    type Output = Self;
+    #[inline(always)]
+    fn add(self, o: Self) -> Self {
+        W3 { x: self.x + o.x, y: self.y + o.y, z: self.z + o.z }
+    }
+}
+
+impl<L: Lane> Sub for W3<L> {
+    type Output = Self;
+    #[inline(always)]
+    fn sub(self, o: Self) -> Self {
+        W3 { x: self.x - o.x, y: self.y - o.y, z: self.z - o.z }
+    }
+}
+
+impl<L: Lane> Neg for W3<L> {
+    type Output = Self;
+    #[inline(always)]
+    fn neg(self) -> Self {
+        W3 { x: -self.x, y: -self.y, z: -self.z }
     }
 }
 

@@ -6,6 +6,7 @@
 //! preserved, as LAMMPS does) and truncated to the Coulomb limit while sliding.
 
 use nalgebra::Vector3;
+use std::ops::{Add, Neg, Sub};
 
 type V3 = Vector3<f64>;
 

@@ -8,6 +8,7 @@
 //! the same bits.
 
 use nalgebra::Vector3;
+use std::ops::{Add, Sub};
 
 use super::super::bodies::{Bodies, Xyz, PAD};
 use super::super::contact::{pair_force, pair_force_one, KernelOpts, PairIn, PairLaw};
@@ -125,6 +126,19 @@ pub struct CarrierApiSum {
     pub max_overlap: f64,
 }
 
+impl CarrierApiSum {
+    fn empty() -> Self {
+        CarrierApiSum {
+            f_carrier: V3::zeros(),
+            t_carrier: V3::zeros(),
+            interactions: 0,
+            live: 0,
+            evaluated: 0,
+            max_overlap: 0.0,
+        }
+    }
+}
+
 /// Inputs of the batch that are not per-API state.
 #[derive(Clone, Copy)]
 pub struct Batch<'a> {
@@ -162,7 +176,10 @@ fn run(path: KernelPath, b: &mut Bodies, st: &mut CarrierApiState, job: Batch) -
 fn gathered(path: KernelPath, b: &mut Bodies, st: &mut CarrierApiState, job: Batch) -> CarrierApiSum {
     let n = b.n;
     let mut g = st.gathered.take().unwrap_or_else(|| {
-        Box::new((Bodies::scratch(n), Contacts { hist: Xyz::zeros(n + PAD), gap: vec![0.0; n + PAD], ext: Xyz::zeros(n + PAD) }))
+        Box::new((
+            Bodies::scratch(n),
+            Contacts { hist: Xyz::zeros(n + PAD), gap: vec![0.0; n + PAD], ext: Xyz::zeros(n + PAD) },
+        ))
     });
     let active = st.active.as_deref().unwrap_or(&[]);
     let (gb, gc) = &mut *g;
@@ -276,8 +293,7 @@ fn lanes<const N: usize>(b: &mut Bodies, st: &mut CarrierApiState, job: Batch) -
     let (pc, vcw, wcw) = (W3::<Fv<N>>::splat(xc.into()), W3::splat(vc.into()), W3::splat(wc.into()));
     let splat = Fv::<N>::splat;
     let (rc, r_sum, inf, zero) = (splat(b.radius[0]), splat(law.r_sum_m), splat(f64::INFINITY), splat(0.0));
-    let mut sum =
-        CarrierApiSum { f_carrier: V3::zeros(), t_carrier: V3::zeros(), interactions: 0, live: 0, evaluated: 0, max_overlap: 0.0 };
+    let mut sum = CarrierApiSum::empty();
     let mut max_overlap = 0.0_f64;
     let mut i = 1;
     while i < b.n {
@@ -346,8 +362,7 @@ pub fn scalar(b: &mut Bodies, st: &mut CarrierApiState, job: Batch) -> CarrierAp
     let law = job.law;
     let reach2 = law.reach_m() * law.reach_m();
     let (xc, vc, wc, rc) = (b.pos.get(0), b.vel.get(0), b.omega.get(0), b.radius[0]);
-    let mut sum =
-        CarrierApiSum { f_carrier: V3::zeros(), t_carrier: V3::zeros(), interactions: 0, live: 0, evaluated: 0, max_overlap: 0.0 };
+    let mut sum = CarrierApiSum::empty();
     for i in 1..b.n {
         let base = job.ext.map_or(V3::zeros(), |e| V3::zeros() + e.get(i));
         let d = b.pos.get(i) - xc;
