@@ -1,5 +1,5 @@
 //! Cost of one whole DEM impact (scene build + time stepping + outcome), table1, 883 spheres,
-//! 45°, no spin (DESIGN §7 "one DEM impact, table1, 883 spheres"; docs/dem-performance.md).
+//! 45°, no spin (docs/design.md §7 "one DEM impact, table1, 883 spheres"; docs/dem-performance.md).
 //! Run: `cargo bench --bench dem_impact`. Side by side with LIGGGHTS: scripts/liggghts-compare.sh.
 //!
 //! Groups: whole impacts with the run's default readings (to t_off + 5 µs) and as a table's

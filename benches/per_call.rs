@@ -1,4 +1,4 @@
-//! Per-call cost of the detachment models (DESIGN §7 targets: closed form ≤ 10 ns per call,
+//! Per-call cost of the detachment models (docs/design.md §7 targets: closed form ≤ 10 ns per call,
 //! table ≤ 15 ns, batch ≤ 5 ns per impact). Run: `cargo bench --bench per_call`.
 //! The inputs cycle through 1024 pre-generated impacts so that nothing is constant-folded.
 

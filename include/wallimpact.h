@@ -1,7 +1,7 @@
 /*
  * wallimpact: fraction of drug (API) particles detached from a carrier at a wall impact.
  *
- * Units are SI everywhere (m, s, kg, rad). Frame (DESIGN section 2): the wall is z = 0, its
+ * Units are SI everywhere (m, s, kg, rad). Frame (docs/design.md section 2): the wall is z = 0, its
  * normal +z points into the fluid, the carrier arrives with v = V (cos angle, 0, -sin angle).
  *
  * Per collision:  wi_impact_frame(velocity, omega, -nw, &imp);
@@ -144,7 +144,7 @@ typedef struct WiRebound {
 } WiRebound;
 
 /**
- * A wall impact in the frame of the wall (DESIGN section 2): the wall is z = 0, its normal +z
+ * A wall impact in the frame of the wall (docs/design.md section 2): the wall is z = 0, its normal +z
  * points into the fluid, the carrier arrives with v = speed (cos angle, 0, -sin angle).
  */
 typedef struct WiImpact {
@@ -315,7 +315,7 @@ int32_t wi_detachment_fraction_batch(const struct WiModel *model, size_t n, cons
  * Impact frame from a tracker's vectors: velocity [m/s], angular velocity [rad/s] and the
  * wall normal (any non-zero length, pointing FROM the wall INTO the fluid, i.e. minus
  * OpenFOAM's outward patch normal). Writes speed, angle and the three spin components of
- * DESIGN section 2 to *out. A particle moving away from or parallel to the wall gets angle 0 and
+ * docs/design.md section 2 to *out. A particle moving away from or parallel to the wall gets angle 0 and
  * WI_OK (no normal impact: every model answers 0). For a head-on impact the impact plane is
  * chosen so that the wall-parallel spin is all spin_y (>= 0).
  * Errors: NULL pointer, non-finite component, zero normal, |velocity component| > 1e6 m/s.

@@ -1,5 +1,5 @@
 #!/usr/bin/env python3
-"""Measure each "skip what a scene doesn't need" of the DEM engine (DESIGN §3, issue 6 part 2):
+"""Measure each "skip what a scene doesn't need" of the DEM engine (docs/design.md §3.5, issue 6 part 2):
 run wallimpact-dem on a few cases with each skip switched off by its developer flag
 (environment variable WALLIMPACT_DEM_DEV, see DevFlags in src/dem/mod.rs), interleaved over
 repetitions, check that the outcome is the same as the default's and print a markdown table of

@@ -1,4 +1,4 @@
-//! Tracker vectors → the impact frame of DESIGN §2.
+//! Tracker vectors → the impact frame of docs/design.md §2.
 //!
 //! The wall is z = 0 with its normal +z into the fluid; the carrier arrives with
 //! v = V (cos θ, 0, −sin θ); y = z × x. Spins: `w_y` about +y, `w_par` about v̂,
@@ -9,7 +9,7 @@
 
 use crate::model::{MAX_SPEED_M_S, MAX_SPIN_RAD_S};
 
-/// A wall impact in the DESIGN §2 frame.
+/// A wall impact in the docs/design.md §2 frame.
 #[derive(Debug, Clone, Copy, PartialEq, Default)]
 pub struct ImpactFrame {
     /// |v| [m/s].
@@ -167,7 +167,7 @@ pub fn impact_frame(
     // θ from the wall plane; atan2 is exact at both ends and never divides.
     let angle = if vn < 0.0 { (-vn).atan2(vt_len) } else { 0.0 };
     let (s, c) = angle.sin_cos();
-    // v̂ = cos θ x̂ − sin θ n̂;  y × v̂ = −sin θ x̂ − cos θ n̂ (DESIGN §2 frame).
+    // v̂ = cos θ x̂ − sin θ n̂;  y × v̂ = −sin θ x̂ − cos θ n̂ (docs/design.md §2 frame).
     let v_hat = sub(&scale(&x, c), &scale(&n, s));
     let per = sub(&scale(&x, -s), &scale(&n, c));
     Ok(ImpactFrame {
@@ -231,7 +231,7 @@ mod tests {
 
     #[test]
     fn positive_w_y_moves_contact_point_backwards() {
-        // DESIGN §2: with w_y > 0 the contact point (−R n̂) moves along −x̂.
+        // docs/design.md §2: with w_y > 0 the contact point (−R n̂) moves along −x̂.
         let v = [0.0, 3.0, -1.0]; // tangential motion along +y_world
         let n = [0.0, 0.0, 1.0];
         let w = [-7.0, 0.0, 0.0]; // world spin

@@ -1,4 +1,4 @@
-//! Parameter sets: every physical input of the carrier–API–wall system (DESIGN §3).
+//! Parameter sets: every physical input of the carrier–API–wall system (docs/design.md §3.1).
 //!
 //! One type describes a closed-form model, a DEM scene and the provenance of a table, so that
 //! a table always carries the exact physics it was made with. Two presets exist:

@@ -1,4 +1,4 @@
-//! The closed form's limits and properties (DESIGN §4), through the Rust API.
+//! The closed form's limits and properties (docs/design.md §4), through the Rust API.
 
 use proptest::prelude::*;
 use std::f64::consts::FRAC_PI_2;

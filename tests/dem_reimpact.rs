@@ -161,7 +161,7 @@ fn max_body_shift(a: &Agglomerate, b: &Agglomerate) -> f64 {
 #[test]
 fn soft_impact_keeps_every_api_and_reimpacts_like_a_fresh_lattice() {
     // 0.1 m/s head-on: the carrier's peak deceleration is far below F_c / m_API ≈ 3e6 m/s² (it
-    // stays below it even at 1 m/s, DESIGN §3), so no API is pulled off. (At 0.2 m/s one API of
+    // stays below it even at 1 m/s, docs/design.md §3.9), so no API is pulled off. (At 0.2 m/s one API of
     // 882 already leaves for seeds 1 and 2, so 0.1 m/s is the soft case.)
     let soft = cfg(0.1, 90.0);
     let fresh = Agglomerate::fresh(&soft).unwrap();
@@ -206,7 +206,7 @@ fn soft_impact_keeps_every_api_and_reimpacts_like_a_fresh_lattice() {
     assert!(r.max_reseat_shift_m < 0.05 * hard.params.api.radius_m());
 
     // With a tumble the re-impact is the intact lattice in another random orientation: η within
-    // the orientation spread of fresh lattices (DESIGN §3: ≤ 0.03 over orientations; the shipped
+    // the orientation spread of fresh lattices (docs/design.md §3.9: ≤ 0.03 over orientations; the shipped
     // table1-elastic table's largest two-seed spread is 0.047).
     let fresh_mean = (e1 + eta_fresh(1) + eta_fresh(2)) / 3.0;
     for seed in [11u64, 12] {

@@ -1,4 +1,4 @@
-//! Physics validation of the DEM engine (DESIGN §3, issue 3): analytic Hertz impact, energy
+//! Physics validation of the DEM engine (docs/design.md §3, issue 3): analytic Hertz impact, energy
 //! conservation, equilibrium at rest, pull-off at F_c, co-rotation at size ratio 20, time-step
 //! convergence, determinism, robustness. Each test checks physics, not a stored snapshot.
 
@@ -330,7 +330,7 @@ fn no_tunnelling_at_20_m_s_head_on() {
     let o = simulate(&c).unwrap();
     let m = o.max_overlaps;
     assert!(m.api_wall < 1.0 && m.carrier_api < 1.0 && m.api_api < 1.0 && m.carrier_wall < 0.1, "{m:?}");
-    // APIs squeezed between carrier and wall do reach large overlaps (DESIGN: ≈ 0.9 R_API).
+    // APIs squeezed between carrier and wall do reach large overlaps (docs/design.md §3.9: ≈ 0.9 R_API).
     assert!(o.max_overlap_over_radius > 0.5, "{m:?}");
     let en = o.restitution_normal.unwrap();
     assert!(en > 0.0 && en <= 1.01, "the carrier rebounds: e_n = {en}");

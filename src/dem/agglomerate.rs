@@ -56,7 +56,7 @@ pub struct Agglomerate {
     pub apis_m: Vec<[f64; 3]>,
     /// Index of each API in the full Fibonacci lattice of the first impact (increasing).
     pub lattice_index: Vec<u32>,
-    /// Body frame → lab frame (DESIGN §2 frame of the impact it came from), unit quaternion
+    /// Body frame → lab frame (docs/design.md §2 frame of the impact it came from), unit quaternion
     /// [w, i, j, k], at the moment it was taken; the next impact starts in this orientation
     /// unless [`Agglomerate::tumble`] turns it first.
     pub orientation: [f64; 4],

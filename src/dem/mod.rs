@@ -1,5 +1,5 @@
 //! DEM engine: one carrier–API agglomerate hitting the wall z = 0, sphere by sphere
-//! (DESIGN §3, the paper's Section 2).
+//! (docs/design.md §3, the paper's Section 2).
 //!
 //! - [`scene`]: the agglomerate at the Eq. 12 overlap on a seeded Fibonacci lattice, thinned to
 //!   a coverage;
@@ -45,7 +45,7 @@ pub use outcome::{Outcome, Reading};
 pub use timers::StageTimers;
 pub use timestep::StepRule;
 
-/// What the wall does (DESIGN §3 "Sticky wall").
+/// What the wall does (docs/design.md §3.7).
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
 #[serde(rename_all = "kebab-case")]
 pub enum WallKind {
@@ -108,7 +108,7 @@ pub struct DemSettings {
     pub dev: DevFlags,
 }
 
-/// Developer switches, each turning one "skip what a scene doesn't need" off (DESIGN §3). They
+/// Developer switches, each turning one "skip what a scene doesn't need" off (docs/design.md §3.5). They
 /// change the cost, never the physics: a run with any of them gives the same outcome (η, e_n,
 /// counters aside) as the default, only slower. Settable here or, for the `wallimpact-dem`
 /// binary, through the environment variable `WALLIMPACT_DEM_DEV` (comma-separated flag names,
@@ -215,7 +215,7 @@ impl Default for DemSettings {
     }
 }
 
-/// One impact: the physics, the impact in the DESIGN §2 frame, the wall and the scene.
+/// One impact: the physics, the impact in the docs/design.md §2 frame, the wall and the scene.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct ImpactConfig {
     pub params: ParamSet,

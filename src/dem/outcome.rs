@@ -1,4 +1,4 @@
-//! The outcome of one impact and the detachment test (DESIGN §3 "Outcome of one impact").
+//! The outcome of one impact and the detachment test (docs/design.md §3.6).
 
 use serde::{Deserialize, Serialize};
 
@@ -45,7 +45,7 @@ pub struct Outcome {
     pub wall: WallKind,
     /// First contact of any sphere with the wall [s] (None: the agglomerate never touched it).
     pub first_contact_s: Option<f64>,
-    /// End of the impact (DESIGN §3) [s]; None when the hard cap came first.
+    /// End of the impact (docs/design.md §3.6) [s]; None when the hard cap came first.
     pub t_off_s: Option<f64>,
     /// When the main reading was taken [s].
     pub read_at_s: f64,
@@ -111,7 +111,7 @@ pub(crate) fn classify(e: &Engine) -> (u32, u32, u32, u32) {
     (det, north, south, dep)
 }
 
-/// (detached, deposited) of API i at the current state (the DESIGN §3 test).
+/// (detached, deposited) of API i at the current state (the test of docs/design.md §3.6).
 #[inline]
 pub(crate) fn api_status(e: &Engine, i: usize) -> (bool, bool) {
     let (xc, vc) = (e.position(0), e.velocity(0));

@@ -1,5 +1,5 @@
 //! Scene builder: a carrier with N APIs on a seeded, randomly rotated Fibonacci lattice at the
-//! Eq. 12 equilibrium overlap, moving rigidly with the impact velocity and spin (DESIGN §2),
+//! Eq. 12 equilibrium overlap, moving rigidly with the impact velocity and spin (docs/design.md §2),
 //! its lowest sphere a stated gap above the wall z = 0.
 //!
 //! With `coverage` < 1 the full lattice is built and then thinned to round(coverage · N) APIs
@@ -21,7 +21,7 @@ pub struct Scene {
     pub pos: Vec<V3>,
     pub vel: Vec<V3>,
     pub omega: Vec<V3>,
-    /// Initial position relative to the carrier below its centre (DESIGN §2 "southern").
+    /// Initial position relative to the carrier below its centre (docs/design.md §2 "southern").
     pub south: Vec<bool>,
     /// Impact velocity and spin vector of the whole agglomerate.
     pub v0: V3,
@@ -140,7 +140,7 @@ pub fn impact_direction(angle_rad: f64) -> V3 {
     V3::new(angle_rad.cos(), 0.0, -angle_rad.sin())
 }
 
-/// Spin vector from its components about +y, v̂ and y × v̂ (DESIGN §2).
+/// Spin vector from its components about +y, v̂ and y × v̂ (docs/design.md §2).
 pub fn spin_vector(angle_rad: f64, w_y: f64, w_par: f64, w_per: f64) -> V3 {
     let vh = impact_direction(angle_rad);
     let y = V3::y();

@@ -73,7 +73,7 @@ impl WiModel {
     }
 }
 
-/// A wall impact in the frame of the wall (DESIGN section 2): the wall is z = 0, its normal +z
+/// A wall impact in the frame of the wall (docs/design.md section 2): the wall is z = 0, its normal +z
 /// points into the fluid, the carrier arrives with v = speed (cos angle, 0, -sin angle).
 #[repr(C)]
 #[derive(Debug, Clone, Copy, Default)]
@@ -570,7 +570,7 @@ fn batch<M: DetachmentModel>(model: &M, speed: &[f64], angle: &[f64], spin: Opti
 /// Impact frame from a tracker's vectors: velocity [m/s], angular velocity [rad/s] and the
 /// wall normal (any non-zero length, pointing FROM the wall INTO the fluid, i.e. minus
 /// OpenFOAM's outward patch normal). Writes speed, angle and the three spin components of
-/// DESIGN section 2 to *out. A particle moving away from or parallel to the wall gets angle 0 and
+/// docs/design.md section 2 to *out. A particle moving away from or parallel to the wall gets angle 0 and
 /// WI_OK (no normal impact: every model answers 0). For a head-on impact the impact plane is
 /// chosen so that the wall-parallel spin is all spin_y (>= 0).
 /// Errors: NULL pointer, non-finite component, zero normal, |velocity component| > 1e6 m/s.

@@ -1,4 +1,4 @@
-//! The C ABI: a thin shell over [`crate::model`] and [`crate::frame`] (DESIGN §6), in the
+//! The C ABI: a thin shell over [`crate::model`] and [`crate::frame`] (docs/design.md §6), in the
 //! style of rustls-ffi: one panic boundary ([`panic`]), one status enum with messages
 //! ([`error`]), pointer helpers ([`ptr`]), the exported calls ([`calls`]).
 //! The header `include/wallimpact.h` is generated from these files by cbindgen.

@@ -1,4 +1,4 @@
-//! The paper's closed-form ("distilled") model, Eq. 12 and 25–32 (DESIGN §4).
+//! The paper's closed-form ("distilled") model, Eq. 12 and 25–32 (docs/design.md §4).
 //!
 //! Everything that does not depend on the impact is computed once in [`ClosedForm::new`];
 //! a call is one sine, one multiply–add per hemisphere and two square roots:
@@ -290,7 +290,7 @@ mod tests {
         assert!((d1.fraction - 0.57).abs() < 0.005, "1 m/s head-on: {}", d1.fraction);
         let d20 = m.detachment(20.0, FRAC_PI_2);
         assert!((d20.fraction - 0.98).abs() < 0.005, "20 m/s head-on: {}", d20.fraction);
-        // DESIGN §3: 0.94 at 10 m/s, 45°.
+        // docs/design.md §3.9: 0.94 at 10 m/s, 45°.
         let d = m.detachment(10.0, FRAC_PI_2 / 2.0);
         assert!((d.fraction - 0.94).abs() < 0.01, "10 m/s 45°: {}", d.fraction);
     }

@@ -18,7 +18,7 @@ pub const MAX_SPEED_M_S: f64 = 1.0e6;
 /// Largest |spin| accepted [rad/s]; tables clamp far below this, the closed form ignores spin.
 pub const MAX_SPIN_RAD_S: f64 = 1.0e12;
 
-/// One wall impact in the DESIGN §2 frame.
+/// One wall impact in the docs/design.md §2 frame.
 #[derive(Debug, Clone, Copy, PartialEq, Default)]
 pub struct Impact {
     pub speed_m_s: f64,
@@ -78,7 +78,7 @@ pub fn validate_remaining(remaining: f64) -> Result<(), InputError> {
     Ok(())
 }
 
-/// The carrier after an impact, in the impact frame (DESIGN §2).
+/// The carrier after an impact, in the impact frame (docs/design.md §2).
 #[derive(Debug, Clone, Copy, PartialEq, Default)]
 pub struct ReboundState {
     /// Velocity after the impact over the impact speed (x, y, z).

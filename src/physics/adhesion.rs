@@ -1,4 +1,4 @@
-//! Bradley adhesion, Eq. 7 (the printed "z/z" is z/z0), DESIGN §3.
+//! Bradley adhesion, Eq. 7 (the printed "z/z" is z/z0), docs/design.md §3.2.
 //!
 //! With surface gap g (negative when overlapping) and z = z0 + g:
 //! F = F_c for z ≤ z0, else F = F_c · 4/3 · [(z/z0)^−2 − ¼ (z/z0)^−8], attractive. The factor

@@ -1,4 +1,4 @@
-//! Mixing rules for a pair of bodies i, j (DESIGN §3): effective radius, mass and moduli.
+//! Mixing rules for a pair of bodies i, j (docs/design.md §3.2): effective radius, mass and moduli.
 
 use crate::params::Material;
 

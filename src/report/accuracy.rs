@@ -1,5 +1,5 @@
 //! Accuracy of the models against DEM at points that are NOT on a table grid, beside the
-//! cost of each model per call (DESIGN §7: "time per call against error").
+//! cost of each model per call (docs/design.md §7: "time per call against error").
 //!
 //! For each table: reference points (cell midpoints and uniformly random points, from a fixed
 //! seed) are simulated with the DEM under exactly the table's own parameters, wall, DEM

@@ -22,7 +22,7 @@ pub struct Axes {
 }
 
 impl Axes {
-    /// The paper's grid of DESIGN §5 with the boundary rows: speed 0, 1…20 m/s; angle 0, 5,
+    /// The paper's grid of docs/design.md §5 with the boundary rows: speed 0, 1…20 m/s; angle 0, 5,
     /// 10, 20, 30, 45, 60, 75, 90°; w_y ∈ {−1e5, −5e4, 0, 5e4, 1e5} rad/s.
     pub fn paper_default() -> Axes {
         Axes {

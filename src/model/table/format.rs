@@ -464,7 +464,7 @@ pub struct PointValues {
     pub rebound: Option<NodeRebound>,
 }
 
-/// The carrier after the impact, in the impact frame (DESIGN §2).
+/// The carrier after the impact, in the impact frame (docs/design.md §2).
 #[derive(Debug, Clone, Copy, PartialEq, Default)]
 pub struct NodeRebound {
     /// Velocity after the impact over the impact speed (x, y, z).

@@ -1,4 +1,4 @@
-//! DEM lookup tables: format, loading, interpolation (DESIGN §5, `docs/table-format.md`).
+//! DEM lookup tables: format, loading, interpolation (docs/design.md §5, `docs/table-format.md`).
 //!
 //! - [`Table`]: a validated table in memory. Made only by [`Table::load`] /
 //!   [`Table::from_slice`] (which refuse anything malformed, with the file and the problem)

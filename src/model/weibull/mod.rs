@@ -9,7 +9,7 @@
 //!
 //! with `W_adh` the work to separate one carrier–API contact from its Eq. 12 equilibrium
 //! overlap δ out to the DEM's adhesion cut-off, net of the Hertz energy stored at δ — the same
-//! energy the DEM's detachment test (b) charges an API (DESIGN §3, [`separation_work_j`]).
+//! energy the DEM's detachment test (b) charges an API (docs/design.md §3.6, [`separation_work_j`]).
 //! λ (scale) and k (shape) are fitted to a DEM table ([`fit`], `wallimpact-dem fit`).
 //!
 //! The form follows the DEM literature on carrier-based inhalers: the dispersion ratio "can be
@@ -74,7 +74,7 @@ pub enum WeibullError {
 /// adhesion cut-off [J]: the Bradley work from overlap δ (gap −δ) to the cut-off gap
 /// (`Bradley::work_to_cutoff(−δ)` = F_c δ + ∫_contact^cut-off F dg), less the Hertz energy
 /// 2/5 k_n √R_eff δ^{5/2} stored at δ. This is the energy the DEM's detachment test (b) asks of
-/// an API at rest at equilibrium (DESIGN §3). Zero without adhesion.
+/// an API at rest at equilibrium (docs/design.md §3.6). Zero without adhesion.
 pub fn separation_work_j(p: &ParamSet) -> f64 {
     if p.adhesion_force_n <= 0.0 {
         return 0.0;
