@@ -4,7 +4,7 @@
 # wall, 45 deg), interleaved (ours, theirs, ours, theirs, ...), N repetitions per speed.
 #
 # Usage: scripts/liggghts-compare.sh --peer DIR [--install] [--reps N] [--speeds "1 10 20"] [--out DIR]
-#                                    [--peer DIR] [--peer-gap M] [--lig-dt S] [--readings-us L]
+#                                    [--peer-gap M] [--lig-dt S] [--readings-us L]
 #   --install     apt-get install -y liggghts first (nothing is installed otherwise)
 #   --reps N      repetitions per code and speed (default 3)
 #   --speeds L    impact speeds in m/s (default "1 10 20")
