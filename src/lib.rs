@@ -9,6 +9,7 @@
 //! - [`physics`]: pure contact laws and mixing rules;
 //! - [`params`]: parameter sets and presets.
 
+#[cfg(feature = "generator")]
 pub mod dem;
 pub mod ffi;
 mod fileio;
@@ -16,5 +17,7 @@ pub mod frame;
 pub mod model;
 pub mod params;
 pub mod physics;
+#[cfg(feature = "figures")]
 pub mod report;
+#[cfg(feature = "generator")]
 pub mod sweep;

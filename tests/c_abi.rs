@@ -1,6 +1,7 @@
 //! Builds tests/c/abi_test.c with the system C compiler against the cdylib that cargo built
 //! for this test run, and runs it. With `WALLIMPACT_VALGRIND=1` the program runs under
-//! valgrind's memcheck (no leak, no invalid access allowed).
+//! valgrind's memcheck (no leak, no invalid access allowed). With `WALLIMPACT_LEAN_LIB=1` the
+//! library is the C-ABI-only build (`--no-default-features`), as the README builds it.
 
 use std::path::{Path, PathBuf};
 use std::process::Command;
@@ -16,6 +17,10 @@ fn lib_dir() -> PathBuf {
     c.args(["build", "--lib"]).current_dir(env!("CARGO_MANIFEST_DIR"));
     if release {
         c.arg("--release");
+    }
+    // WALLIMPACT_LEAN_LIB=1: test the library-only build the README gives to C users.
+    if std::env::var_os("WALLIMPACT_LEAN_LIB").is_some() {
+        c.arg("--no-default-features");
     }
     assert!(c.status().unwrap().success(), "cargo build --lib failed");
     assert!(dir.join("libwallimpact.so").exists(), "no libwallimpact.so in {}", dir.display());
