@@ -222,6 +222,10 @@ struct EvalArgs {
     /// Spin about +y [rad/s] (ignored by the closed form).
     #[arg(long, default_value_t = 0.0, allow_hyphen_values = true)]
     spin_y: f64,
+    /// A second model (same forms as --model), e.g. tables/table1-elastic.json: each cell
+    /// shows both and their difference, second minus first.
+    #[arg(long, value_name = "MODEL")]
+    compare: Option<String>,
 }
 
 #[derive(Args, Debug)]
@@ -342,32 +346,53 @@ fn command_line() -> String {
         .join(" ")
 }
 
-fn eval_cmd(a: &EvalArgs) -> Result<(), String> {
-    use wallimpact::model::{closed_form::ClosedForm, table::TableModel, DetachmentModel, Impact};
-    use wallimpact::sweep::axis::parse_axis;
-    let model: Box<dyn DetachmentModel> = if a.model == "closed-form" {
-        Box::new(ClosedForm::new(ParamSet::preset(&a.preset).map_err(|e| e.to_string())?).map_err(|e| e.to_string())?)
-    } else if a.model.ends_with(".weibull.json") {
-        Box::new(wallimpact::model::weibull::Weibull::load(&a.model).map_err(|e| e.to_string())?)
+fn load_model(name: &str, preset: &str) -> Result<Box<dyn wallimpact::model::DetachmentModel>, String> {
+    use wallimpact::model::{closed_form::ClosedForm, table::TableModel};
+    Ok(if name == "closed-form" {
+        Box::new(ClosedForm::new(ParamSet::preset(preset).map_err(|e| e.to_string())?).map_err(|e| e.to_string())?)
+    } else if name.ends_with(".weibull.json") {
+        Box::new(wallimpact::model::weibull::Weibull::load(name).map_err(|e| e.to_string())?)
     } else {
-        Box::new(TableModel::load(&a.model).map_err(|e| e.to_string())?)
-    };
+        Box::new(TableModel::load(name).map_err(|e| e.to_string())?)
+    })
+}
+
+fn eval_cmd(a: &EvalArgs) -> Result<(), String> {
+    use wallimpact::model::Impact;
+    use wallimpact::sweep::axis::parse_axis;
+    let model = load_model(&a.model, &a.preset)?;
+    let other = a.compare.as_deref().map(|m| load_model(m, &a.preset)).transpose()?;
     let speeds = parse_axis(&a.speeds).map_err(|e| format!("--speeds: {e}"))?;
     let angles = parse_axis(&a.angles_deg).map_err(|e| format!("--angles-deg: {e}"))?;
-    println!("{}\n", model.describe());
-    println!("detached fraction η at w_y = {} rad/s (* = clamped to the table's axes)\n", a.spin_y);
+    println!("{}", model.describe());
+    if let Some(o) = &other {
+        println!("against {}\n", o.describe());
+        println!("detached fraction η at w_y = {} rad/s, each cell: first / second (second − first)", a.spin_y);
+        println!("(* = clamped to the table's axes)\n");
+    } else {
+        println!("\ndetached fraction η at w_y = {} rad/s (* = clamped to the table's axes)\n", a.spin_y);
+    }
     print!("| v [m/s] \\ θ |");
     for th in &angles {
         print!(" {th}° |");
     }
     println!("\n|---|{}", "---|".repeat(angles.len()));
+    let star = |c: bool| if c { "*" } else { "" };
     for &v in &speeds {
         print!("| {v} |");
         for &th in &angles {
             let imp = Impact { speed_m_s: v, angle_rad: th.to_radians(), spin_y_rad_s: a.spin_y };
             imp.validate().map_err(|e| format!("speed {v} m/s, angle {th}°: {e}"))?;
             let e = model.evaluate(&imp);
-            print!(" {:.3}{} |", e.detachment.fraction, if e.clamped { "*" } else { "" });
+            let (f, c) = (e.detachment.fraction, star(e.clamped));
+            match &other {
+                None => print!(" {f:.3}{c} |"),
+                Some(o) => {
+                    let g = o.evaluate(&imp);
+                    let d = g.detachment.fraction - f;
+                    print!(" {f:.3}{c} / {:.3}{} ({d:+.3}) |", g.detachment.fraction, star(g.clamped));
+                }
+            }
         }
         println!();
     }
