@@ -230,12 +230,8 @@ struct EvalArgs {
 
 #[derive(Args, Debug)]
 struct SweepArgs {
-    /// Parameter preset: table1 or tong2015.
-    #[arg(long, default_value = "table1")]
-    preset: String,
-    /// JSON file with a full parameter set (a serialised `ParamSet`); overrides --preset.
-    #[arg(long, value_name = "FILE")]
-    params: Option<std::path::PathBuf>,
+    #[command(flatten)]
+    params: ParamArgs,
     /// Wall kind: elastic, sticky or sticky-damping.
     #[arg(long, default_value = "elastic")]
     wall: WallKind,
@@ -311,16 +307,28 @@ struct MergeArgs {
     journals: Vec<std::path::PathBuf>,
 }
 
-fn load_params(preset: &str, file: &Option<std::path::PathBuf>) -> Result<ParamSet, String> {
-    let p = match file {
-        Some(path) => {
-            let text = std::fs::read_to_string(path).map_err(|e| format!("cannot read {}: {e}", path.display()))?;
-            serde_json::from_str::<ParamSet>(&text)
-                .map_err(|e| format!("bad parameter file {}: {e}", path.display()))?
+/// The parameter set of every DEM subcommand, declared once.
+#[derive(Args, Debug)]
+struct ParamArgs {
+    /// Parameter preset: table1 (the paper's Table 1) or tong2015 (the paper's Sec. 3).
+    #[arg(long, default_value = "table1")]
+    preset: String,
+    /// JSON file with a full parameter set (a serialised `ParamSet`); overrides --preset.
+    #[arg(long = "params", value_name = "FILE")]
+    file: Option<std::path::PathBuf>,
+}
+
+impl ParamArgs {
+    fn load(&self) -> Result<ParamSet, String> {
+        match &self.file {
+            Some(path) => {
+                let text = std::fs::read_to_string(path).map_err(|e| format!("cannot read {}: {e}", path.display()))?;
+                serde_json::from_str::<ParamSet>(&text)
+                    .map_err(|e| format!("bad parameter file {}: {e}", path.display()))
+            }
+            None => ParamSet::preset(&self.preset).map_err(|e| e.to_string()),
         }
-        None => ParamSet::preset(preset).map_err(|e| e.to_string())?,
-    };
-    Ok(p)
+    }
 }
 
 /// The non-empty, trimmed items of a comma-separated CLI list.
@@ -401,7 +409,7 @@ fn eval_cmd(a: &EvalArgs) -> Result<(), String> {
 
 fn sweep_cmd(a: &SweepArgs) -> Result<(), String> {
     use wallimpact::sweep::{self, axis::parse_axis, Shard, SweepSpec};
-    let mut params = load_params(&a.preset, &a.params)?;
+    let mut params = a.params.load()?;
     if let Some(mu) = a.friction {
         params.friction = mu;
     }
@@ -631,12 +639,8 @@ fn merge_cmd(a: &MergeArgs) -> Result<(), String> {
 
 #[derive(Args, Debug)]
 struct RunArgs {
-    /// Parameter preset: table1 (the paper's Table 1) or tong2015 (the paper's Sec. 3).
-    #[arg(long, default_value = "table1")]
-    preset: String,
-    /// JSON file with a full parameter set (a serialised `ParamSet`); overrides --preset.
-    #[arg(long, value_name = "FILE")]
-    params: Option<std::path::PathBuf>,
+    #[command(flatten)]
+    params: ParamArgs,
     /// Impact speed [m/s].
     #[arg(long, allow_hyphen_values = true)]
     speed: f64,
@@ -708,7 +712,7 @@ struct RunArgs {
 }
 
 fn build_config(a: &RunArgs) -> Result<ImpactConfig, String> {
-    let mut params = load_params(&a.preset, &a.params)?;
+    let mut params = a.params.load()?;
     if let Some(mu) = a.friction {
         params.friction = mu;
     }
@@ -942,12 +946,8 @@ fn repeat_compare_cmd(a: &RepeatCompareArgs) -> Result<(), String> {
 
 #[derive(Args, Debug)]
 struct RepeatArgs {
-    /// Parameter preset: table1 (the paper's Table 1) or tong2015 (the paper's Sec. 3).
-    #[arg(long, default_value = "table1")]
-    preset: String,
-    /// JSON file with a full parameter set (a serialised `ParamSet`); overrides --preset.
-    #[arg(long, value_name = "FILE")]
-    params: Option<std::path::PathBuf>,
+    #[command(flatten)]
+    params: ParamArgs,
     /// Wall kind: elastic, sticky or sticky-damping (the same wall at every impact).
     #[arg(long, default_value = "elastic")]
     wall: WallKind,
@@ -991,7 +991,7 @@ struct RepeatArgs {
 
 fn repeat_cmd(a: &RepeatArgs) -> Result<(), String> {
     use serde_json::json;
-    let params = load_params(&a.preset, &a.params)?;
+    let params = a.params.load()?;
     let seeds = parse_seeds(&a.seeds)?;
     if seeds.is_empty() {
         return Err("--seeds: give at least one seed".into());
@@ -1108,12 +1108,8 @@ fn repeat_cmd(a: &RepeatArgs) -> Result<(), String> {
 
 #[derive(Args, Debug)]
 struct DtStudyArgs {
-    /// Parameter preset: table1 or tong2015.
-    #[arg(long, default_value = "table1")]
-    preset: String,
-    /// JSON file with a full parameter set (a serialised `ParamSet`); overrides --preset.
-    #[arg(long, value_name = "FILE")]
-    params: Option<std::path::PathBuf>,
+    #[command(flatten)]
+    params: ParamArgs,
     /// Wall kind: elastic, sticky or sticky-damping.
     #[arg(long, default_value = "elastic")]
     wall: WallKind,
@@ -1174,7 +1170,7 @@ fn dt_study_cmd(a: &DtStudyArgs) -> Result<(), String> {
     let axis = |s: &str, name: &str| parse_axis(s).map_err(|e| format!("--{name}: {e}"));
     let degrees = |s: &str, name: &str| axis(s, name).map(|v| v.iter().map(|d| d.to_radians()).collect::<Vec<_>>());
     let opts = dt_study::StudyOptions {
-        params: load_params(&a.preset, &a.params)?.validate().map_err(|e| e.to_string())?,
+        params: a.params.load()?.validate().map_err(|e| e.to_string())?,
         wall: a.wall,
         candidates: axis(&a.candidates, "candidates")?,
         seed: a.seed,
