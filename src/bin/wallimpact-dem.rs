@@ -264,16 +264,12 @@ struct SweepArgs {
     /// Coulomb friction coefficient μ [-] (default: the preset's).
     #[arg(long)]
     friction: Option<f64>,
-    /// η is read at t_off + settle [µs].
-    #[arg(long, default_value_t = 2.0)]
-    settle_us: f64,
+    #[command(flatten)]
+    dem: DemArgs,
     /// Extra η readings after t_off [µs], comma list; none by default (each reading beyond
     /// settle lengthens every impact).
     #[arg(long, default_value = "")]
     readings_us: String,
-    /// Time-step safety factor [-].
-    #[arg(long, default_value_t = 0.5)]
-    dt_safety: f64,
     /// Output table (JSON). Written only when every impact of the sweep is done.
     #[arg(long, value_name = "FILE")]
     out: std::path::PathBuf,
@@ -305,6 +301,24 @@ struct MergeArgs {
     /// The shard journals (all of one sweep).
     #[arg(required = true, value_name = "JOURNAL")]
     journals: Vec<std::path::PathBuf>,
+}
+
+/// The DEM settings every impact subcommand shares, declared once; each subcommand adds its
+/// own readings, caps and developer switches on top of [`DemArgs::settings`].
+#[derive(Args, Debug)]
+struct DemArgs {
+    /// η is read at t_off + settle [µs] (repeat: the agglomerate is taken there too).
+    #[arg(long, default_value_t = 2.0)]
+    settle_us: f64,
+    /// Time-step safety factor: dt = dt_safety × τ_min of the stiffest contact [-].
+    #[arg(long, default_value_t = 0.5)]
+    dt_safety: f64,
+}
+
+impl DemArgs {
+    fn settings(&self) -> DemSettings {
+        DemSettings { settle_s: self.settle_us * 1e-6, dt_safety: self.dt_safety, ..DemSettings::default() }
+    }
 }
 
 /// The parameter set of every DEM subcommand, declared once.
@@ -415,12 +429,7 @@ fn sweep_cmd(a: &SweepArgs) -> Result<(), String> {
     }
     let params = params.validate().map_err(|e| e.to_string())?;
     let seeds = parse_seeds(&a.seeds)?;
-    let settings = DemSettings {
-        settle_s: a.settle_us * 1e-6,
-        dt_safety: a.dt_safety,
-        readings_after_off_s: parse_readings_us(&a.readings_us)?,
-        ..DemSettings::default()
-    };
+    let settings = DemSettings { readings_after_off_s: parse_readings_us(&a.readings_us)?, ..a.dem.settings() };
     let spec = SweepSpec {
         params,
         wall: a.wall.to_string(),
@@ -685,15 +694,11 @@ struct RunArgs {
     /// Seed of the lattice orientation [integer].
     #[arg(long, default_value_t = 0)]
     seed: u64,
-    /// η is read at t_off + settle [µs].
-    #[arg(long, default_value_t = 2.0)]
-    settle_us: f64,
+    #[command(flatten)]
+    dem: DemArgs,
     /// Extra readings of η after t_off, comma-separated [µs]; an empty string gives none.
     #[arg(long, default_value = "0,1,2,5")]
     readings_us: String,
-    /// Time-step safety factor: dt = dt_safety × τ_min of the stiffest contact [-].
-    #[arg(long, default_value_t = 0.5)]
-    dt_safety: f64,
     /// Hard cap on simulated time, a safeguard [µs].
     #[arg(long, default_value_t = 100.0)]
     max_time_us: f64,
@@ -740,14 +745,12 @@ fn build_config(a: &RunArgs) -> Result<ImpactConfig, String> {
     };
     let readings_after_off_s = parse_readings_us(&a.readings_us)?;
     let settings = DemSettings {
-        settle_s: a.settle_us * 1e-6,
-        dt_safety: a.dt_safety,
         max_time_s: a.max_time_us * 1e-6,
         rolling_resistance: a.rolling_resistance,
         readings_after_off_s,
         // Developer switches for measuring the skips (docs/dem-performance.md).
         dev: dem::DevFlags::from_env()?,
-        ..DemSettings::default()
+        ..a.dem.settings()
     };
     Ok(ImpactConfig {
         params,
@@ -975,12 +978,8 @@ struct RepeatArgs {
     /// Keep the orientation between impacts (no tumble): the stripped face meets the next wall.
     #[arg(long)]
     no_reorient: bool,
-    /// η of each impact is read at t_off + settle [µs]; the agglomerate is taken there too.
-    #[arg(long, default_value_t = 2.0)]
-    settle_us: f64,
-    /// Time-step safety factor [-].
-    #[arg(long, default_value_t = 0.5)]
-    dt_safety: f64,
+    #[command(flatten)]
+    dem: DemArgs,
     /// Also write every impact (summary and full outcome) as one JSON object to FILE.
     #[arg(long, value_name = "FILE")]
     json: Option<std::path::PathBuf>,
@@ -997,12 +996,10 @@ fn repeat_cmd(a: &RepeatArgs) -> Result<(), String> {
         return Err("--seeds: give at least one seed".into());
     }
     let settings = DemSettings {
-        settle_s: a.settle_us * 1e-6,
-        dt_safety: a.dt_safety,
         // Only the main reading: each impact stops at t_off + settle.
         readings_after_off_s: vec![],
         dev: dem::DevFlags::from_env()?,
-        ..DemSettings::default()
+        ..a.dem.settings()
     };
     let mut cfg = ImpactConfig::new(params, a.speed, a.angle_deg.to_radians());
     cfg.spin_y_rad_s = a.spin_y;
