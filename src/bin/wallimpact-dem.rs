@@ -222,16 +222,16 @@ struct EvalArgs {
     /// Spin about +y [rad/s] (ignored by the closed form).
     #[arg(long, default_value_t = 0.0, allow_hyphen_values = true)]
     spin_y: f64,
+    /// A second model (same forms as --model), e.g. tables/table1-elastic.json: each cell
+    /// shows both and their difference, second minus first.
+    #[arg(long, value_name = "MODEL")]
+    compare: Option<String>,
 }
 
 #[derive(Args, Debug)]
 struct SweepArgs {
-    /// Parameter preset: table1 or tong2015.
-    #[arg(long, default_value = "table1")]
-    preset: String,
-    /// JSON file with a full parameter set (a serialised `ParamSet`); overrides --preset.
-    #[arg(long, value_name = "FILE")]
-    params: Option<std::path::PathBuf>,
+    #[command(flatten)]
+    params: ParamArgs,
     /// Wall kind: elastic, sticky or sticky-damping.
     #[arg(long, default_value = "elastic")]
     wall: WallKind,
@@ -264,16 +264,12 @@ struct SweepArgs {
     /// Coulomb friction coefficient μ [-] (default: the preset's).
     #[arg(long)]
     friction: Option<f64>,
-    /// η is read at t_off + settle [µs].
-    #[arg(long, default_value_t = 2.0)]
-    settle_us: f64,
+    #[command(flatten)]
+    dem: DemArgs,
     /// Extra η readings after t_off [µs], comma list; none by default (each reading beyond
     /// settle lengthens every impact).
     #[arg(long, default_value = "")]
     readings_us: String,
-    /// Time-step safety factor [-].
-    #[arg(long, default_value_t = 0.5)]
-    dt_safety: f64,
     /// Output table (JSON). Written only when every impact of the sweep is done.
     #[arg(long, value_name = "FILE")]
     out: std::path::PathBuf,
@@ -307,16 +303,46 @@ struct MergeArgs {
     journals: Vec<std::path::PathBuf>,
 }
 
-fn load_params(preset: &str, file: &Option<std::path::PathBuf>) -> Result<ParamSet, String> {
-    let p = match file {
-        Some(path) => {
-            let text = std::fs::read_to_string(path).map_err(|e| format!("cannot read {}: {e}", path.display()))?;
-            serde_json::from_str::<ParamSet>(&text)
-                .map_err(|e| format!("bad parameter file {}: {e}", path.display()))?
+/// The DEM settings every impact subcommand shares, declared once; each subcommand adds its
+/// own readings, caps and developer switches on top of [`DemArgs::settings`].
+#[derive(Args, Debug)]
+struct DemArgs {
+    /// η is read at t_off + settle [µs] (repeat: the agglomerate is taken there too).
+    #[arg(long, default_value_t = 2.0)]
+    settle_us: f64,
+    /// Time-step safety factor: dt = dt_safety × τ_min of the stiffest contact [-].
+    #[arg(long, default_value_t = 0.5)]
+    dt_safety: f64,
+}
+
+impl DemArgs {
+    fn settings(&self) -> DemSettings {
+        DemSettings { settle_s: self.settle_us * 1e-6, dt_safety: self.dt_safety, ..DemSettings::default() }
+    }
+}
+
+/// The parameter set of every DEM subcommand, declared once.
+#[derive(Args, Debug)]
+struct ParamArgs {
+    /// Parameter preset: table1 (the paper's Table 1) or tong2015 (the paper's Sec. 3).
+    #[arg(long, default_value = "table1")]
+    preset: String,
+    /// JSON file with a full parameter set (a serialised `ParamSet`); overrides --preset.
+    #[arg(long = "params", value_name = "FILE")]
+    file: Option<std::path::PathBuf>,
+}
+
+impl ParamArgs {
+    fn load(&self) -> Result<ParamSet, String> {
+        match &self.file {
+            Some(path) => {
+                let text = std::fs::read_to_string(path).map_err(|e| format!("cannot read {}: {e}", path.display()))?;
+                serde_json::from_str::<ParamSet>(&text)
+                    .map_err(|e| format!("bad parameter file {}: {e}", path.display()))
+            }
+            None => ParamSet::preset(&self.preset).map_err(|e| e.to_string()),
         }
-        None => ParamSet::preset(preset).map_err(|e| e.to_string())?,
-    };
-    Ok(p)
+    }
 }
 
 /// The non-empty, trimmed items of a comma-separated CLI list.
@@ -342,32 +368,53 @@ fn command_line() -> String {
         .join(" ")
 }
 
-fn eval_cmd(a: &EvalArgs) -> Result<(), String> {
-    use wallimpact::model::{closed_form::ClosedForm, table::TableModel, DetachmentModel, Impact};
-    use wallimpact::sweep::axis::parse_axis;
-    let model: Box<dyn DetachmentModel> = if a.model == "closed-form" {
-        Box::new(ClosedForm::new(ParamSet::preset(&a.preset).map_err(|e| e.to_string())?).map_err(|e| e.to_string())?)
-    } else if a.model.ends_with(".weibull.json") {
-        Box::new(wallimpact::model::weibull::Weibull::load(&a.model).map_err(|e| e.to_string())?)
+fn load_model(name: &str, preset: &str) -> Result<Box<dyn wallimpact::model::DetachmentModel>, String> {
+    use wallimpact::model::{closed_form::ClosedForm, table::TableModel};
+    Ok(if name == "closed-form" {
+        Box::new(ClosedForm::new(ParamSet::preset(preset).map_err(|e| e.to_string())?).map_err(|e| e.to_string())?)
+    } else if name.ends_with(".weibull.json") {
+        Box::new(wallimpact::model::weibull::Weibull::load(name).map_err(|e| e.to_string())?)
     } else {
-        Box::new(TableModel::load(&a.model).map_err(|e| e.to_string())?)
-    };
+        Box::new(TableModel::load(name).map_err(|e| e.to_string())?)
+    })
+}
+
+fn eval_cmd(a: &EvalArgs) -> Result<(), String> {
+    use wallimpact::model::Impact;
+    use wallimpact::sweep::axis::parse_axis;
+    let model = load_model(&a.model, &a.preset)?;
+    let other = a.compare.as_deref().map(|m| load_model(m, &a.preset)).transpose()?;
     let speeds = parse_axis(&a.speeds).map_err(|e| format!("--speeds: {e}"))?;
     let angles = parse_axis(&a.angles_deg).map_err(|e| format!("--angles-deg: {e}"))?;
-    println!("{}\n", model.describe());
-    println!("detached fraction η at w_y = {} rad/s (* = clamped to the table's axes)\n", a.spin_y);
+    println!("{}", model.describe());
+    if let Some(o) = &other {
+        println!("against {}\n", o.describe());
+        println!("detached fraction η at w_y = {} rad/s, each cell: first / second (second − first)", a.spin_y);
+        println!("(* = clamped to the table's axes)\n");
+    } else {
+        println!("\ndetached fraction η at w_y = {} rad/s (* = clamped to the table's axes)\n", a.spin_y);
+    }
     print!("| v [m/s] \\ θ |");
     for th in &angles {
         print!(" {th}° |");
     }
     println!("\n|---|{}", "---|".repeat(angles.len()));
+    let star = |c: bool| if c { "*" } else { "" };
     for &v in &speeds {
         print!("| {v} |");
         for &th in &angles {
             let imp = Impact { speed_m_s: v, angle_rad: th.to_radians(), spin_y_rad_s: a.spin_y };
             imp.validate().map_err(|e| format!("speed {v} m/s, angle {th}°: {e}"))?;
             let e = model.evaluate(&imp);
-            print!(" {:.3}{} |", e.detachment.fraction, if e.clamped { "*" } else { "" });
+            let (f, c) = (e.detachment.fraction, star(e.clamped));
+            match &other {
+                None => print!(" {f:.3}{c} |"),
+                Some(o) => {
+                    let g = o.evaluate(&imp);
+                    let d = g.detachment.fraction - f;
+                    print!(" {f:.3}{c} / {:.3}{} ({d:+.3}) |", g.detachment.fraction, star(g.clamped));
+                }
+            }
         }
         println!();
     }
@@ -376,18 +423,13 @@ fn eval_cmd(a: &EvalArgs) -> Result<(), String> {
 
 fn sweep_cmd(a: &SweepArgs) -> Result<(), String> {
     use wallimpact::sweep::{self, axis::parse_axis, Shard, SweepSpec};
-    let mut params = load_params(&a.preset, &a.params)?;
+    let mut params = a.params.load()?;
     if let Some(mu) = a.friction {
         params.friction = mu;
     }
     let params = params.validate().map_err(|e| e.to_string())?;
     let seeds = parse_seeds(&a.seeds)?;
-    let settings = DemSettings {
-        settle_s: a.settle_us * 1e-6,
-        dt_safety: a.dt_safety,
-        readings_after_off_s: parse_readings_us(&a.readings_us)?,
-        ..DemSettings::default()
-    };
+    let settings = DemSettings { readings_after_off_s: parse_readings_us(&a.readings_us)?, ..a.dem.settings() };
     let spec = SweepSpec {
         params,
         wall: a.wall.to_string(),
@@ -606,12 +648,8 @@ fn merge_cmd(a: &MergeArgs) -> Result<(), String> {
 
 #[derive(Args, Debug)]
 struct RunArgs {
-    /// Parameter preset: table1 (the paper's Table 1) or tong2015 (the paper's Sec. 3).
-    #[arg(long, default_value = "table1")]
-    preset: String,
-    /// JSON file with a full parameter set (a serialised `ParamSet`); overrides --preset.
-    #[arg(long, value_name = "FILE")]
-    params: Option<std::path::PathBuf>,
+    #[command(flatten)]
+    params: ParamArgs,
     /// Impact speed [m/s].
     #[arg(long, allow_hyphen_values = true)]
     speed: f64,
@@ -656,15 +694,11 @@ struct RunArgs {
     /// Seed of the lattice orientation [integer].
     #[arg(long, default_value_t = 0)]
     seed: u64,
-    /// η is read at t_off + settle [µs].
-    #[arg(long, default_value_t = 2.0)]
-    settle_us: f64,
+    #[command(flatten)]
+    dem: DemArgs,
     /// Extra readings of η after t_off, comma-separated [µs]; an empty string gives none.
     #[arg(long, default_value = "0,1,2,5")]
     readings_us: String,
-    /// Time-step safety factor: dt = dt_safety × τ_min of the stiffest contact [-].
-    #[arg(long, default_value_t = 0.5)]
-    dt_safety: f64,
     /// Hard cap on simulated time, a safeguard [µs].
     #[arg(long, default_value_t = 100.0)]
     max_time_us: f64,
@@ -683,7 +717,7 @@ struct RunArgs {
 }
 
 fn build_config(a: &RunArgs) -> Result<ImpactConfig, String> {
-    let mut params = load_params(&a.preset, &a.params)?;
+    let mut params = a.params.load()?;
     if let Some(mu) = a.friction {
         params.friction = mu;
     }
@@ -711,14 +745,12 @@ fn build_config(a: &RunArgs) -> Result<ImpactConfig, String> {
     };
     let readings_after_off_s = parse_readings_us(&a.readings_us)?;
     let settings = DemSettings {
-        settle_s: a.settle_us * 1e-6,
-        dt_safety: a.dt_safety,
         max_time_s: a.max_time_us * 1e-6,
         rolling_resistance: a.rolling_resistance,
         readings_after_off_s,
         // Developer switches for measuring the skips (docs/dem-performance.md).
         dev: dem::DevFlags::from_env()?,
-        ..DemSettings::default()
+        ..a.dem.settings()
     };
     Ok(ImpactConfig {
         params,
@@ -917,12 +949,8 @@ fn repeat_compare_cmd(a: &RepeatCompareArgs) -> Result<(), String> {
 
 #[derive(Args, Debug)]
 struct RepeatArgs {
-    /// Parameter preset: table1 (the paper's Table 1) or tong2015 (the paper's Sec. 3).
-    #[arg(long, default_value = "table1")]
-    preset: String,
-    /// JSON file with a full parameter set (a serialised `ParamSet`); overrides --preset.
-    #[arg(long, value_name = "FILE")]
-    params: Option<std::path::PathBuf>,
+    #[command(flatten)]
+    params: ParamArgs,
     /// Wall kind: elastic, sticky or sticky-damping (the same wall at every impact).
     #[arg(long, default_value = "elastic")]
     wall: WallKind,
@@ -950,12 +978,8 @@ struct RepeatArgs {
     /// Keep the orientation between impacts (no tumble): the stripped face meets the next wall.
     #[arg(long)]
     no_reorient: bool,
-    /// η of each impact is read at t_off + settle [µs]; the agglomerate is taken there too.
-    #[arg(long, default_value_t = 2.0)]
-    settle_us: f64,
-    /// Time-step safety factor [-].
-    #[arg(long, default_value_t = 0.5)]
-    dt_safety: f64,
+    #[command(flatten)]
+    dem: DemArgs,
     /// Also write every impact (summary and full outcome) as one JSON object to FILE.
     #[arg(long, value_name = "FILE")]
     json: Option<std::path::PathBuf>,
@@ -966,18 +990,16 @@ struct RepeatArgs {
 
 fn repeat_cmd(a: &RepeatArgs) -> Result<(), String> {
     use serde_json::json;
-    let params = load_params(&a.preset, &a.params)?;
+    let params = a.params.load()?;
     let seeds = parse_seeds(&a.seeds)?;
     if seeds.is_empty() {
         return Err("--seeds: give at least one seed".into());
     }
     let settings = DemSettings {
-        settle_s: a.settle_us * 1e-6,
-        dt_safety: a.dt_safety,
         // Only the main reading: each impact stops at t_off + settle.
         readings_after_off_s: vec![],
         dev: dem::DevFlags::from_env()?,
-        ..DemSettings::default()
+        ..a.dem.settings()
     };
     let mut cfg = ImpactConfig::new(params, a.speed, a.angle_deg.to_radians());
     cfg.spin_y_rad_s = a.spin_y;
@@ -1083,12 +1105,8 @@ fn repeat_cmd(a: &RepeatArgs) -> Result<(), String> {
 
 #[derive(Args, Debug)]
 struct DtStudyArgs {
-    /// Parameter preset: table1 or tong2015.
-    #[arg(long, default_value = "table1")]
-    preset: String,
-    /// JSON file with a full parameter set (a serialised `ParamSet`); overrides --preset.
-    #[arg(long, value_name = "FILE")]
-    params: Option<std::path::PathBuf>,
+    #[command(flatten)]
+    params: ParamArgs,
     /// Wall kind: elastic, sticky or sticky-damping.
     #[arg(long, default_value = "elastic")]
     wall: WallKind,
@@ -1149,7 +1167,7 @@ fn dt_study_cmd(a: &DtStudyArgs) -> Result<(), String> {
     let axis = |s: &str, name: &str| parse_axis(s).map_err(|e| format!("--{name}: {e}"));
     let degrees = |s: &str, name: &str| axis(s, name).map(|v| v.iter().map(|d| d.to_radians()).collect::<Vec<_>>());
     let opts = dt_study::StudyOptions {
-        params: load_params(&a.preset, &a.params)?.validate().map_err(|e| e.to_string())?,
+        params: a.params.load()?.validate().map_err(|e| e.to_string())?,
         wall: a.wall,
         candidates: axis(&a.candidates, "candidates")?,
         seed: a.seed,
