@@ -5,7 +5,7 @@
 //! - [`sweep`]: grids of DEM impacts written as lookup tables (uses `dem` and `model::table`);
 //! - [`model`]: the per-collision models (closed form Eq. 25–32, DEM lookup table, fitted Weibull);
 //! - [`dem`]: the DEM engine, one agglomerate–wall impact sphere by sphere;
-//! - [`frame`]: tracker vectors → impact speed, angle and spin (DESIGN §2);
+//! - [`frame`]: tracker vectors → impact speed, angle and spin (docs/design.md §2);
 //! - [`physics`]: pure contact laws and mixing rules;
 //! - [`params`]: parameter sets and presets.
 
