@@ -2,8 +2,9 @@
 //! valid impacts, boundaries, NaN/±inf, subnormals, negatives, huge values, angles one ulp
 //! outside [0, π/2], random bit patterns. No crash, no NaN out of an OK call, every OK result
 //! in [0, 1], the output untouched on error, and the documented monotonicity held:
-//! the closed form is non-decreasing in speed and angle; a table value lies between the
-//! values of its cell's eight corner nodes (multilinear interpolation cannot overshoot).
+//! the closed form is non-decreasing in speed and angle; every accepted table value lies
+//! between the values of its cell's eight corner nodes (multilinear interpolation cannot
+//! overshoot); every rebound speed is at most V times the largest |v'/V| of the table's nodes.
 
 use std::f64::consts::FRAC_PI_2;
 use std::ffi::CString;
@@ -130,9 +131,6 @@ fn table_survives_ten_million_inputs_and_never_overshoots_its_cell() {
     let mut checked = 0usize;
     let (ok, refused) = hammer(m, lo_w, hi_w, |v, a, w, out| {
         checked += 1;
-        if checked % 16 != 0 {
-            return; // the corner check is slower than the call; sample it
-        }
         let (s0, s1) = cell(&s_ax, v);
         let (a0, a1) = cell(&a_ax, a);
         let (w0, w1) = cell(&w_ax, w);
@@ -149,7 +147,8 @@ fn table_survives_ten_million_inputs_and_never_overshoots_its_cell() {
         }
         assert!(out >= lo - 1e-15 && out <= hi + 1e-15, "({v}, {a}, {w}) -> {out} outside its corners [{lo}, {hi}]");
     });
-    println!("table: {ok} accepted, {refused} refused");
+    println!("table: {ok} accepted, {refused} refused, {checked} checked against their cell's corners");
+    assert_eq!(checked, ok, "every accepted call is checked against its corners");
     assert!(ok > N / 3 && refused > N / 10);
     unsafe { ffi::wi_model_free(m) };
 }
@@ -170,14 +169,42 @@ fn weibull_survives_ten_million_inputs_and_stays_monotone() {
     unsafe { ffi::wi_model_free(m) };
 }
 
+/// |a|, scaled so that tiny components (a rebound at V = 1e-163) do not underflow when squared.
+fn norm(a: &[f64; 3]) -> f64 {
+    let m = a.iter().fold(0.0f64, |m, x| m.max(x.abs()));
+    if m == 0.0 {
+        return 0.0;
+    }
+    m * a.iter().map(|x| (x / m) * (x / m)).sum::<f64>().sqrt()
+}
+
 /// wi_rebound over 10^7 generated (impact, remaining) inputs on the coverage-aware table:
 /// an OK call gives fractions in [0, 1], 0 ≤ remaining_after ≤ remaining, finite velocity
-/// and spin with |v'| ≤ 1000·V (the format's sanity bound); a refused call writes nothing.
+/// and spin, |v'| ≤ V·e_max with e_max the largest |v'/V| over the table's nodes (every
+/// slice: the interpolated v'/V is a convex combination of node values, so its length
+/// cannot exceed the longest; e_max is 1.35 in the coverage table, spin turned into
+/// rebound at grazing angles), each spin component within the nodes' range of that
+/// component; a refused call writes nothing.
 #[test]
 fn rebound_survives_ten_million_inputs() {
     let path = CString::new(concat!(env!("CARGO_MANIFEST_DIR"), "/tables/table1-elastic-coverage.json")).unwrap();
     let m = unsafe { ffi::wi_model_from_table(path.as_ptr()) };
     assert!(!m.is_null());
+    let t = Table::load(path.to_str().unwrap()).unwrap();
+    let [ns, na, nw] = t.shape();
+    let (mut e_max, mut spin_lo, mut spin_hi) = (0.0f64, [f64::INFINITY; 3], [f64::NEG_INFINITY; 3]);
+    for ic in 0..t.coverage().len() {
+        for (is, ia, iw) in (0..ns).flat_map(|s| (0..na).flat_map(move |a| (0..nw).map(move |w| (s, a, w)))) {
+            let r = t.values_at_coverage(ic, is, ia, iw).unwrap().rebound.expect("rebound grids");
+            e_max = e_max.max(norm(&r.velocity_over_speed));
+            for k in 0..3 {
+                spin_lo[k] = spin_lo[k].min(r.spin_rad_s[k]);
+                spin_hi[k] = spin_hi[k].max(r.spin_rad_s[k]);
+            }
+        }
+    }
+    println!("rebound: e_max = max |v'/V| over the nodes = {e_max}; spin range {spin_lo:?} .. {spin_hi:?}");
+    assert!(e_max > 0.5 && e_max < 2.0, "e_max {e_max}");
     let mut rng = Rng(77);
     let (mut ok, mut refused) = (0, 0);
     for _ in 0..N {
@@ -193,7 +220,18 @@ fn rebound_survives_ten_million_inputs() {
             }
             assert!(out.remaining_after >= 0.0 && out.remaining_after <= r, "{r} -> {}", out.remaining_after);
             assert!(out.velocity_m_s.iter().chain(&out.spin_rad_s).all(|x| x.is_finite()), "{out:?}");
-            assert!(out.velocity_m_s.iter().all(|x| x.abs() <= 1e3 * v), "{v} -> {out:?}");
+            // Slack: rounding, and one subnormal ulp per component of v'/V × V for tiny V.
+            let speed_after = norm(&out.velocity_m_s);
+            assert!(
+                speed_after <= v * e_max * (1.0 + 1e-12) + 2.0 * 5e-324,
+                "{v} {a} {w} {r}: |v'| {speed_after} > V·e_max = {}",
+                v * e_max
+            );
+            for k in 0..3 {
+                let x = out.spin_rad_s[k];
+                let slack = 1e-12 * spin_hi[k].abs().max(spin_lo[k].abs());
+                assert!(x >= spin_lo[k] - slack && x <= spin_hi[k] + slack, "{v} {a} {w} {r}: spin {out:?}");
+            }
             ok += 1;
         } else {
             assert!(!valid_in, "refused valid input {v} {a} {w} {r}: status {s}");
