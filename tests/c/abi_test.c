@@ -1,5 +1,5 @@
 /* C-ABI test program for libwallimpact: every exported function, every bad-input path,
- * 8 threads against the single-threaded answers, and valid calls under the floating-point
+ * 8 threads against the single-threaded answers (every model kind, the rebound too), and valid calls under the floating-point
  * traps OpenFOAM enables by default. Built and run by tests/c_abi.rs (part of `cargo test`).
  * Exit code 0 = all checks passed; each failure prints a line. */
 #define _GNU_SOURCE
@@ -250,6 +250,33 @@ static void test_rebound(void) {
     CHECK(wi_rebound_to_world(&f, &r, vw, ww) == WI_OK, "to world");
     CHECK(dot3(vw, n) > 0.0 && dot3(vw, n) < 10.0, "world velocity leaves the wall: %g", dot3(vw, n));
     CHECK(fabs(sqrt(dot3(vw, vw)) - sqrt(dot3(r.velocity_m_s, r.velocity_m_s))) < 1e-12, "rotation keeps |v|");
+    /* World vectors, component by component: v' = R v'_frame, and w' = R w'_frame plus the
+     * part of the incoming world spin about the frame's x-z plane (w - w_y y), which the table
+     * was not given and which passes through unchanged. */
+    CHECK(fabs(f.spin_par_rad_s) > 1e3 && fabs(f.spin_per_rad_s) > 1e3, "this impact has spin off y: %g %g", f.spin_par_rad_s,
+          f.spin_per_rad_s);
+    CHECK(fabs(dot3(w, f.y_axis) - f.spin_y_rad_s) < 1e-9, "spin_y is w . y: %g %g", dot3(w, f.y_axis), f.spin_y_rad_s);
+    double spin_scale = sqrt(dot3(w, w)) + sqrt(dot3(r.spin_rad_s, r.spin_rad_s));
+    for (int i = 0; i < 3; i++) {
+        double v_want = r.velocity_m_s[0] * f.x_axis[i] + r.velocity_m_s[1] * f.y_axis[i] + r.velocity_m_s[2] * f.z_axis[i];
+        double w_want = r.spin_rad_s[0] * f.x_axis[i] + r.spin_rad_s[1] * f.y_axis[i] + r.spin_rad_s[2] * f.z_axis[i]
+                        + (w[i] - f.spin_y_rad_s * f.y_axis[i]);
+        CHECK(fabs(vw[i] - v_want) < 1e-12 * 10.0, "world velocity[%d] %.17g, want %.17g", i, vw[i], v_want);
+        CHECK(fabs(ww[i] - w_want) < 1e-12 * spin_scale, "world spin[%d] %.17g, want %.17g", i, ww[i], w_want);
+    }
+    CHECK(fabs(dot3(ww, f.y_axis) - r.spin_rad_s[1]) < 1e-12 * spin_scale, "world spin about y is the table's: %g %g",
+          dot3(ww, f.y_axis), r.spin_rad_s[1]);
+    /* A spin-free impact passes nothing through: the world spin is the table's, rotated. */
+    double w0[3] = {0, 0, 0}, ww0[3];
+    WiImpact f0;
+    CHECK(wi_impact_frame(v, w0, n, &f0) == WI_OK && wi_rebound(t, f0.speed_m_s, f0.angle_rad, 0.0, 1.0, &r) == WI_OK
+              && wi_rebound_to_world(&f0, &r, vw, ww0) == WI_OK, "spin-free rebound");
+    for (int i = 0; i < 3; i++) {
+        double w_want = r.spin_rad_s[0] * f0.x_axis[i] + r.spin_rad_s[1] * f0.y_axis[i] + r.spin_rad_s[2] * f0.z_axis[i];
+        CHECK(fabs(ww0[i] - w_want) < 1e-12 * (1.0 + sqrt(dot3(r.spin_rad_s, r.spin_rad_s))), "spin-free world spin[%d] %g, want %g",
+              i, ww0[i], w_want);
+    }
+    CHECK(sqrt(dot3(r.spin_rad_s, r.spin_rad_s)) > 1.0, "the wall spins the carrier up: %g", sqrt(dot3(r.spin_rad_s, r.spin_rad_s)));
     /* Remaining load: a full-load table clamps remaining < 1 (and says so); 0 gives 0. */
     double e = -1;
     CHECK(wi_detachment_fraction_remaining(t, 10.0, 0.8, 0.0, 0.5, &e) == WI_CLAMPED && e >= 0 && e <= 1, "clamped remaining");
@@ -338,10 +365,16 @@ static void test_weibull(void) {
           wi_last_error());
 }
 
-/* --- threads: same impacts from 8 threads, bitwise identical to the single-threaded run --- */
+/* --- threads: every model kind from 8 threads, bitwise identical to the single-threaded run --- */
+static double g_remaining(int i) { return (i % 11) / 10.0; }
+
 struct job {
     const WiModel *m;
-    int id, mismatches, own_error_ok;
+    const double *ref;          /* wi_detachment_fraction, single-threaded */
+    const int *ref_status;
+    const WiRebound *ref_rebound; /* wi_rebound at g_remaining(i), or NULL: no rebound data */
+    const int *ref_rebound_status;
+    int id, calls, mismatches, own_error_ok;
 };
 
 static void *worker(void *arg) {
@@ -349,7 +382,15 @@ static void *worker(void *arg) {
     for (int rep = 0; rep < 5; rep++)
         for (int i = 0; i < N_IMPACTS; i++) {
             double e;
-            if (wi_detachment_fraction(j->m, g_speed[i], g_angle[i], g_spin[i], &e) != WI_OK || e != g_ref[i]) j->mismatches++;
+            int s = wi_detachment_fraction(j->m, g_speed[i], g_angle[i], g_spin[i], &e);
+            j->calls++;
+            if (s != j->ref_status[i] || e != j->ref[i]) j->mismatches++;
+            if (j->ref_rebound) {
+                WiRebound r;
+                s = wi_rebound(j->m, g_speed[i], g_angle[i], g_spin[i], g_remaining(i), &r);
+                j->calls++;
+                if (s != j->ref_rebound_status[i] || memcmp(&r, &j->ref_rebound[i], sizeof r) != 0) j->mismatches++;
+            }
         }
     /* the last-error message is per thread */
     double e;
@@ -361,19 +402,55 @@ static void *worker(void *arg) {
     return NULL;
 }
 
-static void test_threads(void) {
-    WiModel *m = wi_model_closed_form();
+/* One model from 8 threads at once; `rebound` also runs wi_rebound (a DEM table). */
+static void threads_on(const char *name, const WiModel *m, int rebound) {
+    CHECK(m != NULL, "%s loads: %s", name, wi_last_error());
+    if (!m) return;
+    static double ref[N_IMPACTS];
+    static int ref_status[N_IMPACTS], ref_rebound_status[N_IMPACTS];
+    static WiRebound ref_rebound[N_IMPACTS];
+    int clamped = 0;
+    for (int i = 0; i < N_IMPACTS; i++) {
+        ref_status[i] = wi_detachment_fraction(m, g_speed[i], g_angle[i], g_spin[i], &ref[i]);
+        CHECK(ref_status[i] == WI_OK || ref_status[i] == WI_CLAMPED, "%s impact %d: status %d", name, i, ref_status[i]);
+        clamped += ref_status[i] == WI_CLAMPED;
+        if (rebound) {
+            memset(&ref_rebound[i], 0, sizeof ref_rebound[i]);
+            ref_rebound_status[i] = wi_rebound(m, g_speed[i], g_angle[i], g_spin[i], g_remaining(i), &ref_rebound[i]);
+            CHECK(ref_rebound_status[i] == WI_OK || ref_rebound_status[i] == WI_CLAMPED, "%s rebound %d: status %d", name, i,
+                  ref_rebound_status[i]);
+        }
+    }
     pthread_t th[8];
     struct job jobs[8];
     for (int i = 0; i < 8; i++) {
-        jobs[i] = (struct job){m, i, 0, 0};
+        jobs[i] = (struct job){m, ref, ref_status, rebound ? ref_rebound : NULL, ref_rebound_status, i, 0, 0, 0};
         pthread_create(&th[i], NULL, worker, &jobs[i]);
     }
     for (int i = 0; i < 8; i++) {
         pthread_join(th[i], NULL);
-        CHECK(jobs[i].mismatches == 0, "thread %d: %d mismatches", i, jobs[i].mismatches);
-        CHECK(jobs[i].own_error_ok, "thread %d sees its own last error", i);
+        CHECK(jobs[i].calls == 5 * N_IMPACTS * (rebound ? 2 : 1), "%s thread %d made %d calls", name, i, jobs[i].calls);
+        CHECK(jobs[i].mismatches == 0, "%s thread %d: %d mismatches", name, i, jobs[i].mismatches);
+        CHECK(jobs[i].own_error_ok, "%s thread %d sees its own last error", name, i);
     }
+    printf("threads: %s, 8 x %d calls, %d of %d impacts clamped\n", name, jobs[0].calls, clamped, N_IMPACTS);
+}
+
+static void test_threads(void) {
+    char path[4096];
+    WiModel *m = wi_model_closed_form();
+    threads_on("closed form", m, 0);
+    wi_model_free(m);
+    m = wi_model_closed_form_preset("tong2015");
+    threads_on("closed form tong2015", m, 0);
+    wi_model_free(m);
+    snprintf(path, sizeof path, "%s/../../../tables/table1-elastic-coverage.json", g_tables);
+    m = wi_model_from_table(path);
+    threads_on("coverage table (fraction + rebound)", m, 1);
+    wi_model_free(m);
+    snprintf(path, sizeof path, "%s/../../../tables/table1-elastic.weibull.json", g_tables);
+    m = wi_model_weibull(path);
+    threads_on("Weibull", m, 0);
     wi_model_free(m);
 }
 
