@@ -33,3 +33,20 @@ pub(crate) fn guard_ptr<T>(f: impl FnOnce() -> *mut T) -> *mut T {
         }
     }
 }
+
+/// Test hooks, not part of the C ABI (no `extern "C"`, not in the header, hidden from the
+/// docs): no input can make a real call panic, so `tests/ffi_panic.rs` needs a panic to send
+/// through the boundary. They run [`guard`] and [`guard_ptr`], the very functions every
+/// exported call wraps its body in, around a body that panics with `message`, and return
+/// what the boundary returned: the status (`WI_ERR_PANIC` expected), or whether the
+/// pointer came back NULL.
+#[doc(hidden)]
+pub fn panic_inside_guard_for_tests(message: &str) -> i32 {
+    guard(|| panic!("{message}"))
+}
+
+/// See [`panic_inside_guard_for_tests`].
+#[doc(hidden)]
+pub fn panic_inside_guard_ptr_for_tests(message: &str) -> bool {
+    guard_ptr::<u8>(|| panic!("{message}")).is_null()
+}
