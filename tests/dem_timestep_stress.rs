@@ -1,9 +1,17 @@
 //! Time-step stress (issue 6 item 3): every node of the paper's grid, for every shipped table
 //! (table1 elastic and sticky, tong2015 elastic: 3 × 800 impacts), simulated with the table's
 //! own parameters, wall, DEM settings and first orientation seed at 0.5×, 1× and 2× the
-//! default time-step safety factor (η read at t_off + 2 µs). Checked:
-//! - nothing NaN, no error, no run at the time cap;
-//! - the 1× run reproduces the table (it is the table's seed-1 impact);
+//! default time-step safety factor, and with its second seed at 1× (η read at t_off + 2 µs).
+//! Checked:
+//! - nothing NaN, no error, no run at the time cap (the seed-2 runs excepted: a carrier held
+//!   by the sticky wall at 1 m/s, 5° reaches the cap with seed 2, as in the table's sweep);
+//! - the 1× run reproduces the table's seed-1 impact. The table keeps the mean η and the
+//!   spread (max − min) over its two seeds, not each seed's value, so seed 1's own value is
+//!   mean ∓ ½ spread with the sign unknown; the node is also run once with the second seed at
+//!   1×, and the checks are count(seed 1) = 2·mean − count(seed 2) and
+//!   |count(seed 1) − count(seed 2)| = spread, exactly (in APIs): seed 1's value as the table
+//!   and the other seed's run fix it. (A run on the wrong seed, or an engine that ignored the
+//!   seed, passes a check that accepts either seed's value and fails this one.)
 //! - at every node, |Δ| = |detached(dt×k) − detached(dt×1)| ≤ S_loc + 1 % of N, k = 0.5, 2, with
 //!   S_loc the largest orientation spread (`detached_spread`, max − min over the table's two
 //!   seeds) among the node and its neighbours one grid step away in speed and in w_y at the
@@ -30,6 +38,11 @@ use wallimpact::model::table::Table;
 const TABLES: [&str; 3] = ["tables/table1-elastic.json", "tables/table1-sticky.json", "tables/tong2015-elastic.json"];
 /// Multiples of the default `dt_safety` (0.5): 0.25, 0.5, 1.0 (the largest the engine accepts).
 const SCALES: [f64; 3] = [0.5, 1.0, 2.0];
+/// Index of the extra run of each node: the table's second orientation seed at dt×1.
+const SEED2: usize = 3;
+/// A node's runs: seed 1 at dt_safety × SCALES[0..3], then (`SEED2`) seed 2 at dt×1 (a zero
+/// `Run` on a one-seed table).
+type Runs = [Run; 4];
 /// Counting slack of the per-node bound, as a fraction of the APIs (8.8 APIs for table1).
 const SLACK_FRACTION: f64 = 0.01;
 /// Bound on mean |Δ| / mean orientation spread per table and angle.
@@ -51,6 +64,8 @@ struct Case {
     /// angle), in APIs.
     local_spread_apis: f64,
     seeds: usize,
+    /// The table's second orientation seed (the `SEED2` run), if it has one.
+    seed2: Option<u64>,
 }
 
 impl Case {
@@ -127,6 +142,7 @@ fn cases(stride: usize) -> Vec<Case> {
                         spread_apis: (v.detached_spread * n_api as f64).round(),
                         local_spread_apis: (local * n_api as f64).round(),
                         seeds: t.orientation_seeds().len(),
+                        seed2: t.orientation_seeds().get(1).copied(),
                     });
                 }
             }
@@ -135,17 +151,25 @@ fn cases(stride: usize) -> Vec<Case> {
     out.into_iter().enumerate().filter(|(i, _)| i % stride == 0).map(|(_, c)| c).collect()
 }
 
-fn simulate_all(cases: &[Case]) -> (Vec<[Run; 3]>, f64) {
-    // Most expensive first (0.5× costs twice the default), so the two cores finish together.
-    let mut jobs: Vec<(usize, usize)> = (0..3).flat_map(|s| (0..cases.len()).map(move |c| (c, s))).collect();
-    jobs.sort_by_key(|&(c, s)| (s, cases[c].table == 2, c));
+fn simulate_all(cases: &[Case]) -> (Vec<Runs>, f64) {
+    // Most expensive first (0.5× costs twice the default, the seed-2 run as 1×), so the two
+    // cores finish together.
+    let mut jobs: Vec<(usize, usize)> = (0..4)
+        .flat_map(|s| (0..cases.len()).map(move |c| (c, s)))
+        .filter(|&(c, s)| s != SEED2 || cases[c].seed2.is_some())
+        .collect();
+    jobs.sort_by_key(|&(c, s)| ([0, 1, 3, 2][s], cases[c].table == 2, c));
     let clock = Instant::now();
     let results: Vec<((usize, usize), Result<Run, String>)> = jobs
         .par_iter()
         .with_max_len(1)
         .map(|&(c, s)| {
             let mut cfg = cases[c].cfg.clone();
-            cfg.settings.dt_safety *= SCALES[s];
+            if s == SEED2 {
+                cfg.seed = cases[c].seed2.unwrap();
+            } else {
+                cfg.settings.dt_safety *= SCALES[s];
+            }
             let r = dem::simulate(&cfg).map_err(|e| e.to_string()).and_then(|o| {
                 let finite = o.detached_fraction.is_finite()
                     && o.carrier_velocity_m_s.iter().chain(o.carrier_spin_rad_s.iter()).all(|x| x.is_finite())
@@ -154,7 +178,9 @@ fn simulate_all(cases: &[Case]) -> (Vec<[Run; 3]>, f64) {
                 if !finite {
                     return Err(format!("non-finite outcome: {o:?}"));
                 }
-                if o.hit_time_cap {
+                // The seed-2 run only supplies the other seed's count for check 2: a carrier held
+                // by a sticky wall until the cap is what the table's sweep recorded too.
+                if o.hit_time_cap && s != SEED2 {
                     return Err("hit the time cap".into());
                 }
                 Ok(Run {
@@ -170,31 +196,53 @@ fn simulate_all(cases: &[Case]) -> (Vec<[Run; 3]>, f64) {
         .collect();
     let elapsed = clock.elapsed().as_secs_f64();
     let zero = Run { count: 0, eta: 0.0, t_off: 0.0, steps: 0, wall_s: 0.0 };
-    let mut runs = vec![[zero; 3]; cases.len()];
+    let mut runs = vec![[zero; 4]; cases.len()];
     let mut failures = Vec::new();
     for ((c, s), r) in results {
         match r {
             Ok(run) => runs[c][s] = run,
-            Err(e) => failures.push(format!("{} at dt×{}: {e}", label(&cases[c]), SCALES[s])),
+            Err(e) => failures.push(format!("{} at {}: {e}", label(&cases[c]), run_name(s))),
         }
     }
     assert!(failures.is_empty(), "{} impacts failed:\n{}", failures.len(), failures.join("\n"));
     (runs, elapsed)
 }
 
+/// "dt×0.5", "dt×1", "dt×2", "seed 2 at dt×1".
+fn run_name(k: usize) -> String {
+    if k == SEED2 {
+        "seed 2 at dt×1".into()
+    } else {
+        format!("dt×{}", SCALES[k])
+    }
+}
+
+/// The CSV's `scale` and `seed` columns of run `k`.
+fn run_key(k: usize) -> (f64, u32) {
+    if k == SEED2 {
+        (1.0, 2)
+    } else {
+        (SCALES[k], 1)
+    }
+}
+
 fn csv_path() -> PathBuf {
     Path::new(env!("CARGO_TARGET_TMPDIR")).join("dt_stress.csv")
 }
 
-const CSV_HEADER: &str = "table,i_speed,i_angle,i_spin,speed_m_s,angle_deg,spin_y_rad_s,n_api,spread_apis,scale,detached_count,detached_fraction,t_off_s,steps,wall_time_s";
+const CSV_HEADER: &str = "table,i_speed,i_angle,i_spin,speed_m_s,angle_deg,spin_y_rad_s,n_api,spread_apis,scale,detached_count,detached_fraction,t_off_s,steps,wall_time_s,seed";
 
-fn write_csv(cases: &[Case], runs: &[[Run; 3]]) {
+fn write_csv(cases: &[Case], runs: &[Runs]) {
     let mut s = String::from(CSV_HEADER);
     s.push('\n');
     for (c, r) in cases.iter().zip(runs) {
         for (k, run) in r.iter().enumerate() {
+            if k == SEED2 && c.seed2.is_none() {
+                continue;
+            }
+            let (scale, seed) = run_key(k);
             s += &format!(
-                "{},{},{},{},{},{},{},{},{},{},{},{:e},{:e},{},{:e}\n",
+                "{},{},{},{},{},{},{},{},{},{},{},{:e},{:e},{},{:e},{}\n",
                 short(c.table),
                 c.node.0,
                 c.node.1,
@@ -204,36 +252,44 @@ fn write_csv(cases: &[Case], runs: &[[Run; 3]]) {
                 c.cfg.spin_y_rad_s,
                 c.n_api,
                 c.spread_apis,
-                SCALES[k],
+                scale,
                 run.count,
                 run.eta,
                 run.t_off,
                 run.steps,
-                run.wall_s
+                run.wall_s,
+                seed
             );
         }
     }
     std::fs::write(csv_path(), s).unwrap();
 }
 
-fn read_csv(path: &str, cases: &[Case]) -> Vec<[Run; 3]> {
+fn read_csv(path: &str, cases: &[Case]) -> Vec<Runs> {
     let text = std::fs::read_to_string(path).unwrap_or_else(|e| panic!("{path}: {e}"));
-    let mut map: BTreeMap<(String, usize, usize, usize, String), Run> = BTreeMap::new();
+    let mut map: BTreeMap<(String, usize, usize, usize, String, u32), Run> = BTreeMap::new();
     for line in text.lines().skip(1) {
         let f: Vec<&str> = line.split(',').collect();
         let p = |i: usize| f[i].parse::<f64>().unwrap();
         let run = Run { count: p(10) as u32, eta: p(11), t_off: p(12), steps: p(13) as u64, wall_s: p(14) };
-        map.insert((f[0].into(), p(1) as usize, p(2) as usize, p(3) as usize, f[9].into()), run);
+        let seed = f.get(15).map_or(1, |s| s.parse().unwrap());
+        map.insert((f[0].into(), p(1) as usize, p(2) as usize, p(3) as usize, f[9].into(), seed), run);
     }
     cases
         .iter()
         .map(|c| {
             let (a, b, d) = c.node;
-            let get = |s: f64| {
-                *map.get(&(short(c.table).into(), a, b, d, format!("{s}")))
-                    .unwrap_or_else(|| panic!("{path}: no row for {} at dt×{s}", label(c)))
+            let get = |k: usize| {
+                let (scale, seed) = run_key(k);
+                *map.get(&(short(c.table).into(), a, b, d, format!("{scale}"), seed))
+                    .unwrap_or_else(|| panic!("{path}: no row for {} at {}", label(c), run_name(k)))
             };
-            [get(SCALES[0]), get(SCALES[1]), get(SCALES[2])]
+            let seed2 = if c.seed2.is_some() {
+                get(SEED2)
+            } else {
+                Run { count: 0, eta: 0.0, t_off: 0.0, steps: 0, wall_s: 0.0 }
+            };
+            [get(0), get(1), get(2), seed2]
         })
         .collect()
 }
@@ -252,7 +308,7 @@ fn sorted(mut v: Vec<f64>) -> Vec<f64> {
     v
 }
 
-fn diff(r: &[Run; 3], k: usize) -> f64 {
+fn diff(r: &Runs, k: usize) -> f64 {
     (r[k].count as f64 - r[1].count as f64).abs()
 }
 
@@ -283,7 +339,7 @@ impl AngleRow {
     }
 }
 
-fn angle_rows(cases: &[Case], runs: &[[Run; 3]]) -> Vec<AngleRow> {
+fn angle_rows(cases: &[Case], runs: &[Runs]) -> Vec<AngleRow> {
     let mut angles: Vec<f64> = sorted(cases.iter().map(|c| c.cfg.angle_rad.to_degrees().round()).collect());
     angles.dedup();
     let mut rows = Vec::new();
@@ -313,12 +369,12 @@ fn angle_rows(cases: &[Case], runs: &[[Run; 3]]) -> Vec<AngleRow> {
 }
 
 /// How far a node stays inside its bound [APIs] (negative: violated).
-fn margin(c: &Case, r: &[Run; 3]) -> f64 {
+fn margin(c: &Case, r: &Runs) -> f64 {
     c.tolerance() - diff(r, 0).max(diff(r, 2))
 }
 
 /// Every violated check, one message each.
-fn violations(cases: &[Case], runs: &[[Run; 3]]) -> Vec<String> {
+fn violations(cases: &[Case], runs: &[Runs]) -> Vec<String> {
     let mut out = Vec::new();
     for (c, r) in cases.iter().zip(runs) {
         for k in [0, 2] {
@@ -352,7 +408,7 @@ fn violations(cases: &[Case], runs: &[[Run; 3]]) -> Vec<String> {
     out
 }
 
-fn summary(cases: &[Case], runs: &[[Run; 3]], elapsed: f64) -> String {
+fn summary(cases: &[Case], runs: &[Runs], elapsed: f64) -> String {
     let mut out = String::new();
     let mut line = |s: String| {
         out += &s;
@@ -480,7 +536,7 @@ fn summary(cases: &[Case], runs: &[[Run; 3]], elapsed: f64) -> String {
     }
     line(format!(
         "{} impacts in {elapsed:.0} s wall clock on {} threads; per-impact CSV: {}",
-        3 * cases.len(),
+        3 * cases.len() + cases.iter().filter(|c| c.seed2.is_some()).count(),
         rayon::current_num_threads(),
         csv_path().display()
     ));
@@ -503,20 +559,31 @@ fn every_paper_case_agrees_at_half_and_double_time_step() {
     let report = summary(&cases, &runs, elapsed);
     eprintln!("{report}");
 
-    // The 1× run is the one the table was built from (its seed is the table's first of two).
+    // The 1× run is the table's seed-1 impact: its count is 2·mean − seed 2's count, and the
+    // two seeds are the table's spread apart (a one-seed table's mean is seed 1's value).
+    let mut off_seed1 = Vec::new();
     for (c, r) in cases.iter().zip(&runs) {
-        if c.seeds == 2 {
-            let off = (r[1].count as f64 - c.table_mean_apis).abs();
-            assert!(
-                (off - 0.5 * c.spread_apis).abs() < 1e-6,
-                "{}: η(1×) = {} APIs is not the table's seed-1 value (mean {}, spread {})",
+        let (seed1, seed2) = (r[1].count as f64, r[SEED2].count as f64);
+        let (want, spread) = match (c.seeds, c.seed2) {
+            (1, _) => (c.table_mean_apis, 0.0),
+            (2, Some(_)) => (2.0 * c.table_mean_apis - seed2, (seed1 - seed2).abs()),
+            _ => panic!("{}: {} orientation seeds; this test knows one or two", label(c), c.seeds),
+        };
+        if (seed1 - want).abs() > 1e-6 || (spread - c.spread_apis).abs() > 1e-6 {
+            off_seed1.push(format!(
+                "{}: η(seed 1, 1×) = {seed1} APIs, seed 2 {seed2}: table mean {:.3}, spread {} gives seed 1 = {want:.3}",
                 label(c),
-                r[1].count,
                 c.table_mean_apis,
                 c.spread_apis
-            );
+            ));
         }
     }
+    assert!(
+        off_seed1.is_empty(),
+        "{} nodes do not reproduce the table's seed-1 value:\n{}",
+        off_seed1.len(),
+        off_seed1.join("\n")
+    );
     let bad = violations(&cases, &runs);
     assert!(bad.is_empty(), "{} time-step checks failed:\n{}", bad.len(), bad.join("\n"));
 }
