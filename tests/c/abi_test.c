@@ -64,9 +64,9 @@ static void test_basic(void) {
 
     double eta = -1;
     CHECK(wi_detachment_fraction(m, 1.0, PI_2, 0.0, &eta) == WI_OK, "1 m/s head-on");
-    CHECK(fabs(eta - 0.573) < 0.005, "1 m/s head-on eta = %g (DESIGN: ~0.57)", eta);
+    CHECK(fabs(eta - 0.573) < 0.005, "1 m/s head-on eta = %g (docs/design.md §4: ~0.57)", eta);
     CHECK(wi_detachment_fraction(m, 20.0, PI_2, 1e5, &eta) == WI_OK, "20 m/s");
-    CHECK(fabs(eta - 0.98) < 0.005, "20 m/s head-on eta = %g (DESIGN: ~0.98)", eta);
+    CHECK(fabs(eta - 0.98) < 0.005, "20 m/s head-on eta = %g (docs/design.md §4: ~0.98)", eta);
     CHECK(wi_detachment_fraction(m, 20.0, 0.0, 0.0, &eta) == WI_OK && eta == 0.0, "grazing gives 0: %g", eta);
 
     WiDetachment det;
