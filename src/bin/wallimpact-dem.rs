@@ -10,7 +10,11 @@ use wallimpact::dem::{self, DemSettings, ImpactConfig, WallKind};
 use wallimpact::params::ParamSet;
 
 #[derive(Parser)]
-#[command(name = "wallimpact-dem", version, about = "DEM of a carrier–API agglomerate hitting a wall (docs/design.md §3)")]
+#[command(
+    name = "wallimpact-dem",
+    version,
+    about = "DEM of a carrier–API agglomerate hitting a wall (docs/design.md §3)"
+)]
 struct Cli {
     #[command(subcommand)]
     command: Commands,
