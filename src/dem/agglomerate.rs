@@ -222,25 +222,7 @@ pub fn reseat(p: &ParamSet, agg: &Agglomerate, overlap_eq_m: f64) -> Result<(Vec
         .collect();
     let reseated = pos.clone();
 
-    // Candidate pairs: sweep and prune along x (pairs within reach + a margin for the moves).
-    let n = pos.len();
-    let pairs_near = |pos: &[V3], within: f64| -> Vec<(usize, usize)> {
-        let mut order: Vec<usize> = (0..n).collect();
-        order.sort_by(|&a, &b| pos[a].x.total_cmp(&pos[b].x).then(a.cmp(&b)));
-        let mut out = Vec::new();
-        for (k, &i) in order.iter().enumerate() {
-            for &j in &order[k + 1..] {
-                if pos[j].x - pos[i].x > within {
-                    break;
-                }
-                if (pos[i] - pos[j]).norm() < within {
-                    out.push((i.min(j), i.max(j)));
-                }
-            }
-        }
-        out.sort_unstable();
-        out
-    };
+    // Candidate pairs: within reach + a margin for the moves.
     let max_overlap = |pos: &[V3], pairs: &[(usize, usize)]| {
         pairs.iter().map(|&(i, j)| (r_sum - (pos[i] - pos[j]).norm()).max(0.0)).fold(0.0, f64::max)
     };
@@ -268,19 +250,7 @@ pub fn reseat(p: &ParamSet, agg: &Agglomerate, overlap_eq_m: f64) -> Result<(Vec
             }
             moved = true;
             settled[k] = true;
-            let c = pos[i] - pos[j];
-            let d = c.norm();
-            // Chord direction; for coincident centres any direction on the surface will do.
-            let u = if d > 1e-3 * ra {
-                c / d
-            } else {
-                let t = pos[i].cross(&V3::x());
-                let t = if t.norm() > 1e-9 * seat { t } else { pos[i].cross(&V3::y()) };
-                t.normalize()
-            };
-            let m = 0.5 * (target - d);
-            pos[i] = (pos[i] + u * m).normalize() * seat;
-            pos[j] = (pos[j] - u * m).normalize() * seat;
+            move_apart(&mut pos, (i, j), target, seat, ra);
         }
         sweeps += 1;
         if !moved || sweeps % 8 == 0 {
@@ -304,6 +274,44 @@ pub fn reseat(p: &ParamSet, agg: &Agglomerate, overlap_eq_m: f64) -> Result<(Vec
         max_settle_shift_m: max_settle_shift,
     };
     Ok((pos, report))
+}
+
+/// Pairs of sites closer than `within` (sweep and prune along x), sorted.
+fn pairs_near(pos: &[V3], within: f64) -> Vec<(usize, usize)> {
+    let n = pos.len();
+    let mut order: Vec<usize> = (0..n).collect();
+    order.sort_by(|&a, &b| pos[a].x.total_cmp(&pos[b].x).then(a.cmp(&b)));
+    let mut out = Vec::new();
+    for (k, &i) in order.iter().enumerate() {
+        for &j in &order[k + 1..] {
+            if pos[j].x - pos[i].x > within {
+                break;
+            }
+            if (pos[i] - pos[j]).norm() < within {
+                out.push((i.min(j), i.max(j)));
+            }
+        }
+    }
+    out.sort_unstable();
+    out
+}
+
+/// Move sites i and j by half the correction each along their chord to the distance `target`,
+/// back on the seating sphere of radius `seat`.
+fn move_apart(pos: &mut [V3], (i, j): (usize, usize), target: f64, seat: f64, ra: f64) {
+    let c = pos[i] - pos[j];
+    let d = c.norm();
+    // Chord direction; for coincident centres any direction on the surface will do.
+    let u = if d > 1e-3 * ra {
+        c / d
+    } else {
+        let t = pos[i].cross(&V3::x());
+        let t = if t.norm() > 1e-9 * seat { t } else { pos[i].cross(&V3::y()) };
+        t.normalize()
+    };
+    let m = 0.5 * (target - d);
+    pos[i] = (pos[i] + u * m).normalize() * seat;
+    pos[j] = (pos[j] - u * m).normalize() * seat;
 }
 
 /// Options of [`repeat_impacts`].

@@ -77,34 +77,7 @@ pub(crate) fn time_step(
         binary(&mut consider, friction, "carrier-api", ca, u, ra);
         binary(&mut consider, friction, "api-api", aa, 2.0 * u, ra);
 
-        // API squeezed between carrier and wall: bisect the common overlap.
-        let e = 0.5 * p.carrier.mass_kg * u * u;
-        let stored = |d: f64| ca.normal.energy(d) + aw.normal.energy(d);
-        let d = if stored(ra) <= e {
-            ra
-        } else {
-            let (mut lo, mut hi) = (0.0, ra);
-            for _ in 0..100 {
-                let mid = 0.5 * (lo + hi);
-                if stored(mid) < e {
-                    lo = mid
-                } else {
-                    hi = mid
-                }
-            }
-            hi
-        };
-        let m = p.api.mass_kg;
-        consider(
-            (m / (ca.normal.stiffness(d) + aw.normal.stiffness(d))).sqrt(),
-            "API squeezed carrier-wall, normal".into(),
-        );
-        if friction {
-            consider(
-                (m * 2.0 / 7.0 / (ca.tangential.stiffness(d) + aw.tangential.stiffness(d))).sqrt(),
-                "API squeezed carrier-wall, tangential".into(),
-            );
-        }
+        squeezed_api(&mut consider, cfg, ca, aw, u, ra);
 
         if let (Some(b), Some(baa)) = (&ca.adhesion, &aa.adhesion) {
             consider(
@@ -132,5 +105,46 @@ pub(crate) fn time_step(
         limiting: best.1,
         collision_speed_m_s: u,
         carrier_wall_contact_time_s: cw.normal.contact_time(u),
+    }
+}
+
+/// The API squeezed between carrier and wall: the carrier's kinetic energy at `u` stored in the
+/// two Hertz contacts at one common overlap (bisected, capped at R_API), both springs on the API.
+fn squeezed_api(
+    consider: &mut dyn FnMut(f64, String),
+    cfg: &ImpactConfig,
+    ca: &PairLaw,
+    aw: &PairLaw,
+    u: f64,
+    ra: f64,
+) {
+    let p = &cfg.params;
+    let friction = p.friction > 0.0;
+    let e = 0.5 * p.carrier.mass_kg * u * u;
+    let stored = |d: f64| ca.normal.energy(d) + aw.normal.energy(d);
+    let d = if stored(ra) <= e {
+        ra
+    } else {
+        let (mut lo, mut hi) = (0.0, ra);
+        for _ in 0..100 {
+            let mid = 0.5 * (lo + hi);
+            if stored(mid) < e {
+                lo = mid
+            } else {
+                hi = mid
+            }
+        }
+        hi
+    };
+    let m = p.api.mass_kg;
+    consider(
+        (m / (ca.normal.stiffness(d) + aw.normal.stiffness(d))).sqrt(),
+        "API squeezed carrier-wall, normal".into(),
+    );
+    if friction {
+        consider(
+            (m * 2.0 / 7.0 / (ca.tangential.stiffness(d) + aw.tangential.stiffness(d))).sqrt(),
+            "API squeezed carrier-wall, tangential".into(),
+        );
     }
 }
