@@ -89,12 +89,14 @@ pub struct PairIn<L> {
     pub wj: W3<L>,
 }
 
-/// Force on i (the opposite acts on j) and the torques on i and j.
+/// Force on i (the opposite acts on j), the torques on i and j, and the repulsive normal force
+/// (Hertz + damping, 0 where the pair does not overlap).
 #[derive(Clone, Copy)]
 pub struct PairOut<L> {
     pub f_i: W3<L>,
     pub t_i: W3<L>,
     pub t_j: W3<L>,
+    pub f_n: L,
 }
 
 /// Step-wide switches of the kernel.
@@ -118,7 +120,7 @@ pub fn pair_force<L: Lane>(law: &PairLaw, c: &PairIn<L>, hist: &mut W3<L>, o: Ke
     };
     let touching = c.gap.lt(zero);
     if !L::any(touching) {
-        return PairOut { f_i: c.n.scale(f_adh), t_i: W3::zero(), t_j: W3::zero() };
+        return PairOut { f_i: c.n.scale(f_adh), t_i: W3::zero(), t_j: W3::zero(), f_n: zero };
     }
     let delta = L::select(touching, -c.gap, zero);
     // Common contact point at R − δ/2 from each centre (LAMMPS): rigid co-rotation gives no slip.
@@ -144,7 +146,7 @@ pub fn pair_force<L: Lane>(law: &PairLaw, c: &PairIn<L>, hist: &mut W3<L>, o: Ke
     }
     let f_i = W3::select(touching, f_i, c.n.scale(f_adh));
     let (t_i, t_j) = (W3::select(touching, t_i, W3::zero()), W3::select(touching, t_j, W3::zero()));
-    PairOut { f_i, t_i, t_j }
+    PairOut { f_i, t_i, t_j, f_n: L::select(touching, fn_rep, zero) }
 }
 
 /// [`pair_force`] for one contact, with rolling resistance when it is on.
@@ -152,15 +154,8 @@ pub fn pair_force<L: Lane>(law: &PairLaw, c: &PairIn<L>, hist: &mut W3<L>, o: Ke
 pub fn pair_force_one(law: &PairLaw, c: &PairIn<f64>, hist: &mut W3<f64>, o: KernelOpts) -> PairOut<f64> {
     let mut out = pair_force(law, c, hist, o);
     if o.rotation && o.mu_roll > 0.0 && c.gap < 0.0 {
-        let n = c.n.to_v3();
-        let vrel_n = {
-            let delta = -c.gap;
-            let (ai, aj) = (c.ri - 0.5 * delta, c.rj - 0.5 * delta);
-            let vrel = c.vi.sub(c.vj).sub(c.wi.scale(ai).add(c.wj.scale(aj)).cross(c.n));
-            law.normal.force(delta, vrel.dot(c.n), o.dt_s)
-        };
-        let tr =
-            rolling_torque(&c.wi.sub(c.wj).to_v3(), &n, vrel_n, o.mu_roll, law.normal.r_eff_m, law.i_eff_kg_m2, o.dt_s);
+        let (w_rel, n) = (c.wi.sub(c.wj).to_v3(), c.n.to_v3());
+        let tr = rolling_torque(&w_rel, &n, out.f_n, o.mu_roll, law.normal.r_eff_m, law.i_eff_kg_m2, o.dt_s);
         out.t_i = out.t_i.add(W3::from_v3(&tr));
         out.t_j = out.t_j.sub(W3::from_v3(&tr));
     }

@@ -28,7 +28,7 @@ use super::forces::api_api::{self, SlotHistory};
 use super::forces::carrier_api::{self, Batch, CarrierApiState, KernelPath};
 use super::forces::wall::{self, WallFlags, WallJob};
 use super::integrator::{self, ListRefs};
-use super::neighbors::{ApiPairList, PairReach, WallList};
+use super::neighbors::{ApiPairList, WallList};
 use super::scene::{self, Scene};
 use super::timers::{lap, StageTimers};
 use super::timestep::{self, StepRule};
@@ -104,8 +104,6 @@ pub struct Engine {
     captured_list: Vec<u32>,
     pairs: ApiPairList,
     wall_list: WallList,
-    rebuild_pairs: bool,
-    rebuild_wall: bool,
     flags: WallFlags,
     dev: DevFlags,
     pair_marks: Vec<u64>,
@@ -178,8 +176,6 @@ impl Engine {
             captured_list: Vec::new(),
             pairs: ApiPairList::new(n, skin),
             wall_list: WallList::new(n, skin),
-            rebuild_pairs: false,
-            rebuild_wall: false,
             flags: WallFlags::default(),
             dev,
             pair_marks: Vec::new(),
@@ -221,9 +217,7 @@ impl Engine {
 
     fn build_pairs(&mut self) {
         self.counters.neighbor_rebuilds += 1;
-        let aa = &self.laws.api_api;
-        let reach = PairReach { r_sum_m: aa.r_sum_m, range_gap_m: aa.range_gap_m };
-        self.pairs.build(&self.bodies, reach, self.opts.dt_s);
+        self.pairs.build(&self.bodies, &self.laws.api_api, self.opts.dt_s);
         if self.dev.all_api_pairs && self.bodies.n >= 3 {
             self.pairs.append_all_other_pairs(self.bodies.n, &mut self.pair_marks);
         }
@@ -232,13 +226,11 @@ impl Engine {
         } else {
             self.carrier_api.set_active(&self.bodies, self.laws.carrier_api.reach_m(), self.pairs.skin_m);
         }
-        self.rebuild_pairs = false;
     }
 
     fn build_wall_list(&mut self) {
         self.counters.wall_list_rebuilds += 1;
         self.wall_list.build(&self.bodies, self.dev.all_wall);
-        self.rebuild_wall = false;
     }
 
     /// All forces and torques at the current positions and (half-step) velocities.
@@ -316,18 +308,15 @@ impl Engine {
         };
         let stale = integrator::first_half(self.path, &mut self.bodies, dt, rotation, self.pending_kick, &refs);
         self.timers.integration_s += lap(&mut clock);
-        if stale.pairs || self.rebuild_pairs {
+        if stale.pairs {
             self.build_pairs();
         }
-        if stale.wall || self.rebuild_wall {
+        if stale.wall {
             self.build_wall_list();
         }
         self.timers.neighbor_s += lap(&mut clock);
-        let before = (self.timers.carrier_api_s, self.timers.api_api_s, self.timers.wall_s);
         self.compute_forces();
-        let t = &mut self.timers;
-        t.forces_s += (t.carrier_api_s - before.0) + (t.api_api_s - before.1) + (t.wall_s - before.2);
-        lap(&mut clock);
+        self.timers.forces_s += lap(&mut clock);
         integrator::close_carrier(&mut self.bodies, dt, rotation);
         self.pending_kick = true;
         self.timers.integration_s += lap(&mut clock);

@@ -9,6 +9,7 @@
 use nalgebra::Vector3;
 
 use super::bodies::{Bodies, Xyz, PAD};
+use super::contact::PairLaw;
 
 type V3 = Vector3<f64>;
 
@@ -53,13 +54,6 @@ pub struct ApiPairList {
     cell_of: Vec<u32>,
 }
 
-/// Geometry of the API–API interaction: sum of radii plus the adhesion range.
-#[derive(Debug, Clone, Copy)]
-pub struct PairReach {
-    pub r_sum_m: f64,
-    pub range_gap_m: f64,
-}
-
 impl ApiPairList {
     pub fn new(n: usize, skin_m: f64) -> Self {
         ApiPairList {
@@ -80,7 +74,7 @@ impl ApiPairList {
     /// APIs move fast relative to the carrier (detached APIs at tens of m/s), so that a rebuild
     /// lasts ~32 steps; never more than the API radius (the list would fill with pairs that
     /// cannot touch soon).
-    pub fn build(&mut self, b: &Bodies, reach: PairReach, dt_s: f64) {
+    pub fn build(&mut self, b: &Bodies, law: &PairLaw, dt_s: f64) {
         self.pairs.clear();
         let n = b.n;
         let (xc, vc) = (b.pos.get(0), b.vel.get(0));
@@ -89,12 +83,12 @@ impl ApiPairList {
             self.ref_rel.set(i, &(b.pos.get(i) - xc));
             vmax2 = vmax2.max((b.vel.get(i) - vc).norm_squared());
         }
-        let ra = 0.5 * reach.r_sum_m;
+        let ra = 0.5 * law.r_sum_m;
         self.skin_m = (2.0 * vmax2.sqrt() * STEPS_PER_REBUILD * dt_s).clamp(self.skin_min_m, self.skin_min_m.max(ra));
         if n < 3 {
             return;
         }
-        let range = reach.r_sum_m + reach.range_gap_m + self.skin_m;
+        let range = law.reach_m() + self.skin_m;
         let dims = self.sort_into_cells(n, range);
         self.sweep_cells(dims, range * range);
     }

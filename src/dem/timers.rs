@@ -9,7 +9,7 @@ pub struct StageTimers {
     pub setup_s: f64,
     /// API–API Verlet list and wall list rebuilds.
     pub neighbor_s: f64,
-    /// All contact forces: carrier–API, API–API and wall, split below.
+    /// The force stage: carrier–API, API–API and wall contacts (split below) and their books.
     pub forces_s: f64,
     pub carrier_api_s: f64,
     pub api_api_s: f64,

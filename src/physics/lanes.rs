@@ -92,8 +92,6 @@ pub struct Mv<const N: usize>(pub [u64; N]);
 
 /// Four lanes.
 pub type F4 = Fv<4>;
-/// Eight lanes (one AVX-512 register, two AVX2 ones).
-pub type F8 = Fv<8>;
 
 impl<const N: usize> Mv<N> {
     #[inline(always)]

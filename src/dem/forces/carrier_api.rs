@@ -1,11 +1,11 @@
 //! Carrier–API contacts: one per API, every step — the engine's main cost.
 //!
-//! Run as a batch over the structure of arrays, eight APIs at a time compiled for AVX-512 or
-//! AVX2 (chosen at run time from what the CPU has), or four at a time portably (SSE2). A batch
-//! whose APIs are all beyond the adhesion range costs only their distances. The carrier's share (the sum of
+//! Run as a batch over the structure of arrays: 16 APIs at a time compiled for AVX-512, 8 for
+//! AVX2 (chosen at run time from what the CPU has), 4 portably (SSE2). A batch whose APIs are
+//! all beyond the adhesion range costs only their distances. The carrier's share (the sum of
 //! the reactions) is added API by API in index order, as a scalar loop would, so every path —
-//! AVX2, portable, and the one-contact path [`scalar`] (used with rolling resistance) — gives
-//! the same bits.
+//! AVX-512, AVX2, portable, and the one-contact path [`scalar`] (used with rolling resistance)
+//! — gives the same bits.
 
 use nalgebra::Vector3;
 use std::ops::{Add, Sub};
@@ -20,9 +20,9 @@ type V3 = Vector3<f64>;
 #[derive(Debug, Clone, Copy, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
 #[serde(rename_all = "kebab-case")]
 pub enum KernelPath {
-    /// Eight lanes in one 512-bit register.
+    /// 16 lanes (two 512-bit registers per value: two independent chains hide the divider's latency).
     Avx512,
-    /// Eight lanes in two 256-bit registers.
+    /// 8 lanes (two 256-bit registers per value).
     Avx2,
     /// Four lanes, SSE2 (any x86-64, and other targets).
     Portable,
