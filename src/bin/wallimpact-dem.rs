@@ -232,6 +232,32 @@ struct EvalArgs {
     compare: Option<String>,
 }
 
+/// The paper's grid of impacts, shared by `sweep` and `dt-study`.
+#[derive(Args, Debug)]
+struct GridArgs {
+    /// Impact speeds [m/s]: comma list and/or start:stop:step ranges.
+    #[arg(long, default_value = "1:20:1", allow_hyphen_values = true)]
+    speeds: String,
+    /// Impact angles from the wall plane [degrees], comma list and/or ranges.
+    #[arg(long, default_value = "5,10,20,30,45,60,75,90", allow_hyphen_values = true)]
+    angles_deg: String,
+    /// Spins about +y [rad/s], comma list and/or ranges (tong2015's shipped table uses
+    /// -1e4,-5e3,0,5e3,1e4).
+    #[arg(long, default_value = "-1e5,-5e4,0,5e4,1e5", allow_hyphen_values = true)]
+    spins_y: String,
+}
+
+/// Speeds [m/s], angles [rad], spins about y [rad/s].
+type GridAxes = (Vec<f64>, Vec<f64>, Vec<f64>);
+
+impl GridArgs {
+    fn axes(&self) -> Result<GridAxes, String> {
+        let axis = |s: &str, name: &str| wallimpact::sweep::axis::parse_axis(s).map_err(|e| format!("--{name}: {e}"));
+        let angles = axis(&self.angles_deg, "angles-deg")?.iter().map(|d| d.to_radians()).collect();
+        Ok((axis(&self.speeds, "speeds")?, angles, axis(&self.spins_y, "spins-y")?))
+    }
+}
+
 #[derive(Args, Debug)]
 struct SweepArgs {
     #[command(flatten)]
@@ -239,15 +265,8 @@ struct SweepArgs {
     /// Wall kind: elastic, sticky or sticky-damping.
     #[arg(long, default_value = "elastic")]
     wall: WallKind,
-    /// Impact speeds [m/s]: comma list and/or start:stop:step ranges.
-    #[arg(long, default_value = "1:20:1", allow_hyphen_values = true)]
-    speeds: String,
-    /// Impact angles from the wall plane [degrees], comma list and/or ranges.
-    #[arg(long, default_value = "5,10,20,30,45,60,75,90", allow_hyphen_values = true)]
-    angles_deg: String,
-    /// Spins about +y [rad/s], comma list and/or ranges.
-    #[arg(long, default_value = "-1e5,-5e4,0,5e4,1e5", allow_hyphen_values = true)]
-    spins_y: String,
+    #[command(flatten)]
+    grid: GridArgs,
     /// Fixed spin about v̂ for every impact [rad/s].
     #[arg(long, default_value_t = 0.0, allow_hyphen_values = true)]
     spin_par: f64,
@@ -434,16 +453,13 @@ fn sweep_cmd(a: &SweepArgs) -> Result<(), String> {
     let params = params.validate().map_err(|e| e.to_string())?;
     let seeds = parse_seeds(&a.seeds)?;
     let settings = DemSettings { readings_after_off_s: parse_readings_us(&a.readings_us)?, ..a.dem.settings() };
+    let (speeds_m_s, angles_rad, spins_y_rad_s) = a.grid.axes()?;
     let spec = SweepSpec {
         params,
         wall: a.wall.to_string(),
-        speeds_m_s: parse_axis(&a.speeds).map_err(|e| format!("--speeds: {e}"))?,
-        angles_rad: parse_axis(&a.angles_deg)
-            .map_err(|e| format!("--angles-deg: {e}"))?
-            .iter()
-            .map(|d| d.to_radians())
-            .collect(),
-        spins_y_rad_s: parse_axis(&a.spins_y).map_err(|e| format!("--spins-y: {e}"))?,
+        speeds_m_s,
+        angles_rad,
+        spins_y_rad_s,
         spin_par_rad_s: a.spin_par,
         spin_per_rad_s: a.spin_per,
         seeds,
@@ -1127,15 +1143,8 @@ struct DtStudyArgs {
     /// Safety factor of the orientation-spread runs [-].
     #[arg(long, default_value_t = 0.5)]
     spread_safety: f64,
-    /// Impact speeds [m/s]: comma list and/or start:stop:step ranges.
-    #[arg(long, default_value = "1:20:1", allow_hyphen_values = true)]
-    speeds: String,
-    /// Impact angles from the wall plane [degrees].
-    #[arg(long, default_value = "5,10,20,30,45,60,75,90", allow_hyphen_values = true)]
-    angles_deg: String,
-    /// Spins about +y [rad/s] (tong2015's shipped table uses -1e4,-5e3,0,5e3,1e4).
-    #[arg(long, default_value = "-1e5,-5e4,0,5e4,1e5", allow_hyphen_values = true)]
-    spins_y: String,
+    #[command(flatten)]
+    grid: GridArgs,
     /// η is read at t_off + settle [µs].
     #[arg(long, default_value_t = 2.0)]
     settle_us: f64,
@@ -1170,6 +1179,7 @@ fn dt_study_cmd(a: &DtStudyArgs) -> Result<(), String> {
     use wallimpact::sweep::axis::parse_axis;
     let axis = |s: &str, name: &str| parse_axis(s).map_err(|e| format!("--{name}: {e}"));
     let degrees = |s: &str, name: &str| axis(s, name).map(|v| v.iter().map(|d| d.to_radians()).collect::<Vec<_>>());
+    let (speeds_m_s, angles_rad, spins_y_rad_s) = a.grid.axes()?;
     let opts = dt_study::StudyOptions {
         params: a.params.load()?.validate().map_err(|e| e.to_string())?,
         wall: a.wall,
@@ -1177,9 +1187,9 @@ fn dt_study_cmd(a: &DtStudyArgs) -> Result<(), String> {
         seed: a.seed,
         spread_seeds: parse_seeds(&a.spread_seeds)?,
         spread_safety: a.spread_safety,
-        speeds_m_s: axis(&a.speeds, "speeds")?,
-        angles_rad: degrees(&a.angles_deg, "angles-deg")?,
-        spins_y_rad_s: axis(&a.spins_y, "spins-y")?,
+        speeds_m_s,
+        angles_rad,
+        spins_y_rad_s,
         settle_s: a.settle_us * 1e-6,
         hertz_speeds_m_s: axis(&a.hertz_speeds, "hertz-speeds")?,
         hertz_angles_rad: degrees(&a.hertz_angles_deg, "hertz-angles-deg")?,
