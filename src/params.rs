@@ -197,6 +197,37 @@ impl ParamSet {
         (coverage * (dc + da) * (dc + da) / (0.25 * da * da)).round().max(0.0) as u32
     }
 
+    /// The same system with a carrier of diameter `diameter_m` (docs/design.md §8): the
+    /// carrier keeps its density (mass ∝ d³) and material, the degree of coverage α of Eq. 8
+    /// is kept (so `api_count` = 4α (d_c + d_API)² / d_API², rounded: 882 → 338 at 60 µm and
+    /// 1682 at 140 µm for table1), F_c scales with R_eff of the carrier–API pair (the same
+    /// surface energy ψ), and the APIs, the wall and every other field are unchanged. The
+    /// preset's own diameter gives the set back bit for bit.
+    pub fn with_carrier_diameter(&self, diameter_m: f64) -> Result<ParamSet, ParamError> {
+        if !(diameter_m.is_finite() && diameter_m > 0.0) {
+            return Err(err("carrier.diameter_m", format!("must be a positive finite length, got {diameter_m}")));
+        }
+        if diameter_m <= self.api.diameter_m {
+            return Err(err(
+                "carrier.diameter_m",
+                format!("{diameter_m} m is not larger than the API ({} m)", self.api.diameter_m),
+            ));
+        }
+        if diameter_m == self.carrier.diameter_m {
+            return Ok(self.clone());
+        }
+        let ratio = diameter_m / self.carrier.diameter_m;
+        let alpha = self.coverage(self.api_count);
+        let psi = self.surface_energy_psi();
+        let mut p = self.clone();
+        p.carrier.diameter_m = diameter_m;
+        p.carrier.mass_kg = self.carrier.mass_kg * ratio * ratio * ratio;
+        p.api_count = p.api_count_for_coverage(alpha);
+        p.adhesion_force_n =
+            4.0 * PI * psi * crate::physics::mixing::effective_radius(p.carrier.radius_m(), p.api.radius_m());
+        p.validate()
+    }
+
     /// Bradley surface-energy parameter ψ from F_c of the carrier–API pair:
     /// F_c = (16/3) π ψ R_eff · (3/4) = 4 π ψ R_eff (Eq. 7 at z = z0).
     pub fn surface_energy_psi(&self) -> f64 {
@@ -241,6 +272,28 @@ mod tests {
         p.friction = f64::NAN;
         assert!(p.validate().unwrap_err().to_string().contains("friction"));
         assert!(ParamSet::preset("nope").is_err());
+    }
+
+    #[test]
+    fn carrier_diameter_keeps_density_coverage_and_surface_energy() {
+        let p = ParamSet::table1();
+        assert_eq!(p.with_carrier_diameter(100e-6).unwrap(), p);
+        for (d_um, n) in [(60.0, 338), (140.0, 1682), (50.0, 242), (200.0, 3362)] {
+            let q = p.with_carrier_diameter(d_um * 1e-6).unwrap();
+            assert_eq!(q.api_count, n, "{d_um} µm");
+            let r = d_um / 100.0;
+            assert!((q.carrier.mass_kg / (p.carrier.mass_kg * r * r * r) - 1.0).abs() < 1e-12);
+            assert!((q.surface_energy_psi() / p.surface_energy_psi() - 1.0).abs() < 1e-12);
+            // R_eff = R1 R2 / (R1 + R2) by hand at 60 µm: 30·2.5/32.5 µm against 50·2.5/52.5 µm.
+            if d_um == 60.0 {
+                let want = 2.58e-7 * (30.0 * 2.5 / 32.5) / (50.0 * 2.5 / 52.5);
+                assert!((q.adhesion_force_n / want - 1.0).abs() < 1e-12);
+            }
+            assert_eq!(q.api, p.api);
+        }
+        assert!(p.with_carrier_diameter(f64::NAN).is_err());
+        assert!(p.with_carrier_diameter(-1e-6).is_err());
+        assert!(p.with_carrier_diameter(5e-6).is_err());
     }
 
     #[test]
