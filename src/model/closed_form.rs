@@ -243,6 +243,11 @@ impl DetachmentModel for ClosedForm {
         Evaluation { detachment: self.detachment(impact.speed_m_s, impact.angle_rad), clamped: false }
     }
 
+    fn carrier_diameter_range_m(&self) -> (f64, f64) {
+        let d = self.params.carrier.diameter_m;
+        (d, d)
+    }
+
     fn describe(&self) -> String {
         let p = &self.params;
         format!(

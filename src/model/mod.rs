@@ -172,6 +172,61 @@ pub trait DetachmentModel: Send + Sync {
         let r = self.rebound_state(impact, remaining)?;
         Some((self.evaluate_remaining(impact, remaining), r))
     }
+    /// The carrier diameters this model answers for [m], (smallest, largest); a model made
+    /// for one carrier gives its diameter twice (docs/design.md §8).
+    fn carrier_diameter_range_m(&self) -> (f64, f64);
+    /// Detachment (and, where the model has it, the rebound) of a carrier of diameter
+    /// `carrier_diameter_m` (positive and finite, checked by the caller) that holds `remaining`
+    /// of its full load. A diameter outside [`carrier_diameter_range_m`] is answered at the
+    /// nearest end of the range and flagged clamped, never extrapolated. This default, for a
+    /// one-size model, answers at its own diameter; models with a diameter axis or a closed
+    /// form in the diameter override it.
+    ///
+    /// [`carrier_diameter_range_m`]: DetachmentModel::carrier_diameter_range_m
+    #[inline]
+    fn evaluate_sized(
+        &self,
+        impact: &Impact,
+        remaining: f64,
+        carrier_diameter_m: f64,
+    ) -> (Evaluation, Option<ReboundState>) {
+        let (lo, hi) = self.carrier_diameter_range_m();
+        let outside =
+            carrier_diameter_m < lo * (1.0 - DIAMETER_MATCH) || carrier_diameter_m > hi * (1.0 + DIAMETER_MATCH);
+        let (mut e, mut r) = match self.evaluate_rebound(impact, remaining) {
+            Some((e, r)) => (e, Some(r)),
+            None => (self.evaluate_remaining(impact, remaining), None),
+        };
+        e.clamped |= outside;
+        if let Some(r) = r.as_mut() {
+            r.clamped |= outside;
+        }
+        (e, r)
+    }
     /// A one-paragraph human description: which model, which parameters or table.
     fn describe(&self) -> String;
+}
+
+/// Relative tolerance within which a queried carrier diameter is the model's own (a tracker's
+/// diameter has been through single precision or a unit conversion).
+pub const DIAMETER_MATCH: f64 = 1e-6;
+
+#[cfg(test)]
+mod sized_default_tests {
+    use super::closed_form::ClosedForm;
+    use super::*;
+
+    /// A one-size model answers any diameter at its own, and flags every other one.
+    #[test]
+    fn one_size_model_flags_other_diameters() {
+        let m = ClosedForm::new(crate::params::ParamSet::table1()).unwrap();
+        assert_eq!(m.carrier_diameter_range_m(), (100e-6, 100e-6));
+        let i = Impact { speed_m_s: 10.0, angle_rad: 0.7, spin_y_rad_s: 0.0 };
+        let (own, r) = m.evaluate_sized(&i, 1.0, 100e-6 * (1.0 + 1e-9));
+        assert!(!own.clamped && r.is_none());
+        assert_eq!(own, m.evaluate(&i));
+        let (other, _) = m.evaluate_sized(&i, 1.0, 150e-6);
+        assert!(other.clamped);
+        assert_eq!(other.detachment, own.detachment);
+    }
 }

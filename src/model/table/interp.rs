@@ -415,6 +415,11 @@ impl DetachmentModel for TableModel {
         Some((Evaluation { detachment: self.detachment_between(&k), clamped: k.clamped }, self.state_between(&k)))
     }
 
+    fn carrier_diameter_range_m(&self) -> (f64, f64) {
+        let d = self.table().params().carrier.diameter_m;
+        (d, d)
+    }
+
     fn describe(&self) -> String {
         let t = &self.table;
         let [ns, na, nw] = t.shape();
