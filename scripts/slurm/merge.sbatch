@@ -29,6 +29,8 @@ journals=()
 missing=()
 for ((k = 1; k <= n; k++)); do
   j="$out.shard-$k-of-$n.journal.jsonl"
+  # `--shard 1/1` is the whole sweep: its journal is OUT.journal.jsonl (and it wrote the table)
+  [ "$n" != 1 ] || j="$out.journal.jsonl"
   if [ -f "$j" ]; then journals+=("$j"); else missing+=("$k"); fi
 done
 [ ${#missing[@]} -eq 0 ] || die "no journal for shard(s) ${missing[*]} of $n (expected $out.shard-K-of-$n.journal.jsonl); resubmit those array tasks"
