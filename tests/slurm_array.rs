@@ -346,8 +346,9 @@ fn shard_array_and_merge_on_a_local_slurm_equal_the_unsharded_sweep() {
         return;
     }
 
-    // Short: munged's socket path must fit a sockaddr_un (108 bytes).
-    let dir = std::env::temp_dir().join(format!("wallimpact-slurm-{}", std::process::id()));
+    // munged's socket path must fit a sockaddr_un (108 bytes): /tmp if TMPDIR is long.
+    let tmp = Some(std::env::temp_dir()).filter(|t| t.as_os_str().len() <= 60).unwrap_or_else(|| "/tmp".into());
+    let dir = tmp.join(format!("wallimpact-slurm-{}", std::process::id()));
     let _ = std::fs::remove_dir_all(&dir);
     let whole = dir.join("whole.json");
     let sharded = dir.join("sharded.json");
