@@ -106,6 +106,24 @@ pub struct ParamSet {
     /// Table 1's literal API–wall damping for the sticky wall (used only by the
     /// `sticky-damping` wall option, kept for comparison with the paper).
     pub sticky_api_wall_damping: Damping,
+    /// Damping of the contacts an API takes part in (carrier–API, API–API, API on the elastic
+    /// wall), when it differs from `damping` (a lossier API contact, docs/physics.md); `None`
+    /// (the presets): `damping`. Left out of the file while `None`, so older tables keep
+    /// their checksums.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub api_contact_damping: Option<Damping>,
+    /// Whether two APIs adhere to each other (Bradley with the carrier–API surface energy);
+    /// true in the presets. Left out of the file while true.
+    #[serde(default = "yes", skip_serializing_if = "is_true")]
+    pub api_api_adhesion: bool,
+}
+
+fn yes() -> bool {
+    true
+}
+
+fn is_true(b: &bool) -> bool {
+    *b
 }
 
 impl ParamSet {
@@ -124,6 +142,8 @@ impl ParamSet {
             friction: 0.3,
             damping: Damping { normal: 0.3, tangential: 0.15 },
             sticky_api_wall_damping: Damping { normal: 6e14, tangential: 6e20 },
+            api_contact_damping: None,
+            api_api_adhesion: true,
         }
     }
 
@@ -182,6 +202,10 @@ impl ParamSet {
         nonneg(self.damping.tangential, "damping.tangential")?;
         nonneg(self.sticky_api_wall_damping.normal, "sticky_api_wall_damping.normal")?;
         nonneg(self.sticky_api_wall_damping.tangential, "sticky_api_wall_damping.tangential")?;
+        if let Some(d) = self.api_contact_damping {
+            nonneg(d.normal, "api_contact_damping.normal")?;
+            nonneg(d.tangential, "api_contact_damping.tangential")?;
+        }
         Ok(self)
     }
 

@@ -4,6 +4,7 @@
 
 use clap::{Args, Parser, Subcommand};
 use std::io::Write;
+use std::path::PathBuf;
 use std::process::ExitCode;
 
 use wallimpact::dem::{self, DemSettings, ImpactConfig, WallKind};
@@ -122,6 +123,26 @@ enum Commands {
     /// delete the cache after changing the engine. Markdown on stdout, progress on stderr.
     /// See docs/dem.md, "Integration and the time-step rule".
     DtStudy(DtStudyArgs),
+    /// What η means: the closed form against the DEM at every reading time a sweep recorded,
+    /// the reading T* that matches it best above 7 m/s, and the paper's Fig. 3, 4, 7, 13
+    /// statements re-checked at T* and at t_off + 2 µs.
+    ///
+    /// Example (the study of docs/physics.md; each sweep ≈ 10–25 min on 2 cores):
+    ///   R=0,1,2,3,4,5,6,7,8,10,12.5,15,17.5,20,22.5,25,27.5,30,35,40,45,50
+    ///   wallimpact-dem sweep --wall elastic --seeds 1,2 --settle-us 50 --readings-us $R --out e50.json
+    ///   wallimpact-dem sweep --wall sticky  --seeds 1,2 --settle-us 50 --readings-us $R --out s50.json
+    ///   wallimpact-dem reading-study e50.json.journal.jsonl --sticky s50.json.journal.jsonl --figures docs/figures/reading
+    ///
+    /// Markdown on stdout. The sweeps' journals are read as they are (a sweep need not have
+    /// written its table, but every impact must be done).
+    ReadingStudy(ReadingStudyArgs),
+    /// The post-impact cascade: η, the API layer's kinetic energy relative to the carrier and
+    /// API–API interactions against time after t_off, for Table 1 and for variants that add
+    /// dissipation (rolling resistance 0.01/0.05/0.1, API contact restitution 0.99/0.9/0.7)
+    /// or remove API–API adhesion, at a few impacts and lattice orientations.
+    ///
+    /// Example: wallimpact-dem cascade --points 1:90,10:45,20:10 --seeds 1,2 --figure docs/figures/cascade
+    Cascade(CascadeArgs),
 }
 
 #[derive(Args, Debug)]
@@ -1215,6 +1236,118 @@ fn dt_study_cmd(a: &DtStudyArgs) -> Result<(), String> {
     Ok(())
 }
 
+#[derive(Args, Debug)]
+struct ReadingStudyArgs {
+    /// Journal of an elastic-wall sweep that recorded readings (--readings-us).
+    elastic: PathBuf,
+    /// Journal of the same sweep on the sticky wall (for the Fig. 7 check).
+    #[arg(long)]
+    sticky: Option<PathBuf>,
+    /// Reading time T* after t_off [µs] to check the paper at; default: the reading with the
+    /// smallest mean |DEM − closed form| above 7 m/s.
+    #[arg(long)]
+    t_star_us: Option<f64>,
+    /// Write the figures (PNG and SVG) as BASE-vs-time and BASE-vs-angle.
+    #[arg(long, value_name = "BASE")]
+    figures: Option<PathBuf>,
+}
+
+fn reading_study_cmd(a: &ReadingStudyArgs) -> Result<(), String> {
+    use wallimpact::report::reading::{self, ReadingSweep};
+    let e = ReadingSweep::load(&a.elastic)?;
+    let s = a.sticky.as_deref().map(ReadingSweep::load).transpose()?;
+    let cf = wallimpact::model::closed_form::ClosedForm::new(e.spec.params.clone()).map_err(|e| e.to_string())?;
+    let t_star = a.t_star_us.map(|t| t * 1e-6);
+    println!("<!-- printed by: {} -->", command_line());
+    print!("{}", reading::markdown(&e, s.as_ref(), &cf, t_star));
+    if let Some(base) = &a.figures {
+        let best = reading::best(&reading::gaps(&e, &cf, reading::Nodes::PAPER));
+        let t = t_star.or(best.map(|g| g.reading_s)).unwrap_or(2e-6);
+        let with = |suffix: &str| {
+            let mut p = base.clone().into_os_string();
+            p.push(suffix);
+            PathBuf::from(p)
+        };
+        let points = [(1.0, 90.0), (5.0, 45.0), (7.0, 45.0), (10.0, 45.0), (20.0, 10.0), (20.0, 90.0)];
+        let figs = [
+            (reading::figure_eta_vs_time(&e, &cf, &points, t), with("-vs-time")),
+            (reading::figure_eta_vs_angle(&e, &cf, &[1.0, 5.0, 10.0, 20.0], &[2e-6, 10e-6, t, 50e-6]), with("-vs-angle")),
+        ];
+        for (fig, path) in figs {
+            for f in wallimpact::report::figures::write_line_figure(&fig, &path)? {
+                eprintln!("wrote {}", f.display());
+            }
+        }
+    }
+    Ok(())
+}
+
+#[derive(Args, Debug)]
+struct CascadeArgs {
+    #[command(flatten)]
+    params: ParamArgs,
+    /// Wall kind: elastic, sticky or sticky-damping.
+    #[arg(long, default_value = "elastic")]
+    wall: WallKind,
+    /// Impacts as SPEED:ANGLE_DEG, comma list (w_y = 0).
+    #[arg(long, default_value = "1:90,10:45,20:10")]
+    points: String,
+    /// Lattice orientation seeds (comma list).
+    #[arg(long, default_value = "1,2")]
+    seeds: String,
+    /// Follow each impact to t_off + this [µs].
+    #[arg(long, default_value_t = 50.0)]
+    until_us: f64,
+    /// Sample interval [µs].
+    #[arg(long, default_value_t = 1.0)]
+    every_us: f64,
+    /// Reading times of the markdown table [µs], comma list.
+    #[arg(long, default_value = "2,10,25,50")]
+    table_at_us: String,
+    /// Write the figure (PNG and SVG) of each point as BASE-<speed>-<angle>.
+    #[arg(long, value_name = "BASE")]
+    figure: Option<PathBuf>,
+    #[arg(long)]
+    quiet: bool,
+}
+
+fn cascade_cmd(a: &CascadeArgs) -> Result<(), String> {
+    use wallimpact::report::cascade;
+    let params = a.params.load()?;
+    let seeds = parse_seeds(&a.seeds)?;
+    let points = comma_list(&a.points)
+        .map(|c| match c.split_once(':').map(|(v, d)| (v.trim().parse::<f64>(), d.trim().parse::<f64>())) {
+            Some((Ok(v), Ok(d))) if v > 0.0 && (0.0..=90.0).contains(&d) => Ok((v, d.to_radians())),
+            _ => Err(format!("--points: `{c}` is not SPEED:ANGLE_DEG (e.g. 10:45)")),
+        })
+        .collect::<Result<Vec<_>, _>>()?;
+    let at = comma_list(&a.table_at_us)
+        .map(|t| t.trim().parse::<f64>().map(|x| x * 1e-6).map_err(|_| format!("--table-at-us: `{t}` is not a number")))
+        .collect::<Result<Vec<_>, _>>()?;
+    if !(a.until_us > 0.0 && a.every_us > 0.0 && a.every_us <= a.until_us) {
+        return Err("--until-us and --every-us must be positive, --every-us ≤ --until-us".into());
+    }
+    let quiet = a.quiet;
+    let mut progress = |s: &str| {
+        if !quiet {
+            eprintln!("{s}");
+        }
+    };
+    let rows = cascade::study(&params, a.wall, &points, &seeds, a.until_us * 1e-6, a.every_us * 1e-6, &mut progress)?;
+    println!("<!-- printed by: {} -->", command_line());
+    print!("{}", cascade::markdown(&params, &rows, &at));
+    if let Some(base) = &a.figure {
+        for &(v, ang) in &points {
+            let mut p = base.clone().into_os_string();
+            p.push(format!("-{v}-{:.0}", ang.to_degrees()));
+            for f in wallimpact::report::figures::write_line_figure(&cascade::figure(&rows, v, ang), &PathBuf::from(p))? {
+                eprintln!("wrote {}", f.display());
+            }
+        }
+    }
+    Ok(())
+}
+
 fn main() -> ExitCode {
     let cli = Cli::parse();
     let result = match &cli.command {
@@ -1230,6 +1363,8 @@ fn main() -> ExitCode {
         Commands::RepeatCompare(a) => repeat_compare_cmd(a),
         Commands::ReboundAccuracy(a) => rebound_accuracy_cmd(a),
         Commands::DtStudy(a) => dt_study_cmd(a),
+        Commands::ReadingStudy(a) => reading_study_cmd(a),
+        Commands::Cascade(a) => cascade_cmd(a),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,

@@ -72,11 +72,14 @@ impl Laws {
         let (rc, ra) = (p.carrier.radius_m(), p.api.radius_m());
         let adh_ca = (p.adhesion_force_n > 0.0).then(|| Bradley::new(p.adhesion_force_n, p.z0_m));
         let r_ca = mixing::effective_radius(rc, ra);
-        let adh_aa = adh_ca.map(|b| Bradley::same_psi(&b, r_ca, mixing::effective_radius(ra, ra)));
-        let aw_damping = if cfg.wall == WallKind::StickyDamping { p.sticky_api_wall_damping } else { p.damping };
+        let adh_aa = adh_ca
+            .filter(|_| p.api_api_adhesion)
+            .map(|b| Bradley::same_psi(&b, r_ca, mixing::effective_radius(ra, ra)));
+        let api_damping = p.api_contact_damping.unwrap_or(p.damping);
+        let aw_damping = if cfg.wall == WallKind::StickyDamping { p.sticky_api_wall_damping } else { api_damping };
         Laws {
-            carrier_api: PairLaw::new(&p.api, Some(&p.carrier), &p.wall, p.damping, p.friction, adh_ca),
-            api_api: PairLaw::new(&p.api, Some(&p.api), &p.wall, p.damping, p.friction, adh_aa),
+            carrier_api: PairLaw::new(&p.api, Some(&p.carrier), &p.wall, api_damping, p.friction, adh_ca),
+            api_api: PairLaw::new(&p.api, Some(&p.api), &p.wall, api_damping, p.friction, adh_aa),
             carrier_wall: PairLaw::new(&p.carrier, None, &p.wall, p.damping, p.friction, None),
             api_wall: PairLaw::new(&p.api, None, &p.wall, aw_damping, p.friction, None),
         }

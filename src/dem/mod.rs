@@ -353,6 +353,10 @@ pub struct Snapshot {
     pub radii_m: Vec<f64>,
     /// Sticky wall: captured APIs.
     pub captured: Vec<bool>,
+    /// The carrier's angular velocity [rad/s] (for motion relative to the carrier).
+    pub carrier_spin_rad_s: [f64; 3],
+    /// The engine's counters so far (e.g. API–API interactions between two snapshots).
+    pub counters: Counters,
 }
 
 fn snapshot(e: &Engine) -> Snapshot {
@@ -363,6 +367,8 @@ fn snapshot(e: &Engine) -> Snapshot {
         velocities_m_s: (0..n).map(|i| e.velocity(i).into()).collect(),
         radii_m: (0..n).map(|i| e.radius(i)).collect(),
         captured: (0..n).map(|i| e.is_captured(i)).collect(),
+        carrier_spin_rad_s: e.spin(0).into(),
+        counters: e.counters().clone(),
     }
 }
 

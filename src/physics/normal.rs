@@ -73,6 +73,32 @@ impl NormalLaw {
         let e_star = 0.75 * self.k_n_pa;
         2.87 * (self.m_eff_kg * self.m_eff_kg / (self.r_eff_m * e_star * e_star * speed_m_s)).powf(0.2)
     }
+
+    /// Normal coefficient of restitution of a head-on impact at relative speed u [m/s] under
+    /// this law alone (no adhesion, no friction): the two bodies' relative motion, integrated
+    /// through the contact with a step of 1/4000 of Hertz's contact time. With this damping
+    /// (∝ √δ v) 1 − e grows as γ_n u^{1/5} while it is small, so e must be quoted at a speed.
+    pub fn restitution(&self, speed_m_s: f64) -> f64 {
+        if !(speed_m_s.is_finite() && speed_m_s > 0.0) {
+            return 1.0;
+        }
+        let dt = self.contact_time(speed_m_s) / 4000.0;
+        // δ grows while the bodies approach: dδ/dt = −v_n, v_n the separation rate.
+        let (mut delta, mut v_n) = (0.0_f64, -speed_m_s);
+        let accel = |d: f64, v: f64| self.force(d.max(0.0), v, 0.0) / self.m_eff_kg;
+        // A heavily damped contact takes longer than Hertz's time; one that has not ended
+        // after 100 of them has, for a rebound, stopped.
+        for _ in 0..400_000 {
+            // Velocity Verlet with the damping evaluated at the half-step velocity.
+            let v_half = v_n + 0.5 * dt * accel(delta, v_n);
+            delta -= dt * v_half;
+            if delta <= 0.0 {
+                return (v_half / speed_m_s).clamp(0.0, 1.0);
+            }
+            v_n = v_half + 0.5 * dt * accel(delta, v_half);
+        }
+        0.0
+    }
 }
 
 /// A linear damper c acting on a relative motion of effective mass m, taken implicitly over a
@@ -103,6 +129,21 @@ mod tests {
             effective_mass(p.carrier.mass_kg, p.api.mass_kg),
             gamma,
         )
+    }
+
+    /// e(γ = 0) = 1; while small, 1 − e is linear in γ_n and grows as u^{1/5} (the
+    /// dimensionless damping of Eq. 3's √δ v damper, m γ u / (k_n δ_max) ∝ u^{1/5}).
+    #[test]
+    fn restitution_follows_the_damping_scaling() {
+        assert!((ca_law(0.0).restitution(1.0) - 1.0).abs() < 1e-6);
+        let loss = |g: f64, u: f64| 1.0 - ca_law(g).restitution(u);
+        let g = 1e5;
+        let (l1, l2) = (loss(g, 1.0), loss(2.0 * g, 1.0));
+        assert!(l1 > 1e-4 && l1 < 0.05, "{l1}");
+        assert!((l2 / l1 - 2.0).abs() < 0.05, "{}", l2 / l1);
+        let l32 = loss(g, 32.0);
+        assert!((l32 / l1 - 2.0).abs() < 0.05, "{}", l32 / l1);
+        assert!(ca_law(1e9).restitution(1.0) < ca_law(1e8).restitution(1.0));
     }
 
     #[test]

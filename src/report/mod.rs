@@ -2,7 +2,9 @@
 //! tables. Used by the `wallimpact-dem` binary only; nothing here is on the per-call path.
 
 pub mod accuracy;
+pub mod cascade;
 pub mod dt_study;
 pub mod figures;
+pub mod reading;
 pub mod rebound;
 pub mod repeat;
