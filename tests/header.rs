@@ -11,6 +11,7 @@ fn committed_header_matches_cbindgen() {
         .with_config(config)
         .with_src(root.join("src/ffi/error.rs"))
         .with_src(root.join("src/ffi/calls.rs"))
+        .with_src(root.join("src/ffi/query.rs"))
         .generate()
         .expect("cbindgen generates the header");
     let mut generated = Vec::new();

@@ -243,3 +243,70 @@ fn rebound_survives_ten_million_inputs() {
     assert!(ok > N / 5 && refused > N / 10);
     unsafe { ffi::wi_model_free(m) };
 }
+
+/// wi_evaluate over 10^7 generated queries per model kind (closed form, the coverage table with
+/// its rebound, Weibull), every field drawn from [`Rng::input`]: valid values, NaN, ±inf,
+/// subnormals, negatives, huge values, one ulp outside each end, random bit patterns. An
+/// accepted query is exactly a valid one (diameter 0 or in (d_API, 1 cm], remaining in [0, 1],
+/// history finite and ≥ 0); its result has finite fields, fractions in [0, 1] that add up,
+/// 0 ≤ remaining_after ≤ remaining, history_after 0, the rebound flag iff the model has one and
+/// the clamped flag iff the status says so; a refused query leaves the output untouched.
+#[test]
+fn evaluate_survives_ten_million_queries_per_model() {
+    let root = env!("CARGO_MANIFEST_DIR");
+    let cov = CString::new(format!("{root}/tables/table1-elastic-coverage.json")).unwrap();
+    let wb = CString::new(format!("{root}/tables/table1-elastic.weibull.json")).unwrap();
+    let models = [
+        ("closed form", ffi::wi_model_closed_form(), false),
+        ("coverage table", unsafe { ffi::wi_model_from_table(cov.as_ptr()) }, true),
+        ("weibull", unsafe { ffi::wi_model_weibull(wb.as_ptr()) }, false),
+    ];
+    const API_DIAMETER_M: f64 = 5e-6; // table1's API, in every model here
+    for (name, m, has_rebound) in models {
+        assert!(!m.is_null(), "{name}");
+        let mut rng = Rng(4242);
+        let (mut ok, mut refused, mut sized) = (0usize, 0usize, 0usize);
+        for _ in 0..N {
+            let q = ffi::WiQuery {
+                speed_m_s: rng.input(0.0, 30.0),
+                angle_rad: rng.input(0.0, FRAC_PI_2),
+                spin_y_rad_s: rng.input(-1.5e5, 1.5e5),
+                remaining: rng.input(0.0, 1.0),
+                carrier_diameter_m: if rng.u64() % 4 == 0 { 0.0 } else { rng.input(API_DIAMETER_M, 1e-2) },
+                history: rng.input(0.0, 1.0),
+            };
+            let d = q.carrier_diameter_m;
+            let valid_in = valid(q.speed_m_s, q.angle_rad, q.spin_y_rad_s)
+                && (0.0..=1.0).contains(&q.remaining)
+                && q.history.is_finite()
+                && q.history >= 0.0
+                && (d == 0.0 || (d > API_DIAMETER_M && d <= 1e-2));
+            let mut out = ffi::WiResult { fraction: -7.0, ..Default::default() };
+            let s = unsafe { ffi::wi_evaluate(m, &q, &mut out) };
+            if s == WI_OK || s == WI_CLAMPED {
+                assert!(valid_in, "{name}: accepted invalid query {q:?}");
+                let parts = [out.fraction, out.north, out.south, out.deposited];
+                assert!(parts.iter().all(|x| (0.0..=1.0).contains(x)), "{name}: {q:?} -> {out:?}");
+                assert!((out.north + out.south - out.fraction).abs() <= 1e-15, "{name}: {q:?} -> {out:?}");
+                assert!(out.deposited <= out.fraction, "{name}: {q:?} -> {out:?}");
+                assert!(out.remaining_after >= 0.0 && out.remaining_after <= q.remaining, "{name}: {q:?} -> {out:?}");
+                assert_eq!(out.history_after, 0.0);
+                assert!(out.velocity_over_speed.iter().chain(&out.spin_rad_s).all(|x| x.is_finite()), "{out:?}");
+                assert_eq!(out.flags & ffi::WI_RESULT_REBOUND != 0, has_rebound, "{name}: flags {}", out.flags);
+                assert_eq!(out.flags & ffi::WI_RESULT_CLAMPED != 0, s == WI_CLAMPED, "{name}: flags {}", out.flags);
+                if q.remaining == 0.0 {
+                    assert!(out.fraction == 0.0 && out.remaining_after == 0.0, "{name}: bare carrier {out:?}");
+                }
+                sized += (d != 0.0) as usize;
+                ok += 1;
+            } else {
+                assert!(!valid_in, "{name}: refused valid query {q:?}: status {s}");
+                assert_eq!(out.fraction, -7.0, "{name}: output written on error");
+                refused += 1;
+            }
+        }
+        println!("wi_evaluate, {name}: {ok} accepted ({sized} with a carrier diameter), {refused} refused");
+        assert!(ok > N / 50 && refused > N / 2 && sized > ok / 2, "{name}: {ok} {refused} {sized}");
+        unsafe { ffi::wi_model_free(m) };
+    }
+}

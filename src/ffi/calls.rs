@@ -16,13 +16,15 @@ use std::ffi::{c_char, CStr, CString};
 /// Create with `wi_model_closed_form*`, `wi_model_from_table` or `wi_model_weibull`, release
 /// with `wi_model_free`.
 pub struct WiModel {
-    kind: ModelKind,
+    pub(super) kind: ModelKind,
     description: CString,
+    /// The API diameter of the model's parameter set [m]: a queried carrier must be larger.
+    pub(super) api_diameter_m: f64,
 }
 
 // One model per handle, made once per run: the size difference between variants costs nothing.
 #[allow(clippy::large_enum_variant)]
-enum ModelKind {
+pub(super) enum ModelKind {
     ClosedForm(ClosedForm),
     Table(TableModel),
     Weibull(Weibull),
@@ -30,12 +32,12 @@ enum ModelKind {
 
 impl WiModel {
     fn new(kind: ModelKind) -> Self {
-        let text = match &kind {
-            ModelKind::ClosedForm(m) => m.describe(),
-            ModelKind::Table(m) => m.describe(),
-            ModelKind::Weibull(m) => m.describe(),
+        let (text, api_diameter_m) = match &kind {
+            ModelKind::ClosedForm(m) => (m.describe(), m.params().api.diameter_m),
+            ModelKind::Table(m) => (m.describe(), m.table().params().api.diameter_m),
+            ModelKind::Weibull(m) => (m.describe(), m.params().api.diameter_m),
         };
-        WiModel { kind, description: CString::new(text.replace('\0', " ")).unwrap_or_default() }
+        WiModel { kind, description: CString::new(text.replace('\0', " ")).unwrap_or_default(), api_diameter_m }
     }
 
     #[inline]
@@ -64,7 +66,7 @@ impl WiModel {
         }
     }
 
-    fn name(&self) -> &'static str {
+    pub(super) fn name(&self) -> &'static str {
         match &self.kind {
             ModelKind::ClosedForm(_) => "the closed-form model",
             ModelKind::Table(_) => "this table",
@@ -648,39 +650,52 @@ pub unsafe extern "C" fn wi_rebound_to_world(
             (Ok(v), Ok(w)) => (v, w),
             (Err(s), _) | (_, Err(s)) => return s,
         };
-        let unit = |a: &[f64; 3]| {
-            let n = a[0] * a[0] + a[1] * a[1] + a[2] * a[2];
-            a.iter().all(|x| x.is_finite()) && (n - 1.0).abs() < 1e-9
-        };
-        let scalars = [f.speed_m_s, f.angle_rad, f.spin_par_rad_s, f.spin_per_rad_s];
-        let values = r.velocity_m_s.iter().chain(&r.spin_rad_s);
-        let sane = unit(&f.x_axis)
-            && unit(&f.y_axis)
-            && unit(&f.z_axis)
-            && scalars.iter().chain(values).all(|x| x.is_finite());
-        if !sane {
-            return fail(
-                WI_ERR_INVALID_ARGUMENT,
-                "wi_rebound_to_world: the frame is not one wi_impact_frame wrote (axes not unit vectors, or a \
-                 non-finite value), or the rebound holds a non-finite value",
-            );
-        }
-        let frame = frame::ImpactFrame {
-            speed_m_s: f.speed_m_s,
-            angle_rad: f.angle_rad,
-            spin_y_rad_s: f.spin_y_rad_s,
-            spin_par_rad_s: f.spin_par_rad_s,
-            spin_per_rad_s: f.spin_per_rad_s,
-            x_axis: f.x_axis,
-            y_axis: f.y_axis,
-            z_axis: f.z_axis,
-        };
-        // `velocity_m_s` is already in m/s: rotated, not scaled.
-        let (v, w) = (frame.to_world(&r.velocity_m_s), frame.spin_to_world(&r.spin_rad_s));
-        vo.copy_from_slice(&v);
-        wo.copy_from_slice(&w);
-        WI_OK
+        to_world(f, &r.velocity_m_s, &r.spin_rad_s, vo, wo, "wi_rebound_to_world")
     })
+}
+
+/// The carrier's velocity [m/s] and spin [rad/s] after an impact, from the impact frame to
+/// world vectors (written to `vo`, `wo`); refuses a frame wi_impact_frame did not write.
+pub(super) fn to_world(
+    f: &WiImpact,
+    velocity_m_s: &[f64; 3],
+    spin_rad_s: &[f64; 3],
+    vo: &mut [f64],
+    wo: &mut [f64],
+    call: &str,
+) -> i32 {
+    let unit = |a: &[f64; 3]| {
+        let n = a[0] * a[0] + a[1] * a[1] + a[2] * a[2];
+        a.iter().all(|x| x.is_finite()) && (n - 1.0).abs() < 1e-9
+    };
+    let scalars = [f.speed_m_s, f.angle_rad, f.spin_par_rad_s, f.spin_per_rad_s];
+    let values = velocity_m_s.iter().chain(spin_rad_s);
+    let sane =
+        unit(&f.x_axis) && unit(&f.y_axis) && unit(&f.z_axis) && scalars.iter().chain(values).all(|x| x.is_finite());
+    if !sane {
+        return fail(
+            WI_ERR_INVALID_ARGUMENT,
+            format!(
+                "{call}: the frame is not one wi_impact_frame wrote (axes not unit vectors, or a non-finite \
+                 value), or the rebound holds a non-finite value"
+            ),
+        );
+    }
+    let frame = frame::ImpactFrame {
+        speed_m_s: f.speed_m_s,
+        angle_rad: f.angle_rad,
+        spin_y_rad_s: f.spin_y_rad_s,
+        spin_par_rad_s: f.spin_par_rad_s,
+        spin_per_rad_s: f.spin_per_rad_s,
+        x_axis: f.x_axis,
+        y_axis: f.y_axis,
+        z_axis: f.z_axis,
+    };
+    // `velocity_m_s` is already in m/s: rotated, not scaled.
+    let (v, w) = (frame.to_world(velocity_m_s), frame.spin_to_world(spin_rad_s));
+    vo.copy_from_slice(&v);
+    wo.copy_from_slice(&w);
+    WI_OK
 }
 
 /// A C string argument as &str; NULL or invalid UTF-8 → error status.

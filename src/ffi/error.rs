@@ -13,7 +13,9 @@ pub const WI_ERR_NULL_POINTER: i32 = 2;
 /// An input was NaN or infinite.
 pub const WI_ERR_NOT_FINITE: i32 = 3;
 /// An input was outside its domain: negative speed, angle outside [0, pi/2], speed above
-/// WI_MAX_SPEED_M_S, |spin| above WI_MAX_SPIN_RAD_S.
+/// WI_MAX_SPEED_M_S, |spin| above WI_MAX_SPIN_RAD_S; in a WiQuery also a remaining fraction
+/// outside [0, 1], a negative history, a carrier diameter that is negative, above
+/// WI_MAX_CARRIER_DIAMETER_M or not larger than the model's API.
 pub const WI_ERR_OUT_OF_RANGE: i32 = 4;
 /// An argument was malformed, e.g. a zero wall normal or an invalid UTF-8 path.
 pub const WI_ERR_INVALID_ARGUMENT: i32 = 5;
@@ -29,9 +31,21 @@ pub const WI_ERR_UNSUPPORTED: i32 = 8;
 pub const WI_MAX_SPEED_M_S: f64 = 1.0e6;
 /// Largest accepted |spin| component [rad/s].
 pub const WI_MAX_SPIN_RAD_S: f64 = 1.0e12;
+/// Largest accepted WiQuery.carrier_diameter_m [m] (1 cm; 0 means the model's own carrier).
+pub const WI_MAX_CARRIER_DIAMETER_M: f64 = 1.0e-2;
 
-const _: () =
-    assert!(WI_MAX_SPEED_M_S == crate::model::MAX_SPEED_M_S && WI_MAX_SPIN_RAD_S == crate::model::MAX_SPIN_RAD_S);
+/// WiResult.flags: velocity_over_speed and spin_rad_s hold the model's rebound (a DEM table
+/// with rebound grids); without it they are 0.
+pub const WI_RESULT_REBOUND: u32 = 1;
+/// WiResult.flags: an input (speed, angle, spin, remaining or carrier diameter) lay outside
+/// the model's range and was answered at its edge (the call returned WI_CLAMPED).
+pub const WI_RESULT_CLAMPED: u32 = 2;
+
+const _: () = assert!(
+    WI_MAX_SPEED_M_S == crate::model::MAX_SPEED_M_S
+        && WI_MAX_SPIN_RAD_S == crate::model::MAX_SPIN_RAD_S
+        && WI_MAX_CARRIER_DIAMETER_M == crate::model::MAX_CARRIER_DIAMETER_M
+);
 
 thread_local! {
     static LAST_ERROR: RefCell<CString> = RefCell::new(CString::default());
@@ -57,7 +71,14 @@ pub(crate) fn input_status(e: &crate::model::InputError) -> i32 {
     use crate::model::InputError::*;
     match e {
         NotFinite(_) => WI_ERR_NOT_FINITE,
-        NegativeSpeed | SpeedTooHigh | AngleOutOfRange | SpinTooHigh | RemainingOutOfRange => WI_ERR_OUT_OF_RANGE,
+        NegativeSpeed
+        | SpeedTooHigh
+        | AngleOutOfRange
+        | SpinTooHigh
+        | RemainingOutOfRange
+        | HistoryOutOfRange
+        | CarrierDiameterOutOfRange
+        | CarrierNotLargerThanApi => WI_ERR_OUT_OF_RANGE,
     }
 }
 

@@ -9,18 +9,28 @@
 //!
 //! Spin is ignored by this model (as in the paper).
 
-use super::{Detachment, DetachmentModel, Evaluation, Impact};
+use super::{Detachment, DetachmentModel, Evaluation, Impact, ReboundState, DIAMETER_MATCH};
 use crate::params::{ParamError, ParamSet};
 use crate::physics::mixing::{effective_radius, equilibrium_overlap, normal_stiffness};
+use std::f64::consts::PI;
 
 /// The closed form for one parameter set, with its impact-independent constants.
 #[derive(Debug, Clone)]
 pub struct ClosedForm {
     params: ParamSet,
-    /// API mass m [kg].
-    mass_kg: f64,
     /// Eq. 12 equilibrium overlap δ [m].
     overlap_m: f64,
+    /// The per-call constants of the parameter set's own carrier.
+    kernel: Kernel,
+    /// What a carrier of another diameter is made from (docs/design.md §8).
+    sizing: Sizing,
+}
+
+/// The per-call constants of Eq. 25–32 for one carrier.
+#[derive(Debug, Clone, Copy)]
+struct Kernel {
+    /// API mass m [kg].
+    mass_kg: f64,
     /// 8 C_S: the south balance F_c(δ + z_c) − 2/5 √R k_n δ^{5/2}, times 8 (so x uses A directly).
     south_threshold_x8: f64,
     /// 1 / (8 μ √R k_n δ^{5/2}); +∞ when μ = 0 (then any A above threshold frees the whole south).
@@ -29,6 +39,20 @@ pub struct ClosedForm {
     north_threshold_x2: f64,
     /// Both scales positive and finite: the straight-line evaluation is exact.
     branch_free: bool,
+}
+
+/// The diameter-independent inputs of [`ClosedForm::constants_of`]: a carrier of diameter d
+/// keeps its material (k_n), the surface energy ψ (F_c = 4π ψ R_eff), the APIs, z_c and μ
+/// (`ParamSet::with_carrier_diameter`).
+#[derive(Debug, Clone, Copy)]
+struct Sizing {
+    own_diameter_m: f64,
+    api_radius_m: f64,
+    normal_stiffness_pa: f64,
+    surface_energy_psi: f64,
+    z_cutoff_m: f64,
+    friction: f64,
+    range_m: (f64, f64),
 }
 
 /// sin θ for θ ∈ [0, π/2]: θ·P(θ²) with a degree-8 least-squares fit of sin θ/θ on
@@ -74,22 +98,39 @@ pub struct ClosedFormConstants {
     pub north_friction_j: f64,
 }
 
-impl ClosedForm {
-    /// The closed form for a parameter set (validated here).
-    pub fn new(params: ParamSet) -> Result<Self, ParamError> {
-        let params = params.validate()?;
-        let c = Self::constants_of(&params);
+impl Kernel {
+    fn new(mass_kg: f64, c: &ClosedFormConstants) -> Kernel {
         let south_x8 = 8.0 * c.adhesion_minus_elastic_j;
         let south_scale = 8.0 * c.south_friction_j;
-        Ok(ClosedForm {
-            mass_kg: params.api.mass_kg,
-            overlap_m: c.overlap_m,
+        Kernel {
+            mass_kg,
             south_threshold_x8: south_x8,
             south_inv_scale_x8: if south_scale > 0.0 { 1.0 / south_scale } else { f64::INFINITY },
             north_threshold_x2: 2.0 * (c.adhesion_minus_elastic_j + c.north_friction_j),
             branch_free: south_scale > 0.0
                 && south_scale.is_finite()
                 && c.adhesion_minus_elastic_j + c.north_friction_j > 0.0,
+        }
+    }
+}
+
+impl ClosedForm {
+    /// The closed form for a parameter set (validated here).
+    pub fn new(params: ParamSet) -> Result<Self, ParamError> {
+        let params = params.validate()?;
+        let c = Self::constants_of(&params);
+        Ok(ClosedForm {
+            kernel: Kernel::new(params.api.mass_kg, &c),
+            overlap_m: c.overlap_m,
+            sizing: Sizing {
+                own_diameter_m: params.carrier.diameter_m,
+                api_radius_m: params.api.radius_m(),
+                normal_stiffness_pa: normal_stiffness(&params.carrier, &params.api),
+                surface_energy_psi: params.surface_energy_psi(),
+                z_cutoff_m: params.z_cutoff_m,
+                friction: params.friction,
+                range_m: super::sized_range_m(params.api.diameter_m, params.carrier.diameter_m),
+            },
             params,
         })
     }
@@ -110,28 +151,82 @@ impl ClosedForm {
 
     /// The impact-independent quantities of Eq. 12, 16–18, 23, 29.
     pub fn constants_of(p: &ParamSet) -> ClosedFormConstants {
-        let r_eff = effective_radius(p.carrier.radius_m(), p.api.radius_m());
         let k_n = normal_stiffness(&p.carrier, &p.api);
-        let delta = equilibrium_overlap(p.adhesion_force_n, k_n, r_eff);
-        let hertz = r_eff.sqrt() * k_n * delta.powf(2.5); // √R k_n δ^{5/2}
-        ClosedFormConstants {
-            overlap_m: delta,
-            effective_radius_m: r_eff,
-            normal_stiffness_pa: k_n,
-            adhesion_minus_elastic_j: p.adhesion_force_n * (delta + p.z_cutoff_m) - 0.4 * hertz,
-            south_friction_j: p.friction * hertz,
-            north_friction_j: p.friction
-                * r_eff.sqrt()
-                * k_n
-                * delta.powf(1.5)
-                * (2.0 * p.carrier.radius_m() * delta).sqrt(),
-        }
+        constants_for(p.carrier.radius_m(), p.api.radius_m(), k_n, p.adhesion_force_n, p.z_cutoff_m, p.friction)
+    }
+
+    /// The per-call constants of a carrier of diameter `d` (in the model's range): the same
+    /// arithmetic as `ClosedForm::new(params.with_carrier_diameter(d))`, without allocating.
+    #[inline]
+    fn sized_kernel(&self, carrier_diameter_m: f64) -> Kernel {
+        let z = &self.sizing;
+        let carrier_radius_m = 0.5 * carrier_diameter_m;
+        // F_c of the same surface energy, as ParamSet::with_carrier_diameter writes it.
+        let f_c = 4.0 * PI * z.surface_energy_psi * effective_radius(carrier_radius_m, z.api_radius_m);
+        let c = constants_for(carrier_radius_m, z.api_radius_m, z.normal_stiffness_pa, f_c, z.z_cutoff_m, z.friction);
+        Kernel::new(self.kernel.mass_kg, &c)
     }
 
     /// η with its north and south parts for a validated impact (see [`Impact::validate`]).
     /// No branch can divide by zero or overflow for speeds up to [`super::MAX_SPEED_M_S`].
     #[inline]
     pub fn detachment(&self, speed_m_s: f64, angle_rad: f64) -> Detachment {
+        self.kernel.detachment(speed_m_s, angle_rad)
+    }
+
+    /// η alone, for batches: straight-line code that the compiler can vectorise.
+    #[inline]
+    pub fn fraction(&self, speed_m_s: f64, angle_rad: f64) -> f64 {
+        self.kernel.fraction(speed_m_s, angle_rad)
+    }
+
+    /// η for many validated impacts: `out[i] = fraction(speed[i], angle[i])`, bit-identical
+    /// to the single call. On x86-64 CPUs with AVX2 the loop runs 4 impacts per instruction
+    /// (detected once at run time; Rust never contracts a·b + c into an FMA, so the wider
+    /// code rounds exactly like the scalar one).
+    pub fn fractions(&self, speed_m_s: &[f64], angle_rad: &[f64], out: &mut [f64]) {
+        self.kernel.fractions(speed_m_s, angle_rad, out)
+    }
+
+    #[cfg(test)]
+    fn detachment_general(&self, speed_m_s: f64, angle_rad: f64) -> Detachment {
+        self.kernel.detachment_general(speed_m_s, angle_rad)
+    }
+
+    #[cfg(test)]
+    fn branch_free(&self) -> bool {
+        self.kernel.branch_free
+    }
+}
+
+/// Eq. 12 and 16–18, 23, 29 for one carrier radius R1 (the one place they are written).
+#[inline]
+fn constants_for(
+    carrier_radius_m: f64,
+    api_radius_m: f64,
+    k_n: f64,
+    adhesion_force_n: f64,
+    z_cutoff_m: f64,
+    friction: f64,
+) -> ClosedFormConstants {
+    let r_eff = effective_radius(carrier_radius_m, api_radius_m);
+    let delta = equilibrium_overlap(adhesion_force_n, k_n, r_eff);
+    let hertz = r_eff.sqrt() * k_n * delta.powf(2.5); // √R k_n δ^{5/2}
+    ClosedFormConstants {
+        overlap_m: delta,
+        effective_radius_m: r_eff,
+        normal_stiffness_pa: k_n,
+        adhesion_minus_elastic_j: adhesion_force_n * (delta + z_cutoff_m) - 0.4 * hertz,
+        south_friction_j: friction * hertz,
+        north_friction_j: friction * r_eff.sqrt() * k_n * delta.powf(1.5) * (2.0 * carrier_radius_m * delta).sqrt(),
+    }
+}
+
+impl Kernel {
+    /// η with its north and south parts for a validated impact (see [`Impact::validate`]).
+    /// No branch can divide by zero or overflow for speeds up to [`super::MAX_SPEED_M_S`].
+    #[inline]
+    fn detachment(&self, speed_m_s: f64, angle_rad: f64) -> Detachment {
         if self.branch_free {
             let (north, south) = self.parts_branch_free(speed_m_s, angle_rad);
             return Detachment { fraction: north + south, north, south, deposited: 0.0 };
@@ -141,7 +236,7 @@ impl ClosedForm {
 
     /// η alone, for batches: straight-line code that the compiler can vectorise.
     #[inline]
-    pub fn fraction(&self, speed_m_s: f64, angle_rad: f64) -> f64 {
+    fn fraction(&self, speed_m_s: f64, angle_rad: f64) -> f64 {
         if self.branch_free {
             let (n, s) = self.parts_branch_free(speed_m_s, angle_rad);
             n + s
@@ -154,7 +249,7 @@ impl ClosedForm {
     /// to the single call. On x86-64 CPUs with AVX2 the loop runs 4 impacts per instruction
     /// (detected once at run time; Rust never contracts a·b + c into an FMA, so the wider
     /// code rounds exactly like the scalar one).
-    pub fn fractions(&self, speed_m_s: &[f64], angle_rad: &[f64], out: &mut [f64]) {
+    fn fractions(&self, speed_m_s: &[f64], angle_rad: &[f64], out: &mut [f64]) {
         #[cfg(target_arch = "x86_64")]
         {
             if std::is_x86_feature_detected!("avx2") {
@@ -243,9 +338,30 @@ impl DetachmentModel for ClosedForm {
         Evaluation { detachment: self.detachment(impact.speed_m_s, impact.angle_rad), clamped: false }
     }
 
+    /// Just above the API to 1 cm (or the own carrier, if larger): Eq. 25–32 hold for any
+    /// R1 > R_API, so the range is the ABI's ([`super::sized_range_m`]).
     fn carrier_diameter_range_m(&self) -> (f64, f64) {
-        let d = self.params.carrier.diameter_m;
-        (d, d)
+        self.sizing.range_m
+    }
+
+    /// A carrier of another diameter answers with its own R1, R_eff, F_c and Eq. 12 δ
+    /// (`ParamSet::with_carrier_diameter`), computed per call without allocating; the own
+    /// diameter (to [`DIAMETER_MATCH`]) takes the precomputed path. No rebound.
+    #[inline]
+    fn evaluate_sized(
+        &self,
+        impact: &Impact,
+        _remaining: f64,
+        carrier_diameter_m: f64,
+    ) -> (Evaluation, Option<ReboundState>) {
+        let own = self.sizing.own_diameter_m;
+        if (carrier_diameter_m - own).abs() <= DIAMETER_MATCH * own {
+            return (self.evaluate(impact), None);
+        }
+        let (lo, hi) = self.sizing.range_m;
+        let d = carrier_diameter_m.clamp(lo, hi);
+        let detachment = self.sized_kernel(d).detachment(impact.speed_m_s, impact.angle_rad);
+        (Evaluation { detachment, clamped: d != carrier_diameter_m }, None)
     }
 
     fn describe(&self) -> String {
@@ -345,7 +461,7 @@ mod tests {
         let mut p = ParamSet::table1();
         p.friction = 0.0;
         let m0 = ClosedForm::new(p).unwrap();
-        assert!(!m0.branch_free);
+        assert!(!m0.branch_free());
         let d = m0.detachment(20.0, FRAC_PI_2);
         assert_eq!(d.south, 0.5);
         assert!(d.fraction.is_finite() && d.fraction <= 1.0);
@@ -361,6 +477,49 @@ mod tests {
         for i in 0..1001 {
             assert_eq!(out[i].to_bits(), m.fraction(v[i], a[i]).to_bits(), "{i}");
         }
+    }
+
+    /// At another diameter the model answers exactly as one made for that carrier; at its own
+    /// diameter exactly as today; outside its range at the range's end, flagged.
+    #[test]
+    fn sized_equals_a_model_made_for_that_carrier() {
+        for p in [ParamSet::table1(), ParamSet::tong2015()] {
+            let own = ClosedForm::new(p.clone()).unwrap();
+            for d_um in [5.000001, 20.0, 50.0, 60.0, 99.99, 100.01, 140.0, 200.0, 1000.0, 10_000.0] {
+                let d = d_um * 1e-6;
+                let made = ClosedForm::new(p.with_carrier_diameter(d).unwrap()).unwrap();
+                for &v in &[0.0, 0.7, 1.0, 5.0, 13.0, 20.0, 1e3] {
+                    for k in 0..=6 {
+                        let i = Impact { speed_m_s: v, angle_rad: k as f64 * FRAC_PI_2 / 6.0, spin_y_rad_s: 0.0 };
+                        let (e, r) = own.evaluate_sized(&i, 1.0, d);
+                        assert!(!e.clamped && r.is_none(), "{d_um} µm");
+                        assert_eq!(e.detachment, made.evaluate(&i).detachment, "{} {d_um} µm {i:?}", p.name);
+                    }
+                }
+            }
+            let i = Impact { speed_m_s: 10.0, angle_rad: 1.0, spin_y_rad_s: 0.0 };
+            for d in [p.carrier.diameter_m, p.carrier.diameter_m * (1.0 + 1e-9), 100.0 * 1e-6] {
+                let (e, _) = own.evaluate_sized(&i, 0.3, d);
+                assert_eq!(e, own.evaluate(&i), "the own diameter, to DIAMETER_MATCH, is the precomputed path");
+            }
+            let (lo, hi) = own.carrier_diameter_range_m();
+            assert!(lo > p.api.diameter_m && lo < p.api.diameter_m * (1.0 + 1e-15) && hi == 1e-2);
+            let (big, _) = own.evaluate_sized(&i, 1.0, 0.5);
+            assert!(big.clamped);
+            assert_eq!(big.detachment, own.evaluate_sized(&i, 1.0, hi).0.detachment);
+            let (small, _) = own.evaluate_sized(&i, 1.0, 1e-7);
+            assert!(small.clamped && small.detachment.fraction.is_finite());
+        }
+    }
+
+    /// By hand: a larger carrier has a larger R_eff, so a larger F_c, so APIs hold on more
+    /// tightly (η falls with d at fixed impact): 60 µm > 100 µm > 140 µm at 10 m/s, 45°.
+    #[test]
+    fn larger_carrier_holds_its_apis_more_tightly() {
+        let m = ClosedForm::table1();
+        let i = Impact { speed_m_s: 10.0, angle_rad: FRAC_PI_2 / 2.0, spin_y_rad_s: 0.0 };
+        let eta = |d: f64| m.evaluate_sized(&i, 1.0, d).0.detachment.fraction;
+        assert!(eta(60e-6) > eta(100e-6) && eta(100e-6) > eta(140e-6), "{} {} {}", eta(60e-6), eta(100e-6), eta(140e-6));
     }
 
     #[test]

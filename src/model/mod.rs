@@ -18,6 +18,18 @@ pub const MAX_SPEED_M_S: f64 = 1.0e6;
 /// Largest |spin| accepted [rad/s]; tables clamp far below this, the closed form ignores spin.
 pub const MAX_SPIN_RAD_S: f64 = 1.0e12;
 
+/// Largest carrier diameter a query may name [m]: 1 cm, fifty times the largest lactose
+/// carriers (~200 µm), far beyond anything the models were made for; refusing above it keeps
+/// every per-call product finite. The smallest is the API's own diameter (refused at or below).
+pub const MAX_CARRIER_DIAMETER_M: f64 = 1.0e-2;
+
+/// The diameters a model in closed form in the carrier size answers for [m]: from just above
+/// the API (a carrier must be larger than what it carries) to [`MAX_CARRIER_DIAMETER_M`] (or
+/// the model's own carrier, if larger).
+pub fn sized_range_m(api_diameter_m: f64, own_diameter_m: f64) -> (f64, f64) {
+    (f64::from_bits(api_diameter_m.to_bits() + 1), MAX_CARRIER_DIAMETER_M.max(own_diameter_m))
+}
+
 /// One wall impact in the docs/design.md §2 frame.
 #[derive(Debug, Clone, Copy, PartialEq, Default)]
 pub struct Impact {
@@ -64,6 +76,12 @@ pub enum InputError {
     SpinTooHigh,
     #[error("remaining API fraction must lie in [0, 1] (1 = fully loaded carrier)")]
     RemainingOutOfRange,
+    #[error("history must be >= 0 (0 = a fresh carrier; pass back what the last call returned)")]
+    HistoryOutOfRange,
+    #[error("carrier diameter must be 0 (the model's own carrier) or in (0, 1e-2] m")]
+    CarrierDiameterOutOfRange,
+    #[error("carrier diameter must be larger than the API's")]
+    CarrierNotLargerThanApi,
 }
 
 /// Refuse a remaining API fraction that is not a fraction.
@@ -216,10 +234,25 @@ mod sized_default_tests {
     use super::closed_form::ClosedForm;
     use super::*;
 
+    /// A model made for one carrier that keeps the trait's default `evaluate_sized`.
+    struct OneSize(ClosedForm);
+    impl DetachmentModel for OneSize {
+        fn evaluate(&self, impact: &Impact) -> Evaluation {
+            self.0.evaluate(impact)
+        }
+        fn carrier_diameter_range_m(&self) -> (f64, f64) {
+            let d = self.0.params().carrier.diameter_m;
+            (d, d)
+        }
+        fn describe(&self) -> String {
+            "one size".into()
+        }
+    }
+
     /// A one-size model answers any diameter at its own, and flags every other one.
     #[test]
     fn one_size_model_flags_other_diameters() {
-        let m = ClosedForm::new(crate::params::ParamSet::table1()).unwrap();
+        let m = OneSize(ClosedForm::new(crate::params::ParamSet::table1()).unwrap());
         assert_eq!(m.carrier_diameter_range_m(), (100e-6, 100e-6));
         let i = Impact { speed_m_s: 10.0, angle_rad: 0.7, spin_y_rad_s: 0.0 };
         let (own, r) = m.evaluate_sized(&i, 1.0, 100e-6 * (1.0 + 1e-9));

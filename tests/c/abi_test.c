@@ -1,6 +1,6 @@
 /* C-ABI test program for libwallimpact: every exported function, every bad-input path,
- * 8 threads against the single-threaded answers (every model kind, the rebound too), and valid calls under the floating-point
- * traps OpenFOAM enables by default. Built and run by tests/c_abi.rs (part of `cargo test`).
+ * 8 threads against the single-threaded answers (every model kind, the rebound too), valid calls under the floating-point
+ * traps OpenFOAM enables by default, and the query call wi_evaluate against the older calls it stands for. Built and run by tests/c_abi.rs (part of `cargo test`).
  * Exit code 0 = all checks passed; each failure prints a line. */
 #define _GNU_SOURCE
 #include "wallimpact.h"
@@ -500,6 +500,321 @@ static void test_fp_traps(void) {
     wi_model_free(m);
 }
 
+/* --- wi_evaluate and wi_evaluate_batch: every model kind against the older calls --- */
+static int same_bits(double a, double b) { return memcmp(&a, &b, sizeof a) == 0; }
+
+static WiQuery query_of(int i, double remaining, double diameter) {
+    WiQuery q = {g_speed[i], g_angle[i], g_spin[i], remaining, diameter, 0.0};
+    return q;
+}
+
+/* wi_evaluate at diameter 0 = the older calls, bit for bit, status for status. */
+static void evaluate_matches_old_calls(const char *name, const WiModel *m, int has_rebound) {
+    int clamped = 0, rebounds = 0;
+    for (int i = 0; i < N_IMPACTS; i += 3) {
+        double rem = g_remaining(i);
+        WiQuery q = query_of(i, rem, 0.0);
+        WiResult r;
+        memset(&r, 0xab, sizeof r);
+        int s = wi_evaluate(m, &q, &r);
+        CHECK(s == WI_OK || s == WI_CLAMPED, "%s %d: status %d (%s)", name, i, s, wi_last_error());
+        CHECK((s == WI_CLAMPED) == ((r.flags & WI_RESULT_CLAMPED) != 0), "%s %d: clamped flag %u, status %d", name, i, r.flags, s);
+        CHECK(((r.flags & WI_RESULT_REBOUND) != 0) == has_rebound, "%s %d: rebound flag %u", name, i, r.flags);
+        CHECK(r.history_after == 0.0 && same_bits(r.remaining_after, rem * (1.0 - r.fraction)), "%s %d: after %g %g", name, i,
+              r.remaining_after, r.history_after);
+        CHECK(r.fraction >= 0.0 && r.fraction <= 1.0 && r.north + r.south == r.fraction, "%s %d: parts", name, i);
+        clamped += s == WI_CLAMPED;
+        double f;
+        int s_old = wi_detachment_fraction_remaining(m, q.speed_m_s, q.angle_rad, q.spin_y_rad_s, rem, &f);
+        if (rem > 0.0 || !has_rebound)
+            CHECK(same_bits(f, r.fraction) && (rem == 0.0 || s_old == s), "%s %d: fraction %.17g vs %.17g, status %d vs %d", name, i,
+                  r.fraction, f, s, s_old);
+        if (rem == 1.0) {
+            WiDetachment d;
+            s_old = wi_detachment(m, q.speed_m_s, q.angle_rad, q.spin_y_rad_s, &d);
+            CHECK(s_old == s && same_bits(d.fraction, r.fraction) && same_bits(d.north, r.north) && same_bits(d.south, r.south)
+                      && same_bits(d.deposited, r.deposited),
+                  "%s %d: = wi_detachment", name, i);
+            s_old = wi_detachment_fraction(m, q.speed_m_s, q.angle_rad, q.spin_y_rad_s, &f);
+            CHECK(s_old == s && same_bits(f, r.fraction), "%s %d: = wi_detachment_fraction %.17g %.17g", name, i, f, r.fraction);
+        }
+        if (has_rebound) {
+            WiRebound rb;
+            s_old = wi_rebound(m, q.speed_m_s, q.angle_rad, q.spin_y_rad_s, rem, &rb);
+            int same = s_old == s && same_bits(rb.fraction, r.fraction) && same_bits(rb.north, r.north) && same_bits(rb.south, r.south)
+                       && same_bits(rb.deposited, r.deposited) && same_bits(rb.remaining_after, r.remaining_after);
+            for (int k = 0; k < 3; k++)
+                same = same && same_bits(rb.velocity_m_s[k], r.velocity_over_speed[k] * q.speed_m_s)
+                       && same_bits(rb.spin_rad_s[k], r.spin_rad_s[k]);
+            CHECK(same, "%s %d: = wi_rebound (status %d vs %d)", name, i, s, s_old);
+            rebounds++;
+        } else {
+            CHECK(r.velocity_over_speed[0] == 0 && r.velocity_over_speed[2] == 0 && r.spin_rad_s[1] == 0, "%s %d: no rebound", name, i);
+        }
+        /* the model's own diameter, given, is the same carrier */
+        WiResult own;
+        q.carrier_diameter_m = 100e-6; /* every model here is made for a 100 um carrier */
+        CHECK(wi_evaluate(m, &q, &own) == s && memcmp(&own, &r, sizeof r) == 0, "%s %d: diameter 0 = own 100 um", name, i);
+    }
+    printf("wi_evaluate: %s, %d queries = the older calls (%d clamped, %d with rebound)\n", name, (N_IMPACTS + 2) / 3, clamped,
+           rebounds);
+}
+
+/* The batch: bit-identical to single calls, bad elements zeroed, the first decides. */
+static void evaluate_batch_on(const char *name, const WiModel *m) {
+    enum { NB = 3000 };
+    static WiQuery q[NB];
+    static WiResult out[NB];
+    double diam[4] = {0.0, 60e-6, 100e-6, 140e-6};
+    int any_clamped = 0;
+    for (int i = 0; i < NB; i++) q[i] = query_of(i, g_remaining(i), diam[i % 4]);
+    int s = wi_evaluate_batch(m, NB, q, out);
+    for (int i = 0; i < NB; i++) {
+        WiResult one;
+        int s1 = wi_evaluate(m, &q[i], &one);
+        any_clamped |= s1 == WI_CLAMPED;
+        CHECK(s1 <= WI_CLAMPED && memcmp(&one, &out[i], sizeof one) == 0, "%s batch element %d = single call", name, i);
+    }
+    CHECK(s == (any_clamped ? WI_CLAMPED : WI_OK), "%s batch status %d", name, s);
+    q[7].remaining = NAN;
+    q[9].carrier_diameter_m = -1e-6;
+    out[7].fraction = out[9].fraction = 0.5;
+    s = wi_evaluate_batch(m, NB, q, out);
+    CHECK(s == WI_ERR_NOT_FINITE && strstr(wi_last_error(), "element 7") && strstr(wi_last_error(), "remaining"),
+          "%s: first bad element decides: %d %s", name, s, wi_last_error());
+    WiResult zero;
+    memset(&zero, 0, sizeof zero);
+    CHECK(memcmp(&out[7], &zero, sizeof zero) == 0 && memcmp(&out[9], &zero, sizeof zero) == 0, "%s: bad elements zeroed", name);
+    WiResult one;
+    wi_evaluate(m, &q[8], &one);
+    CHECK(memcmp(&one, &out[8], sizeof one) == 0, "%s: good elements still answered", name);
+    CHECK(wi_evaluate_batch(m, 0, NULL, NULL) == WI_OK, "%s: empty batch", name);
+    CHECK(wi_evaluate_batch(m, 3, NULL, out) == WI_ERR_NULL_POINTER && has_message(), "%s: NULL queries", name);
+    CHECK(wi_evaluate_batch(m, 3, q, NULL) == WI_ERR_NULL_POINTER, "%s: NULL out", name);
+    CHECK(wi_evaluate_batch(NULL, 3, q, out) == WI_ERR_NULL_POINTER, "%s: NULL model", name);
+}
+
+/* Every bad field: its status, a message naming the field, the output untouched. */
+static void evaluate_refuses_bad_queries(const char *name, const WiModel *m) {
+    struct {
+        WiQuery q;
+        int status;
+        const char *word;
+    } bad[] = {
+        {{NAN, 1, 0, 1, 0, 0}, WI_ERR_NOT_FINITE, "speed is not finite"},
+        {{-1, 1, 0, 1, 0, 0}, WI_ERR_OUT_OF_RANGE, "speed must be"},
+        {{1e300, 1, 0, 1, 0, 0}, WI_ERR_OUT_OF_RANGE, "speed exceeds"},
+        {{10, PI_2 + 1e-12, 0, 1, 0, 0}, WI_ERR_OUT_OF_RANGE, "angle must"},
+        {{10, 1, INFINITY, 1, 0, 0}, WI_ERR_NOT_FINITE, "spin_y is not finite"},
+        {{10, 1, 1e13, 1, 0, 0}, WI_ERR_OUT_OF_RANGE, "|spin_y| exceeds"},
+        {{10, 1, 0, NAN, 0, 0}, WI_ERR_NOT_FINITE, "remaining is not finite"},
+        {{10, 1, 0, -INFINITY, 0, 0}, WI_ERR_NOT_FINITE, "remaining is not finite"},
+        {{10, 1, 0, -1e-300, 0, 0}, WI_ERR_OUT_OF_RANGE, "remaining API fraction must"},
+        {{10, 1, 0, 1.0000000000000002, 0, 0}, WI_ERR_OUT_OF_RANGE, "remaining API fraction must"},
+        {{10, 1, 0, 1, NAN, 0}, WI_ERR_NOT_FINITE, "carrier_diameter is not finite"},
+        {{10, 1, 0, 1, INFINITY, 0}, WI_ERR_NOT_FINITE, "carrier_diameter is not finite"},
+        {{10, 1, 0, 1, -5e-324, 0}, WI_ERR_OUT_OF_RANGE, "carrier diameter must be 0"},
+        {{10, 1, 0, 1, -100e-6, 0}, WI_ERR_OUT_OF_RANGE, "carrier diameter must be 0"},
+        {{10, 1, 0, 1, 1.0000001e-2, 0}, WI_ERR_OUT_OF_RANGE, "carrier diameter must be 0"},
+        {{10, 1, 0, 1, 1e300, 0}, WI_ERR_OUT_OF_RANGE, "carrier diameter must be 0"},
+        {{10, 1, 0, 1, 5e-6, 0}, WI_ERR_OUT_OF_RANGE, "larger than the API"},
+        {{10, 1, 0, 1, 5e-324, 0}, WI_ERR_OUT_OF_RANGE, "larger than the API"},
+        {{10, 1, 0, 1, 0, NAN}, WI_ERR_NOT_FINITE, "history is not finite"},
+        {{10, 1, 0, 1, 0, INFINITY}, WI_ERR_NOT_FINITE, "history is not finite"},
+        {{10, 1, 0, 1, 0, -1e-9}, WI_ERR_OUT_OF_RANGE, "history must be"},
+    };
+    for (size_t i = 0; i < sizeof bad / sizeof bad[0]; i++) {
+        WiResult r, before;
+        memset(&r, 0x5a, sizeof r);
+        before = r;
+        int s = wi_evaluate(m, &bad[i].q, &r);
+        CHECK(s == bad[i].status, "%s bad query %zu: status %d, want %d", name, i, s, bad[i].status);
+        CHECK(strstr(wi_last_error(), bad[i].word) != NULL, "%s bad query %zu: message names '%s': %s", name, i, bad[i].word,
+              wi_last_error());
+        CHECK(memcmp(&r, &before, sizeof r) == 0, "%s bad query %zu: output untouched", name, i);
+    }
+    WiQuery ok = {10, 1, 0, 1, 0, 0};
+    WiResult r;
+    CHECK(wi_evaluate(NULL, &ok, &r) == WI_ERR_NULL_POINTER && strstr(wi_last_error(), "model"), "%s: NULL model", name);
+    CHECK(wi_evaluate(m, NULL, &r) == WI_ERR_NULL_POINTER && strstr(wi_last_error(), "query"), "%s: NULL query", name);
+    CHECK(wi_evaluate(m, &ok, NULL) == WI_ERR_NULL_POINTER && strstr(wi_last_error(), "out"), "%s: NULL out", name);
+    /* Edges that are valid: an empty carrier, a carrier one ulp above the API, 1 cm, -0. */
+    WiQuery empty = {10, 1, 0, 0.0, 0, 0};
+    CHECK(wi_evaluate(m, &empty, &r) <= WI_CLAMPED && r.fraction == 0 && r.north == 0 && r.south == 0 && r.deposited == 0
+              && r.remaining_after == 0,
+          "%s: an empty carrier loses nothing", name);
+    WiQuery edges[3] = {{10, 1, 0, 1, 5.000000000000001e-6, 0}, {10, 1, 0, 1, 1e-2, 0}, {10, 1, 0, -0.0, -0.0, -0.0}};
+    for (int i = 0; i < 3; i++)
+        CHECK(wi_evaluate(m, &edges[i], &r) <= WI_CLAMPED && r.fraction >= 0 && r.fraction <= 1, "%s: valid edge %d: %s", name, i,
+              wi_last_error());
+}
+
+/* Diameters: the closed form and Weibull answer others with their own carrier; a table made
+ * for one carrier answers every other at its own, flagged WI_CLAMPED. */
+static void evaluate_diameters(void) {
+    char path[4096];
+    WiModel *cf = wi_model_closed_form();
+    WiQuery q = {10.0, PI_2 / 2, 0.0, 1.0, 0.0, 0.0};
+    WiResult own, small, big, huge;
+    CHECK(wi_evaluate(cf, &q, &own) == WI_OK, "closed form own");
+    q.carrier_diameter_m = 60e-6;
+    CHECK(wi_evaluate(cf, &q, &small) == WI_OK && small.flags == 0, "closed form 60 um: %s", wi_last_error());
+    q.carrier_diameter_m = 140e-6;
+    CHECK(wi_evaluate(cf, &q, &big) == WI_OK, "closed form 140 um");
+    CHECK(small.fraction > own.fraction && own.fraction > big.fraction, "closed form: a bigger carrier holds on harder: %g %g %g",
+          small.fraction, own.fraction, big.fraction);
+    q.carrier_diameter_m = 1e-2;
+    CHECK(wi_evaluate(cf, &q, &huge) == WI_OK && huge.fraction >= 0 && huge.fraction <= 1, "closed form 1 cm: %g", huge.fraction);
+    wi_model_free(cf);
+
+    snprintf(path, sizeof path, "%s/../../../tables/table1-elastic.weibull.json", g_tables);
+    WiModel *w = wi_model_weibull(path);
+    q.speed_m_s = 3.0;
+    q.angle_rad = PI_2;
+    q.carrier_diameter_m = 0;
+    CHECK(w && wi_evaluate(w, &q, &own) == WI_OK, "Weibull own");
+    q.carrier_diameter_m = 60e-6;
+    CHECK(wi_evaluate(w, &q, &small) == WI_OK, "Weibull 60 um");
+    q.carrier_diameter_m = 140e-6;
+    CHECK(wi_evaluate(w, &q, &big) == WI_OK, "Weibull 140 um");
+    CHECK(small.fraction < own.fraction && own.fraction < big.fraction, "Weibull: E* grows with the carrier: %g %g %g",
+          small.fraction, own.fraction, big.fraction);
+    wi_model_free(w);
+
+    const char *tables[2] = {"synthetic-small.json", "../../../tables/table1-elastic-coverage.json"};
+    for (int k = 0; k < 2; k++) {
+        snprintf(path, sizeof path, "%s/%s", g_tables, tables[k]);
+        WiModel *t = wi_model_from_table(path);
+        CHECK(t != NULL, "%s loads", tables[k]);
+        if (!t) continue;
+        WiQuery qt = {3.0, 0.8, 0.0, 1.0, 0.0, 0.0};
+        WiResult r0, r1;
+        int s0 = wi_evaluate(t, &qt, &r0);
+        CHECK(s0 == WI_OK, "%s own: %d", tables[k], s0);
+        double others[3] = {60e-6, 99e-6, 1e-2};
+        for (int i = 0; i < 3; i++) {
+            qt.carrier_diameter_m = others[i];
+            int s1 = wi_evaluate(t, &qt, &r1);
+            CHECK(s1 == WI_CLAMPED && (r1.flags & WI_RESULT_CLAMPED) && r1.fraction == r0.fraction
+                      && memcmp(r1.velocity_over_speed, r0.velocity_over_speed, sizeof r0.velocity_over_speed) == 0,
+                  "%s at %g m: clamped to its own carrier (%d)", tables[k], others[i], s1);
+        }
+        qt.carrier_diameter_m = 100e-6 * (1 + 1e-9);
+        CHECK(wi_evaluate(t, &qt, &r1) == WI_OK && memcmp(&r1, &r0, sizeof r0) == 0, "%s: its own diameter to 1e-9", tables[k]);
+        wi_model_free(t);
+    }
+}
+
+/* The rebound of wi_evaluate in world vectors = wi_rebound_to_world's. */
+static void evaluate_to_world(void) {
+    char path[4096];
+    snprintf(path, sizeof path, "%s/../../../tables/table1-elastic.json", g_tables);
+    WiModel *t = wi_model_from_table(path);
+    if (!t) return;
+    double n[3] = {0.0, 0.6, 0.8}, v[3] = {7.0, -3.0, -4.0}, w[3] = {2e4, -3e4, 1e4};
+    WiImpact f;
+    CHECK(wi_impact_frame(v, w, n, &f) == WI_OK, "frame");
+    WiQuery q = {f.speed_m_s, f.angle_rad, f.spin_y_rad_s, 0.7, 0.0, 0.0};
+    WiResult r;
+    WiRebound rb;
+    double v1[3], w1[3], v2[3], w2[3];
+    CHECK(wi_evaluate(t, &q, &r) <= WI_CLAMPED && wi_rebound(t, q.speed_m_s, q.angle_rad, q.spin_y_rad_s, 0.7, &rb) <= WI_CLAMPED,
+          "evaluate and rebound");
+    CHECK(wi_result_to_world(&f, &r, v1, w1) == WI_OK && wi_rebound_to_world(&f, &rb, v2, w2) == WI_OK, "to world");
+    CHECK(memcmp(v1, v2, sizeof v1) == 0 && memcmp(w1, w2, sizeof w1) == 0, "wi_result_to_world = wi_rebound_to_world");
+    r.flags = 0;
+    CHECK(wi_result_to_world(&f, &r, v1, w1) == WI_ERR_UNSUPPORTED && has_message(), "no rebound, no world vectors");
+    r.flags = WI_RESULT_REBOUND;
+    WiImpact junk = f;
+    junk.speed_m_s = 1e308;
+    CHECK(wi_result_to_world(&junk, &r, v1, w1) == WI_ERR_INVALID_ARGUMENT, "junk speed refused");
+    CHECK(wi_result_to_world(NULL, &r, v1, w1) == WI_ERR_NULL_POINTER && wi_result_to_world(&f, NULL, v1, w1) == WI_ERR_NULL_POINTER
+              && wi_result_to_world(&f, &r, NULL, w1) == WI_ERR_NULL_POINTER,
+          "to world NULLs");
+    wi_model_free(t);
+}
+
+/* Hostile queries under OpenFOAM's traps: no flag raised, whatever the fields hold. */
+static double hostile(unsigned long long *s, double lo, double hi) {
+    static const double special[] = {0.0, -0.0, NAN, INFINITY, -INFINITY, 5e-324, -5e-324, 2.2250738585072014e-308,
+                                     1.7976931348623157e308, -1.7976931348623157e308, 1e300, -1.0, 5e-6, 1e-2};
+    *s = *s * 6364136223846793005ULL + 1442695040888963407ULL;
+    unsigned pick = (unsigned)(*s >> 60);
+    *s = *s * 6364136223846793005ULL + 1442695040888963407ULL;
+    double u = (double)(*s >> 11) / 9007199254740992.0;
+    if (pick < 8) return lo + (hi - lo) * u;
+    if (pick < 14) return special[(unsigned)(u * 14) % 14];
+    return hi * (1.0 + 10.0 * u);
+}
+
+static void evaluate_under_traps(const char *name, const WiModel *m) {
+    enum { NT = 4096 };
+    static WiQuery q[NT];
+    static WiResult out[NT];
+    unsigned long long s = 99;
+    for (int i = 0; i < NT; i++) {
+        q[i].speed_m_s = hostile(&s, 0.0, 30.0);
+        q[i].angle_rad = hostile(&s, 0.0, PI_2);
+        q[i].spin_y_rad_s = hostile(&s, -2e5, 2e5);
+        q[i].remaining = hostile(&s, 0.0, 1.0);
+        q[i].carrier_diameter_m = hostile(&s, 0.0, 3e-4);
+        q[i].history = hostile(&s, 0.0, 1.0);
+    }
+    WiImpact f;
+    double v[3] = {3, 0, -4}, w[3] = {0, 1e4, 0}, n[3] = {0, 0, 1}, vo[3], wo[3];
+    wi_impact_frame(v, w, n, &f);
+    feclearexcept(FE_ALL_EXCEPT);
+    feenableexcept(FE_INVALID | FE_DIVBYZERO | FE_OVERFLOW);
+    int ok = 0;
+    for (int i = 0; i < NT; i++) {
+        WiResult r;
+        if (wi_evaluate(m, &q[i], &r) <= WI_CLAMPED) {
+            ok++;
+            wi_result_to_world(&f, &r, vo, wo);
+        }
+    }
+    wi_evaluate_batch(m, NT, q, out);
+    int raised = fetestexcept(FE_INVALID | FE_DIVBYZERO | FE_OVERFLOW);
+    fedisableexcept(FE_ALL_EXCEPT);
+    CHECK(raised == 0, "%s: wi_evaluate raised FP flags %#x", name, raised);
+    CHECK(ok > NT / 50 && ok < NT, "%s: %d of %d hostile queries accepted", name, ok, NT);
+}
+
+static void test_evaluate(void) {
+    char path[4096];
+    struct {
+        const char *name, *file;
+        int rebound;
+    } kinds[] = {
+        {"closed form", NULL, 0},
+        {"closed form tong2015", "tong2015", 0},
+        {"synthetic table", "synthetic-small.json", 0},
+        {"table1-elastic", "../../../tables/table1-elastic.json", 1},
+        {"coverage table", "../../../tables/table1-elastic-coverage.json", 1},
+        {"Weibull", "../../../tables/table1-elastic.weibull.json", 0},
+    };
+    for (size_t k = 0; k < sizeof kinds / sizeof kinds[0]; k++) {
+        WiModel *m;
+        if (!kinds[k].file)
+            m = wi_model_closed_form();
+        else if (strcmp(kinds[k].file, "tong2015") == 0)
+            m = wi_model_closed_form_preset("tong2015");
+        else {
+            snprintf(path, sizeof path, "%s/%s", g_tables, kinds[k].file);
+            m = strstr(kinds[k].file, "weibull") ? wi_model_weibull(path) : wi_model_from_table(path);
+        }
+        CHECK(m != NULL, "%s loads: %s", kinds[k].name, wi_last_error());
+        if (!m) continue;
+        evaluate_matches_old_calls(kinds[k].name, m, kinds[k].rebound);
+        evaluate_batch_on(kinds[k].name, m);
+        evaluate_refuses_bad_queries(kinds[k].name, m);
+        evaluate_under_traps(kinds[k].name, m);
+        wi_model_free(m);
+    }
+    evaluate_diameters();
+    evaluate_to_world();
+}
+
 int main(int argc, char **argv) {
     g_tables = argc > 1 ? argv[1] : "tests/data/tables";
     make_impacts();
@@ -512,6 +827,7 @@ int main(int argc, char **argv) {
     test_tables();
     test_rebound();
     test_weibull();
+    test_evaluate();
     if (failures) {
         fprintf(stderr, "%d check(s) failed\n", failures);
         return 1;

@@ -39,11 +39,12 @@ pub use file::{FitSummary, FittedTo, WeibullFile, ENERGY_DEFINITION, FORMAT_NAME
 pub use fit::{fit, fit_table, FitOutcome, TableFit, FIT_METHOD};
 
 use super::closed_form::sin_0_to_half_pi;
-use super::{Detachment, DetachmentModel, Evaluation, Impact};
+use super::{Detachment, DetachmentModel, Evaluation, Impact, ReboundState, DIAMETER_MATCH};
 use crate::params::ParamSet;
 use crate::physics::adhesion::Bradley;
 use crate::physics::mixing::{effective_mass, effective_radius, equilibrium_overlap, normal_stiffness};
 use crate::physics::normal::NormalLaw;
+use std::f64::consts::PI;
 
 /// Largest shape k accepted. Beyond it the curve is a step to within 1e-3 of E*/λ, and the
 /// bound keeps every product of the per-call exponent finite.
@@ -148,7 +149,64 @@ pub struct Weibull {
     two_k: f64,
     /// k (ln(m_c/2) − ln E_adh − ln λ).
     t_offset: f64,
+    /// What a carrier of another diameter is made from.
+    sizing: Sizing,
     provenance: Option<Provenance>,
+}
+
+/// The diameter-independent inputs of E* for a carrier of diameter d built as
+/// `ParamSet::with_carrier_diameter` builds it (docs/design.md §8): the same density (m_c ∝ d³),
+/// coverage α (Eq. 8 API count), surface energy ψ (F_c = 4π ψ R_eff), APIs and materials.
+#[derive(Debug, Clone, Copy, PartialEq)]
+struct Sizing {
+    own_diameter_m: f64,
+    own_mass_kg: f64,
+    api_diameter_m: f64,
+    coverage: f64,
+    surface_energy_psi: f64,
+    normal_stiffness_pa: f64,
+    z0_m: f64,
+    /// ∫ of the Bradley shape from contact to the cut-off, in units of F_c z0 (diameter-free).
+    bradley_tail_per_fc_z0: f64,
+    range_m: (f64, f64),
+}
+
+impl Sizing {
+    fn new(p: &ParamSet) -> Sizing {
+        Sizing {
+            own_diameter_m: p.carrier.diameter_m,
+            own_mass_kg: p.carrier.mass_kg,
+            api_diameter_m: p.api.diameter_m,
+            coverage: p.coverage(p.api_count),
+            surface_energy_psi: p.surface_energy_psi(),
+            normal_stiffness_pa: normal_stiffness(&p.carrier, &p.api),
+            z0_m: p.z0_m,
+            // F_c z0 = 1 · 1: Bradley's work from contact is then the bare shape integral.
+            bradley_tail_per_fc_z0: Bradley::new(1.0, 1.0).work_to_cutoff(0.0),
+            range_m: super::sized_range_m(p.api.diameter_m, p.carrier.diameter_m),
+        }
+    }
+
+    /// ln(m_c / 2) − ln E_adh of a carrier of diameter d: the arithmetic of
+    /// `EnergyScale::new(&p.with_carrier_diameter(d))` without building a parameter set (no
+    /// allocation). `None` when the sized carrier holds no API (Eq. 8 rounds to 0).
+    #[inline]
+    fn ln_offset(&self, carrier_diameter_m: f64) -> Option<f64> {
+        let (dc, da) = (carrier_diameter_m, self.api_diameter_m);
+        let ratio = dc / self.own_diameter_m;
+        let mass_kg = self.own_mass_kg * ratio * ratio * ratio;
+        let api_count = (self.coverage * (dc + da) * (dc + da) / (0.25 * da * da)).round().max(0.0) as u32;
+        let r_eff = effective_radius(0.5 * dc, 0.5 * da);
+        let f_c = 4.0 * PI * self.surface_energy_psi * r_eff;
+        let k_n = self.normal_stiffness_pa;
+        let delta = equilibrium_overlap(f_c, k_n, r_eff);
+        // separation_work_j: Bradley work from overlap δ to the cut-off, less the Hertz energy.
+        let tail = f_c * self.z0_m * self.bradley_tail_per_fc_z0;
+        let hertz = 0.4 * (k_n * r_eff.sqrt()) * delta * delta * delta.sqrt();
+        let w = (f_c * delta + tail) - hertz;
+        let e_adh = api_count as f64 * w;
+        (api_count > 0 && e_adh > 0.0 && e_adh.is_finite()).then(|| (0.5 * mass_kg).ln() - e_adh.ln())
+    }
 }
 
 impl Weibull {
@@ -174,6 +232,7 @@ impl Weibull {
             energy,
             two_k: 2.0 * shape_k,
             t_offset,
+            sizing: Sizing::new(params),
             provenance: None,
         })
     }
@@ -248,11 +307,17 @@ impl Weibull {
     /// η for a validated impact (speed in [0, 1e6] m/s, angle in [0, π/2]).
     #[inline]
     pub fn fraction(&self, speed_m_s: f64, angle_rad: f64) -> f64 {
+        self.fraction_at(self.t_offset, speed_m_s, angle_rad)
+    }
+
+    /// η with the exponent's offset of one carrier (`t_offset` finite).
+    #[inline]
+    fn fraction_at(&self, t_offset: f64, speed_m_s: f64, angle_rad: f64) -> f64 {
         let a = speed_m_s * sin_0_to_half_pi(angle_rad);
         if a > 0.0 {
             // a > 0 is positive and finite: ln a is finite; |2k ln a| ≤ 2e3 · 745 and
             // |t_offset| is finite, so t is finite before the clamp.
-            let t = (self.two_k * a.ln() + self.t_offset).clamp(T_MIN, T_MAX);
+            let t = (self.two_k * a.ln() + t_offset).clamp(T_MIN, T_MAX);
             // 1 − e^−x rather than −expm1(−x): the same to 1e-16 absolute (only the relative
             // precision of η < 1e-8 differs), and `exp` is twice as fast as `exp_m1`.
             1.0 - (-t.exp()).exp()
@@ -264,9 +329,22 @@ impl Weibull {
     /// η with its parts: south fills to ½ first (as in the DEM), nothing is deposited.
     #[inline]
     pub fn detachment(&self, speed_m_s: f64, angle_rad: f64) -> Detachment {
-        let eta = self.fraction(speed_m_s, angle_rad);
-        let south = eta.min(0.5);
-        Detachment { fraction: eta, north: eta - south, south, deposited: 0.0 }
+        split(self.fraction(speed_m_s, angle_rad))
+    }
+
+    /// η and its parts for a carrier of diameter `d` in the model's range: the same λ and k,
+    /// E* of the sized carrier (its mass, API count and W_adh). A carrier holding no API
+    /// detaches nothing.
+    #[inline]
+    fn sized_detachment(&self, carrier_diameter_m: f64, speed_m_s: f64, angle_rad: f64) -> Detachment {
+        match self.sizing.ln_offset(carrier_diameter_m) {
+            // The same expression as Weibull::new's t_offset.
+            Some(ln_offset) => {
+                let t_offset = self.shape_k * (ln_offset - self.scale_lambda.ln());
+                split(self.fraction_at(t_offset, speed_m_s, angle_rad))
+            }
+            None => Detachment::default(),
+        }
     }
 
     /// The model as a fit file, with the given provenance.
@@ -292,6 +370,13 @@ impl Weibull {
     }
 }
 
+/// South fills to ½ first, the rest is north; nothing deposited.
+#[inline]
+fn split(eta: f64) -> Detachment {
+    let south = eta.min(0.5);
+    Detachment { fraction: eta, north: eta - south, south, deposited: 0.0 }
+}
+
 impl DetachmentModel for Weibull {
     #[inline]
     fn fraction(&self, impact: &Impact) -> (f64, bool) {
@@ -303,9 +388,30 @@ impl DetachmentModel for Weibull {
         Evaluation { detachment: self.detachment(impact.speed_m_s, impact.angle_rad), clamped: false }
     }
 
+    /// Just above the API to 1 cm (or the own carrier, if larger): E* is defined for any
+    /// carrier larger than its APIs. λ and k stay those fitted at the own diameter, so away
+    /// from it the answer rests on E* alone carrying the size (docs/weibull.md).
     fn carrier_diameter_range_m(&self) -> (f64, f64) {
-        let d = self.params.carrier.diameter_m;
-        (d, d)
+        self.sizing.range_m
+    }
+
+    /// E* of the sized carrier (mass ∝ d³, Eq. 8 count, W_adh from its F_c and δ), same λ, k;
+    /// the own diameter (to [`DIAMETER_MATCH`]) takes the precomputed path. No rebound.
+    #[inline]
+    fn evaluate_sized(
+        &self,
+        impact: &Impact,
+        _remaining: f64,
+        carrier_diameter_m: f64,
+    ) -> (Evaluation, Option<ReboundState>) {
+        let own = self.sizing.own_diameter_m;
+        if (carrier_diameter_m - own).abs() <= DIAMETER_MATCH * own {
+            return (self.evaluate(impact), None);
+        }
+        let (lo, hi) = self.sizing.range_m;
+        let d = carrier_diameter_m.clamp(lo, hi);
+        let detachment = self.sized_detachment(d, impact.speed_m_s, impact.angle_rad);
+        (Evaluation { detachment, clamped: d != carrier_diameter_m }, None)
     }
 
     fn describe(&self) -> String {
@@ -373,6 +479,49 @@ mod tests {
         let v = (2.0 * m.adhesion_energy_j() / p.carrier.mass_kg).sqrt();
         let m = Weibull::new(&p, m.energy_ratio(v, FRAC_PI_2), 2.0).unwrap();
         assert!((m.fraction(v, FRAC_PI_2) - (1.0 - (-1f64).exp())).abs() < 1e-13);
+    }
+
+    /// At another diameter the model answers as one made (same λ, k) for that carrier, to
+    /// rounding: the per-call path forms the same quantities in the same order, except the
+    /// Bradley tail, taken as F_c z0 times the shape integral.
+    #[test]
+    fn sized_equals_a_model_made_for_that_carrier() {
+        for (p, lambda, k) in [(ParamSet::table1(), 0.8, 1.3), (ParamSet::tong2015(), 2.0, 0.9)] {
+            let own = Weibull::new(&p, lambda, k).unwrap();
+            for d_um in [5.01, 20.0, 50.0, 60.0, 99.99, 140.0, 200.0, 1000.0, 10_000.0] {
+                let d = d_um * 1e-6;
+                let q = p.with_carrier_diameter(d).unwrap();
+                let made = Weibull::new(&q, lambda, k).unwrap();
+                let ln_made = made.energy.ln_offset;
+                let ln_sized = own.sizing.ln_offset(d).unwrap();
+                assert!((ln_sized - ln_made).abs() < 1e-13 * ln_made.abs().max(1.0), "{d_um}: {ln_sized} vs {ln_made}");
+                for &v in &[0.3, 1.0, 5.0, 13.0, 20.0, 100.0] {
+                    for j in 1..=6 {
+                        let i = Impact { speed_m_s: v, angle_rad: j as f64 * FRAC_PI_2 / 6.0, spin_y_rad_s: 0.0 };
+                        let (e, r) = own.evaluate_sized(&i, 1.0, d);
+                        let want = made.evaluate(&i).detachment;
+                        assert!(!e.clamped && r.is_none());
+                        assert!((e.detachment.fraction - want.fraction).abs() < 1e-12, "{d_um} µm {i:?}");
+                        assert_eq!(e.detachment.north + e.detachment.south, e.detachment.fraction);
+                    }
+                }
+            }
+            let i = Impact { speed_m_s: 10.0, angle_rad: 1.0, spin_y_rad_s: 0.0 };
+            assert_eq!(own.evaluate_sized(&i, 1.0, p.carrier.diameter_m).0, own.evaluate(&i));
+            let (big, _) = own.evaluate_sized(&i, 1.0, 1.0);
+            assert!(big.clamped && big.detachment == own.evaluate_sized(&i, 1.0, 1e-2).0.detachment);
+        }
+    }
+
+    /// By hand: E* = ½ m_c V² / (N_API W_adh) with m_c ∝ d³, N_API ∝ (d + d_API)² and W_adh
+    /// nearly constant (F_c and δ follow R_eff, which tends to R_API): E* grows about ∝ d, so
+    /// η rises with d at a fixed impact (60 < 100 < 140 µm at 3 m/s head-on).
+    #[test]
+    fn sized_energy_ratio_grows_with_the_carrier() {
+        let m = Weibull::new(&ParamSet::table1(), 2e4, 1.5).unwrap();
+        let i = Impact { speed_m_s: 3.0, angle_rad: FRAC_PI_2, spin_y_rad_s: 0.0 };
+        let eta = |d: f64| m.evaluate_sized(&i, 1.0, d).0.detachment.fraction;
+        assert!(eta(60e-6) < eta(100e-6) && eta(100e-6) < eta(140e-6), "{} {} {}", eta(60e-6), eta(100e-6), eta(140e-6));
     }
 
     #[test]

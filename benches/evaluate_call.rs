@@ -1,0 +1,91 @@
+//! Per-call cost of the query call `wi_evaluate` beside the older call it stands for
+//! (docs/design.md §6, §8): the closed form at its own carrier (the precomputed path) and at
+//! other diameters (R1, R_eff, F_c and Eq. 12 δ computed per call), Weibull likewise, the
+//! coverage table with its rebound, and the batch. Run: `cargo bench --bench evaluate_call`.
+//! The inputs cycle through 1024 pre-generated impacts so that nothing is constant-folded.
+
+use criterion::{black_box, criterion_group, criterion_main, Criterion, Throughput};
+use std::ffi::CString;
+use wallimpact::ffi::{self, WiQuery, WiResult};
+
+const N: usize = 1024;
+
+/// 1024 queries; `diameter_m(k)` gives the carrier diameter of query k.
+fn queries(diameter_m: impl Fn(usize) -> f64) -> Vec<WiQuery> {
+    let mut s: u64 = 42;
+    let mut next = || {
+        s = s.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
+        (s >> 11) as f64 / (1u64 << 53) as f64
+    };
+    (0..N)
+        .map(|k| WiQuery {
+            speed_m_s: 0.5 + 24.5 * next(),
+            angle_rad: std::f64::consts::FRAC_PI_2 * next(),
+            spin_y_rad_s: 2e5 * (next() - 0.5),
+            remaining: 0.2 + 0.8 * next(),
+            carrier_diameter_m: diameter_m(k),
+            history: 0.0,
+        })
+        .collect()
+}
+
+/// One model: the older call, wi_evaluate at its own carrier, at other carriers, the batch.
+fn one_model(c: &mut Criterion, group: &str, m: *const ffi::WiModel) {
+    let own = queries(|_| 0.0);
+    // 50–200 µm, a lactose carrier's spread
+    let sized = queries(|k| 50e-6 + 150e-6 * (k as f64 / N as f64));
+    let mut g = c.benchmark_group(group);
+    g.throughput(Throughput::Elements(1));
+    let mut i = 0usize;
+    let mut f = 0.0;
+    g.bench_function("wi_detachment_fraction", |b| {
+        b.iter(|| {
+            i = (i + 1) & (N - 1);
+            let q = &own[i];
+            unsafe { ffi::wi_detachment_fraction(black_box(m), q.speed_m_s, q.angle_rad, q.spin_y_rad_s, &mut f) };
+            black_box(f)
+        })
+    });
+    let mut r = WiResult::default();
+    for (name, qs) in [("wi_evaluate_own_carrier", &own), ("wi_evaluate_50_to_200_um", &sized)] {
+        g.bench_function(name, |b| {
+            b.iter(|| {
+                i = (i + 1) & (N - 1);
+                unsafe { ffi::wi_evaluate(black_box(m), &qs[i], &mut r) };
+                black_box(r.fraction)
+            })
+        });
+    }
+    g.finish();
+    let mut g = c.benchmark_group(format!("{group}_batch"));
+    g.throughput(Throughput::Elements(N as u64));
+    let mut out = vec![WiResult::default(); N];
+    for (name, qs) in [("wi_evaluate_batch_own_1024", &own), ("wi_evaluate_batch_sized_1024", &sized)] {
+        g.bench_function(name, |b| {
+            b.iter(|| unsafe { ffi::wi_evaluate_batch(black_box(m), N, qs.as_ptr(), out.as_mut_ptr()) })
+        });
+    }
+    g.finish();
+}
+
+fn bench(c: &mut Criterion) {
+    let root = env!("CARGO_MANIFEST_DIR");
+    let cf = ffi::wi_model_closed_form();
+    one_model(c, "evaluate_closed_form", cf);
+    let wb = CString::new(format!("{root}/tables/table1-elastic.weibull.json")).unwrap();
+    let w = unsafe { ffi::wi_model_weibull(wb.as_ptr()) };
+    assert!(!w.is_null());
+    one_model(c, "evaluate_weibull", w);
+    let cov = CString::new(format!("{root}/tables/table1-elastic-coverage.json")).unwrap();
+    let t = unsafe { ffi::wi_model_from_table(cov.as_ptr()) };
+    assert!(!t.is_null());
+    one_model(c, "evaluate_coverage_table", t);
+    unsafe {
+        ffi::wi_model_free(cf);
+        ffi::wi_model_free(w);
+        ffi::wi_model_free(t);
+    }
+}
+
+criterion_group!(benches, bench);
+criterion_main!(benches);
