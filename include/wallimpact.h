@@ -5,7 +5,11 @@
  * normal +z points into the fluid, the carrier arrives with v = V (cos angle, 0, -sin angle).
  *
  * Per collision:  wi_impact_frame(velocity, omega, -nw, &imp);
- *                 wi_detachment_fraction(model, imp.speed_m_s, imp.angle_rad, imp.spin_y_rad_s, &eta);
+ *                 WiQuery q = {imp.speed_m_s, imp.angle_rad, imp.spin_y_rad_s, remaining, 0.0, history};
+ *                 wi_evaluate(model, &q, &r);
+ * and keep r.remaining_after, r.history_after for the carrier's next impact (1 and 0 when
+ * fresh; carrier diameter 0 = the model's own carrier). The older calls, e.g.
+ * wi_detachment_fraction(model, speed, angle, spin_y, &eta), are shorthands of wi_evaluate.
  * Every call returns a status (WI_OK = 0); on failure wi_last_error() says why. No call
  * panics, allocates or locks on the success path, or raises FE_INVALID/FE_DIVBYZERO/FE_OVERFLOW.
  * Models are immutable and may be shared by any number of threads.
@@ -43,7 +47,9 @@
 
 /**
  * An input was outside its domain: negative speed, angle outside [0, pi/2], speed above
- * WI_MAX_SPEED_M_S, |spin| above WI_MAX_SPIN_RAD_S.
+ * WI_MAX_SPEED_M_S, |spin| above WI_MAX_SPIN_RAD_S; in a WiQuery also a remaining fraction
+ * outside [0, 1], a negative history, a carrier diameter that is negative, above
+ * WI_MAX_CARRIER_DIAMETER_M or not larger than the model's API.
  */
 #define WI_ERR_OUT_OF_RANGE 4
 
@@ -77,6 +83,23 @@
  * Largest accepted |spin| component [rad/s].
  */
 #define WI_MAX_SPIN_RAD_S 1.0e12
+
+/**
+ * Largest accepted WiQuery.carrier_diameter_m [m] (1 cm; 0 means the model's own carrier).
+ */
+#define WI_MAX_CARRIER_DIAMETER_M 1.0e-2
+
+/**
+ * WiResult.flags: velocity_over_speed and spin_rad_s hold the model's rebound (a DEM table
+ * with rebound grids); without it they are 0.
+ */
+#define WI_RESULT_REBOUND 1
+
+/**
+ * WiResult.flags: an input (speed, angle, spin, remaining or carrier diameter) lay outside
+ * the model's range and was answered at its edge (the call returned WI_CLAMPED).
+ */
+#define WI_RESULT_CLAMPED 2
 
 /**
  * A detachment model: opaque, immutable after creation, safe to share between threads.
@@ -178,6 +201,87 @@ typedef struct WiImpact {
   double y_axis[3];
   double z_axis[3];
 } WiImpact;
+
+/**
+ * One wall impact of one carrier, as a tracker knows it (docs/design.md §2, §8). A tracker
+ * keeps two numbers per carrier between impacts, `remaining` and `history`: 1 and 0 for a
+ * fresh carrier, then what the last call returned (`remaining_after`, `history_after`).
+ */
+typedef struct WiQuery {
+  /**
+   * Impact speed |v| [m/s], in [0, WI_MAX_SPEED_M_S].
+   */
+  double speed_m_s;
+  /**
+   * Impact angle from the wall plane [rad], in [0, pi/2] (0 = grazing, pi/2 = head-on).
+   */
+  double angle_rad;
+  /**
+   * Spin about +y, the normal of the impact plane [rad/s], |spin| <= WI_MAX_SPIN_RAD_S.
+   */
+  double spin_y_rad_s;
+  /**
+   * API on the carrier now over its full load, in [0, 1]; 1 = fresh, 0 = stripped bare
+   * (every fraction 0, remaining_after 0).
+   */
+  double remaining;
+  /**
+   * The carrier's diameter [m]; 0 = the model's own carrier. Otherwise larger than the
+   * model's API and at most WI_MAX_CARRIER_DIAMETER_M; a diameter outside what the model
+   * answers for is answered at the nearest end of its range (WI_CLAMPED).
+   */
+  double carrier_diameter_m;
+  /**
+   * Impact-history state, opaque to the tracker: 0 for a fresh carrier, then the last
+   * history_after. Finite and >= 0. No model uses it yet (history_after is 0).
+   */
+  double history;
+} WiQuery;
+
+/**
+ * What a model answers for one WiQuery. Fractions are of the API on the carrier before this
+ * impact, each in [0, 1].
+ */
+typedef struct WiResult {
+  /**
+   * Detached fraction eta = north + south.
+   */
+  double fraction;
+  /**
+   * Part of eta from the hemisphere facing away from the wall at first contact.
+   */
+  double north;
+  /**
+   * Part of eta from the hemisphere facing the wall at first contact.
+   */
+  double south;
+  /**
+   * Part of eta deposited on the wall (0 for the closed form and Weibull).
+   */
+  double deposited;
+  /**
+   * Remaining fraction of the full load after the impact: remaining * (1 - fraction).
+   */
+  double remaining_after;
+  /**
+   * Impact-history state to pass back in the next query of this carrier (0 today).
+   */
+  double history_after;
+  /**
+   * With WI_RESULT_REBOUND: the carrier's velocity after the impact over the impact speed,
+   * (x, y, z) in the impact frame; otherwise 0.
+   */
+  double velocity_over_speed[3];
+  /**
+   * With WI_RESULT_REBOUND: the carrier's angular velocity after the impact [rad/s],
+   * (x, y, z) in the impact frame; otherwise 0.
+   */
+  double spin_rad_s[3];
+  /**
+   * WI_RESULT_REBOUND | WI_RESULT_CLAMPED: which parts are filled, whether it was clamped.
+   */
+  uint32_t flags;
+} WiResult;
 
 #ifdef __cplusplus
 extern "C" {
@@ -337,6 +441,51 @@ int32_t wi_impact_frame(const double *velocity_m_s, const double *angular_veloci
  * `frame` and `rebound` NULL or readable; each output NULL or writable for 3 doubles.
  */
 int32_t wi_rebound_to_world(const struct WiImpact *frame, const struct WiRebound *rebound, double *velocity_out, double *angular_velocity_out);
+
+/**
+ * Everything the model answers for one impact of one carrier (docs/design.md §6, §8): the
+ * detached fraction and its parts, the remaining load after the impact, the history state to
+ * pass back, and, where the model has it (a DEM table with rebound grids, flag
+ * WI_RESULT_REBOUND), the carrier's velocity over the impact speed and its spin after the
+ * impact in the impact frame (wi_result_to_world turns them into world vectors).
+ * Returns WI_OK, or WI_CLAMPED (flag WI_RESULT_CLAMPED) when an input lay outside the model's
+ * range — a table's axes, its coverage slices, or the carrier diameters it answers for (a
+ * table or fit made for one carrier answers every other diameter at its own) — and was
+ * answered at the edge, never extrapolated. Errors: a NULL pointer; an impact refused as by
+ * wi_detachment_fraction; a remaining outside [0, 1]; a negative history; a carrier diameter
+ * that is negative, above WI_MAX_CARRIER_DIAMETER_M or not larger than the model's API; NaN
+ * or inf in any field (WI_ERR_NOT_FINITE). On error *out is untouched and wi_last_error says
+ * which field. The older calls are its shorthands (remaining 1, diameter 0, history 0).
+ *
+ * # Safety
+ * `model` must be NULL or a live model, `query` NULL or readable, `out` NULL or writable.
+ */
+int32_t wi_evaluate(const struct WiModel *model, const struct WiQuery *query, struct WiResult *out);
+
+/**
+ * wi_evaluate for n queries (arrays of length n). Every valid query gets its result in
+ * out[i]; an invalid one gets an all-zero result and the others are still answered. Returns
+ * WI_OK, WI_CLAMPED if any result was clamped, or the status of the first invalid query (its
+ * index and fields are in wi_last_error), as wi_detachment_fraction_batch. n = 0 is valid.
+ *
+ * # Safety
+ * Non-NULL arrays must hold n elements; `out` must not alias `queries`.
+ */
+int32_t wi_evaluate_batch(const struct WiModel *model, size_t n, const struct WiQuery *queries, struct WiResult *out);
+
+/**
+ * The carrier after the impact in world coordinates: `frame` is what wi_impact_frame wrote
+ * for this impact, `result` what wi_evaluate wrote. Writes the velocity [m/s]
+ * (velocity_over_speed times the frame's speed) to velocity_out[0..3] and the angular
+ * velocity [rad/s] to angular_velocity_out[0..3]; the spin components the model was not
+ * given (spin_par, spin_per of `frame`) pass through unchanged, as in wi_rebound_to_world.
+ * Errors: NULL pointer, a result without WI_RESULT_REBOUND (WI_ERR_UNSUPPORTED), a frame
+ * wi_impact_frame did not write or a non-finite value (WI_ERR_INVALID_ARGUMENT).
+ *
+ * # Safety
+ * `frame` and `result` NULL or readable; each output NULL or writable for 3 doubles.
+ */
+int32_t wi_result_to_world(const struct WiImpact *frame, const struct WiResult *result, double *velocity_out, double *angular_velocity_out);
 
 #ifdef __cplusplus
 }  // extern "C"

@@ -76,6 +76,22 @@ fn readme_c_example_compiles_and_runs() {
     let out = Command::new(&exe).output().expect("run readme_example");
     let text = String::from_utf8_lossy(&out.stdout);
     assert!(out.status.success(), "{text}{}", String::from_utf8_lossy(&out.stderr));
-    // 10 m/s at 36.9°: the closed form gives 0.930 (between 0.92 at 30° and 0.94 at 45°).
-    assert!(text.contains("speed 10.0 m/s, angle 36.9 deg: 0.930 of the API detaches"), "{text}");
+    // 10 m/s at 36.9°: the closed form gives 0.930 (between 0.92 at 30° and 0.94 at 45°);
+    // the carrier keeps 0.070 of its load, then 0.070² = 0.0049 after the second hit.
+    let first = "speed 10.0 m/s, angle 36.9 deg: 0.930 of the API detaches (0.000 to the wall), 0.070 of the load left";
+    let second = "speed 10.0 m/s, angle 36.9 deg: 0.930 of the API detaches (0.000 to the wall), 0.005 of the load left";
+    assert!(text.contains(first) && text.contains(second), "{text}");
+}
+
+/// The README's C example is tests/c/readme_example.c, less its first (comment) line.
+#[test]
+fn readme_c_example_is_the_tested_program() {
+    let root = Path::new(env!("CARGO_MANIFEST_DIR"));
+    let readme = std::fs::read_to_string(root.join("README.md")).unwrap();
+    let program = std::fs::read_to_string(root.join("tests/c/readme_example.c")).unwrap();
+    let body = program.split_once('\n').unwrap().1;
+    let section = &readme[readme.find("## Using wallimpact from any C/C++ tracker").expect("the README's C section")..];
+    let start = section.find("```c\n").expect("a C block") + 5;
+    let block = &section[start..start + section[start..].find("```\n").unwrap()];
+    assert_eq!(block, body, "README.md's C example and tests/c/readme_example.c differ");
 }

@@ -67,6 +67,19 @@ void Foam::WallImpactDetachment<CloudType>::readSettings()
     spinFromFriction_ = dict.lookupOrDefault<bool>("spinFromFriction", true);
     reboundName_ = dict.lookupOrDefault<word>("rebound", "constant");
     impactLog_ = dict.lookupOrDefault<bool>("impactLog", false);
+    const word carrierDiameter
+    (
+        dict.lookupOrDefault<word>("carrierDiameter", "model")
+    );
+    if (carrierDiameter != "model" && carrierDiameter != "parcel")
+    {
+        FatalIOErrorInFunction(dict)
+            << "'carrierDiameter " << carrierDiameter << ";' is not valid; "
+            << "use 'carrierDiameter model;' (the model's own carrier, the "
+            << "default) or 'carrierDiameter parcel;' (each parcel's d)."
+            << exit(FatalIOError);
+    }
+    parcelDiameter_ = (carrierDiameter == "parcel");
 
     auto checkRebound = [](const dictionary& d, const word& r)
     {
@@ -216,7 +229,9 @@ void Foam::WallImpactDetachment<CloudType>::readSettings()
         << ", apiLoad " << dict.get<scalar>("apiLoad")
         << " kg/carrier, rebound " << reboundName_
         << ", e " << e << ", mu " << mu
-        << ", spinFromFriction " << spinFromFriction_ << nl;
+        << ", spinFromFriction " << spinFromFriction_
+        << ", carrierDiameter " << (parcelDiameter_ ? "parcel" : "model")
+        << nl;
     for (label k = 0; k < 2; ++k)
     {
         if (models_[k] && (k == 0 || models_[1] != models_[0]))
@@ -475,6 +490,7 @@ Foam::WallImpactDetachment<CloudType>::WallImpactDetachment
     spinFromFriction_(true),
     reboundName_("constant"),
     impactLog_(false),
+    parcelDiameter_(false),
     patches_(),
     local_(nPatches()*nPatchEntries + nGlobalEntries, Zero),
     total0_(),
@@ -510,6 +526,7 @@ Foam::WallImpactDetachment<CloudType>::WallImpactDetachment
     spinFromFriction_(pim.spinFromFriction_),
     reboundName_(pim.reboundName_),
     impactLog_(false),          // a copy (cloud copy) does not write
+    parcelDiameter_(pim.parcelDiameter_),
     patches_(pim.patches_),
     local_(pim.local_),
     total0_(pim.total0_),
@@ -575,7 +592,7 @@ bool Foam::WallImpactDetachment<CloudType>::correct
     wallImpact::impact
     (
         models_[k].get(), withRebound_[k], ps.dem,
-        U, p.omega(), nw, remaining, res
+        U, p.omega(), nw, remaining, parcelDiameter_ ? p.d() : 0, res
     );
 
     // Per carrier, then the parcel's nParticle carriers. The load left is

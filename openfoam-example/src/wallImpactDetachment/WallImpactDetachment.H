@@ -134,6 +134,10 @@ private:
     word reboundName_;
     bool impactLog_;
 
+    //- carrierDiameter parcel: each parcel's d() goes to the library as the
+    //  carrier diameter; model (the default): the model's own carrier
+    bool parcelDiameter_;
+
     List<patchSettings> patches_;
 
     //- Library models: [0] elastic, [1] sticky (the same for closedForm)

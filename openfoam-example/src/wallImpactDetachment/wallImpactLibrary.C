@@ -145,6 +145,7 @@ void Foam::wallImpact::impact
     const vector& omega,
     const vector& nw,
     const scalar remaining,
+    const scalar carrierDiameter,
     impactResult& out
 )
 {
@@ -160,14 +161,14 @@ void Foam::wallImpact::impact
     const double w[3] = {omega.x(), omega.y(), omega.z()};
     const double n[3] = {-nw.x(), -nw.y(), -nw.z()};
 
-    const char* call = "wi_impact_frame";
     int32_t sFrame = WI_OK;
     int32_t sDet = WI_OK;
     int32_t sWorld = WI_OK;
     WiImpact& imp = out.frame;
-    WiRebound rb = {0, 0, 0, 0, 0, {0, 0, 0}, {0, 0, 0}};
-    WiDetachment det = {0, 0, 0, 0};
-    double f = 0;
+    WiQuery q = {0, 0, 0, remaining, carrierDiameter, 0};
+    WiResult res;
+    res.fraction = res.deposited = 0;
+    res.remaining_after = remaining;
     double vOut[3] = {0, 0, 0};
     double wOut[3] = {0, 0, 0};
     {
@@ -175,43 +176,13 @@ void Foam::wallImpact::impact
         sFrame = wi_impact_frame(v, w, n, &imp);
         if (sFrame == WI_OK || sFrame == WI_CLAMPED)
         {
-            if (withRebound)
+            q.speed_m_s = imp.speed_m_s;
+            q.angle_rad = imp.angle_rad;
+            q.spin_y_rad_s = imp.spin_y_rad_s;
+            sDet = wi_evaluate(model, &q, &res);
+            if (rebound && (sDet == WI_OK || sDet == WI_CLAMPED))
             {
-                call = "wi_rebound";
-                sDet = wi_rebound
-                (
-                    model, imp.speed_m_s, imp.angle_rad, imp.spin_y_rad_s,
-                    remaining, &rb
-                );
-                f = rb.fraction;
-                det.fraction = rb.fraction;
-                det.deposited = rb.deposited;
-                if (rebound && (sDet == WI_OK || sDet == WI_CLAMPED))
-                {
-                    sWorld = wi_rebound_to_world(&imp, &rb, vOut, wOut);
-                }
-            }
-            else
-            {
-                call = "wi_detachment_fraction_remaining";
-                sDet = wi_detachment_fraction_remaining
-                (
-                    model, imp.speed_m_s, imp.angle_rad, imp.spin_y_rad_s,
-                    remaining, &f
-                );
-                if (sDet == WI_OK || sDet == WI_CLAMPED)
-                {
-                    call = "wi_detachment";
-                    const int32_t s = wi_detachment
-                    (
-                        model, imp.speed_m_s, imp.angle_rad,
-                        imp.spin_y_rad_s, &det
-                    );
-                    if (s != WI_OK && s != WI_CLAMPED)
-                    {
-                        sDet = s;
-                    }
-                }
+                sWorld = wi_result_to_world(&imp, &res, vOut, wOut);
             }
         }
     }
@@ -228,17 +199,18 @@ void Foam::wallImpact::impact
     if (sDet != WI_OK && sDet != WI_CLAMPED)
     {
         FatalErrorInFunction
-            << "wallimpact: " << call << " failed (status " << sDet
+            << "wallimpact: wi_evaluate failed (status " << sDet
             << "): " << lastError() << nl
             << "    speed " << imp.speed_m_s << " m/s, angle "
             << imp.angle_rad << " rad, spin_y " << imp.spin_y_rad_s
-            << " rad/s, remaining " << remaining << nl
+            << " rad/s, remaining " << remaining << ", carrier diameter "
+            << carrierDiameter << " m" << nl
             << exit(FatalError);
     }
     if (sWorld != WI_OK)
     {
         FatalErrorInFunction
-            << "wallimpact: wi_rebound_to_world failed (status " << sWorld
+            << "wallimpact: wi_result_to_world failed (status " << sWorld
             << "): " << lastError() << nl
             << "    speed " << imp.speed_m_s << " m/s, angle "
             << imp.angle_rad << " rad, spin_y " << imp.spin_y_rad_s
@@ -246,17 +218,11 @@ void Foam::wallImpact::impact
             << exit(FatalError);
     }
 
-    // Deposited share: wi_rebound gives it at this remaining load. The
-    // others (closed form, tables without rebound grids) answer
-    // wi_detachment at full load; their fraction does not depend on the
-    // remaining load unless the table has a coverage axis, where the
-    // deposited part is scaled with the fraction.
-    scalar dep = det.deposited;
-    if (!withRebound && f != det.fraction)
-    {
-        dep = det.fraction > 0 ? std::min(f, det.deposited*(f/det.fraction)) : 0;
-    }
-    const double after = withRebound ? rb.remaining_after : remaining*(1.0 - f);
+    // wi_evaluate gives the deposited share at this remaining load for
+    // every model (0 for the closed form and Weibull)
+    const scalar f = res.fraction;
+    const scalar dep = res.deposited;
+    const double after = res.remaining_after;
 
     if
     (

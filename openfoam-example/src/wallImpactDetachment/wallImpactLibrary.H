@@ -56,15 +56,15 @@ struct impactResult
 bool hasRebound(const WiModel* model);
 
 //- One impact of a carrier that still holds 'remaining' (in [0, 1]) of its
-//  full API load: frame from the tracker's vectors, then the detachment at
-//  that remaining load (fraction, the part of it deposited on the wall,
-//  the remaining load after) and, with 'rebound', the carrier's velocity
-//  and angular velocity after the impact (wi_rebound, wi_rebound_to_world).
-//  Models with rebound data (withRebound = hasRebound(model)) answer
-//  through wi_rebound; the others through wi_detachment_fraction_remaining
-//  (fraction) and wi_detachment (deposited share); 'rebound' needs them.
-//  FatalError (with the library's message and the inputs) on any error;
-//  WI_CLAMPED sets out.clamped.
+//  full API load: frame from the tracker's vectors, then one wi_evaluate
+//  (fraction, the part of it deposited on the wall, the remaining load
+//  after) and, with 'rebound', the carrier's velocity and angular velocity
+//  after the impact (wi_result_to_world). 'carrierDiameter' is the
+//  carrier's diameter [m], or 0 for the model's own carrier (a model made
+//  for one carrier answers any other at its own, flagged clamped).
+//  'rebound' needs a model with rebound data (withRebound =
+//  hasRebound(model)). FatalError (with the library's message and the
+//  inputs) on any error; WI_CLAMPED sets out.clamped.
 void impact
 (
     const WiModel* model,
@@ -74,6 +74,7 @@ void impact
     const vector& omega,        // carrier angular velocity
     const vector& nw,           // OpenFOAM's outward patch normal
     const scalar remaining,     // remaining API fraction of the full load
+    const scalar carrierDiameter,   // [m]; 0 = the model's own carrier
     impactResult& out
 );
 

@@ -390,7 +390,7 @@ impl DetachmentModel for Weibull {
 
     /// Just above the API to 1 cm (or the own carrier, if larger): E* is defined for any
     /// carrier larger than its APIs. λ and k stay those fitted at the own diameter, so away
-    /// from it the answer rests on E* alone carrying the size (docs/weibull.md).
+    /// from it the answer rests on E* alone carrying the size (docs/design.md §8).
     fn carrier_diameter_range_m(&self) -> (f64, f64) {
         self.sizing.range_m
     }
