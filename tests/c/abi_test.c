@@ -503,6 +503,16 @@ static void test_fp_traps(void) {
 /* --- wi_evaluate and wi_evaluate_batch: every model kind against the older calls --- */
 static int same_bits(double a, double b) { return memcmp(&a, &b, sizeof a) == 0; }
 
+/* Field by field (memcmp would compare the padding after `flags` too). */
+static int same_result(const WiResult *a, const WiResult *b) {
+    int same = a->flags == b->flags && same_bits(a->fraction, b->fraction) && same_bits(a->north, b->north)
+               && same_bits(a->south, b->south) && same_bits(a->deposited, b->deposited)
+               && same_bits(a->remaining_after, b->remaining_after) && same_bits(a->history_after, b->history_after);
+    for (int k = 0; k < 3; k++)
+        same = same && same_bits(a->velocity_over_speed[k], b->velocity_over_speed[k]) && same_bits(a->spin_rad_s[k], b->spin_rad_s[k]);
+    return same;
+}
+
 static WiQuery query_of(int i, double remaining, double diameter) {
     WiQuery q = {g_speed[i], g_angle[i], g_spin[i], remaining, diameter, 0.0};
     return q;
@@ -511,6 +521,8 @@ static WiQuery query_of(int i, double remaining, double diameter) {
 /* wi_evaluate at diameter 0 = the older calls, bit for bit, status for status. */
 static void evaluate_matches_old_calls(const char *name, const WiModel *m, int has_rebound) {
     int clamped = 0, rebounds = 0;
+    WiRebound probe;
+    CHECK((wi_rebound(m, 1.0, 0.5, 0.0, 1.0, &probe) != WI_ERR_UNSUPPORTED) == has_rebound, "%s: has a rebound: %d", name, has_rebound);
     for (int i = 0; i < N_IMPACTS; i += 3) {
         double rem = g_remaining(i);
         WiQuery q = query_of(i, rem, 0.0);
@@ -522,7 +534,8 @@ static void evaluate_matches_old_calls(const char *name, const WiModel *m, int h
         CHECK(((r.flags & WI_RESULT_REBOUND) != 0) == has_rebound, "%s %d: rebound flag %u", name, i, r.flags);
         CHECK(r.history_after == 0.0 && same_bits(r.remaining_after, rem * (1.0 - r.fraction)), "%s %d: after %g %g", name, i,
               r.remaining_after, r.history_after);
-        CHECK(r.fraction >= 0.0 && r.fraction <= 1.0 && r.north + r.south == r.fraction, "%s %d: parts", name, i);
+        /* a table interpolates eta, north and south each: they add up to rounding */
+        CHECK(r.fraction >= 0.0 && r.fraction <= 1.0 && fabs(r.north + r.south - r.fraction) < 1e-12, "%s %d: parts", name, i);
         clamped += s == WI_CLAMPED;
         double f;
         int s_old = wi_detachment_fraction_remaining(m, q.speed_m_s, q.angle_rad, q.spin_y_rad_s, rem, &f);
@@ -554,7 +567,7 @@ static void evaluate_matches_old_calls(const char *name, const WiModel *m, int h
         /* the model's own diameter, given, is the same carrier */
         WiResult own;
         q.carrier_diameter_m = 100e-6; /* every model here is made for a 100 um carrier */
-        CHECK(wi_evaluate(m, &q, &own) == s && memcmp(&own, &r, sizeof r) == 0, "%s %d: diameter 0 = own 100 um", name, i);
+        CHECK(wi_evaluate(m, &q, &own) == s && same_result(&own, &r), "%s %d: diameter 0 = own 100 um", name, i);
     }
     printf("wi_evaluate: %s, %d queries = the older calls (%d clamped, %d with rebound)\n", name, (N_IMPACTS + 2) / 3, clamped,
            rebounds);
@@ -573,7 +586,7 @@ static void evaluate_batch_on(const char *name, const WiModel *m) {
         WiResult one;
         int s1 = wi_evaluate(m, &q[i], &one);
         any_clamped |= s1 == WI_CLAMPED;
-        CHECK(s1 <= WI_CLAMPED && memcmp(&one, &out[i], sizeof one) == 0, "%s batch element %d = single call", name, i);
+        CHECK(s1 <= WI_CLAMPED && same_result(&one, &out[i]), "%s batch element %d = single call", name, i);
     }
     CHECK(s == (any_clamped ? WI_CLAMPED : WI_OK), "%s batch status %d", name, s);
     q[7].remaining = NAN;
@@ -584,10 +597,10 @@ static void evaluate_batch_on(const char *name, const WiModel *m) {
           "%s: first bad element decides: %d %s", name, s, wi_last_error());
     WiResult zero;
     memset(&zero, 0, sizeof zero);
-    CHECK(memcmp(&out[7], &zero, sizeof zero) == 0 && memcmp(&out[9], &zero, sizeof zero) == 0, "%s: bad elements zeroed", name);
+    CHECK(same_result(&out[7], &zero) && same_result(&out[9], &zero), "%s: bad elements zeroed", name);
     WiResult one;
     wi_evaluate(m, &q[8], &one);
-    CHECK(memcmp(&one, &out[8], sizeof one) == 0, "%s: good elements still answered", name);
+    CHECK(same_result(&one, &out[8]), "%s: good elements still answered", name);
     CHECK(wi_evaluate_batch(m, 0, NULL, NULL) == WI_OK, "%s: empty batch", name);
     CHECK(wi_evaluate_batch(m, 3, NULL, out) == WI_ERR_NULL_POINTER && has_message(), "%s: NULL queries", name);
     CHECK(wi_evaluate_batch(m, 3, q, NULL) == WI_ERR_NULL_POINTER, "%s: NULL out", name);
@@ -700,7 +713,7 @@ static void evaluate_diameters(void) {
                   "%s at %g m: clamped to its own carrier (%d)", tables[k], others[i], s1);
         }
         qt.carrier_diameter_m = 100e-6 * (1 + 1e-9);
-        CHECK(wi_evaluate(t, &qt, &r1) == WI_OK && memcmp(&r1, &r0, sizeof r0) == 0, "%s: its own diameter to 1e-9", tables[k]);
+        CHECK(wi_evaluate(t, &qt, &r1) == WI_OK && same_result(&r1, &r0), "%s: its own diameter to 1e-9", tables[k]);
         wi_model_free(t);
     }
 }
@@ -788,7 +801,8 @@ static void test_evaluate(void) {
     } kinds[] = {
         {"closed form", NULL, 0},
         {"closed form tong2015", "tong2015", 0},
-        {"synthetic table", "synthetic-small.json", 0},
+        {"synthetic table", "synthetic-small.json", 1},
+        {"format-1 table", "legacy-v1-synthetic-small.json", 0},
         {"table1-elastic", "../../../tables/table1-elastic.json", 1},
         {"coverage table", "../../../tables/table1-elastic-coverage.json", 1},
         {"Weibull", "../../../tables/table1-elastic.weibull.json", 0},
