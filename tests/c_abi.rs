@@ -79,7 +79,8 @@ fn readme_c_example_compiles_and_runs() {
     // 10 m/s at 36.9°: the closed form gives 0.930 (between 0.92 at 30° and 0.94 at 45°);
     // the carrier keeps 0.070 of its load, then 0.070² = 0.0049 after the second hit.
     let first = "speed 10.0 m/s, angle 36.9 deg: 0.930 of the API detaches (0.000 to the wall), 0.070 of the load left";
-    let second = "speed 10.0 m/s, angle 36.9 deg: 0.930 of the API detaches (0.000 to the wall), 0.005 of the load left";
+    let second =
+        "speed 10.0 m/s, angle 36.9 deg: 0.930 of the API detaches (0.000 to the wall), 0.005 of the load left";
     assert!(text.contains(first) && text.contains(second), "{text}");
 }
 

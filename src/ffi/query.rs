@@ -160,8 +160,11 @@ fn bare<M: DetachmentModel>(m: &M, impact: &Impact, carrier_diameter_m: f64) -> 
 /// The result of a validated query on one model (monomorphised: the model's call inlines).
 #[inline]
 fn answer<M: DetachmentModel>(m: &M, impact: &Impact, q: &WiQuery) -> WiResult {
-    let (e, rebound) =
-        if q.remaining == 0.0 { bare(m, impact, q.carrier_diameter_m) } else { ask(m, impact, q.remaining, q.carrier_diameter_m) };
+    let (e, rebound) = if q.remaining == 0.0 {
+        bare(m, impact, q.carrier_diameter_m)
+    } else {
+        ask(m, impact, q.remaining, q.carrier_diameter_m)
+    };
     let d = e.detachment;
     let mut flags = if e.clamped { WI_RESULT_CLAMPED } else { 0 };
     let (velocity_over_speed, spin_rad_s) = match rebound {

@@ -519,7 +519,13 @@ mod tests {
         let m = ClosedForm::table1();
         let i = Impact { speed_m_s: 10.0, angle_rad: FRAC_PI_2 / 2.0, spin_y_rad_s: 0.0 };
         let eta = |d: f64| m.evaluate_sized(&i, 1.0, d).0.detachment.fraction;
-        assert!(eta(60e-6) > eta(100e-6) && eta(100e-6) > eta(140e-6), "{} {} {}", eta(60e-6), eta(100e-6), eta(140e-6));
+        assert!(
+            eta(60e-6) > eta(100e-6) && eta(100e-6) > eta(140e-6),
+            "{} {} {}",
+            eta(60e-6),
+            eta(100e-6),
+            eta(140e-6)
+        );
     }
 
     #[test]
