@@ -244,7 +244,11 @@ fn rebound_survives_ten_million_inputs() {
     unsafe { ffi::wi_model_free(m) };
 }
 
-/// wi_evaluate over 10^7 generated queries per model kind (closed form, the coverage table with
+/// Queries per model kind of the wi_evaluate stress (10^7 each took 328 s on a loaded 2-core
+/// machine; 10^6 keeps the README's test command within its budget).
+const N_EVALUATE: usize = 1_000_000;
+
+/// wi_evaluate over 10^6 generated queries per model kind (closed form, the coverage table with
 /// its rebound, Weibull), every field drawn from [`Rng::input`]: valid values, NaN, ±inf,
 /// subnormals, negatives, huge values, one ulp outside each end, random bit patterns. An
 /// accepted query is exactly a valid one (diameter 0 or in (d_API, 1 cm], remaining in [0, 1],
@@ -252,7 +256,7 @@ fn rebound_survives_ten_million_inputs() {
 /// 0 ≤ remaining_after ≤ remaining, history_after 0, the rebound flag iff the model has one and
 /// the clamped flag iff the status says so; a refused query leaves the output untouched.
 #[test]
-fn evaluate_survives_ten_million_queries_per_model() {
+fn evaluate_survives_a_million_queries_per_model() {
     let root = env!("CARGO_MANIFEST_DIR");
     let cov = CString::new(format!("{root}/tables/table1-elastic-coverage.json")).unwrap();
     let wb = CString::new(format!("{root}/tables/table1-elastic.weibull.json")).unwrap();
@@ -266,7 +270,7 @@ fn evaluate_survives_ten_million_queries_per_model() {
         assert!(!m.is_null(), "{name}");
         let mut rng = Rng(4242);
         let (mut ok, mut refused, mut sized) = (0usize, 0usize, 0usize);
-        for _ in 0..N {
+        for _ in 0..N_EVALUATE {
             let q = ffi::WiQuery {
                 speed_m_s: rng.input(0.0, 30.0),
                 angle_rad: rng.input(0.0, FRAC_PI_2),
@@ -306,7 +310,7 @@ fn evaluate_survives_ten_million_queries_per_model() {
             }
         }
         println!("wi_evaluate, {name}: {ok} accepted ({sized} with a carrier diameter), {refused} refused");
-        assert!(ok > N / 50 && refused > N / 2 && sized > ok / 2, "{name}: {ok} {refused} {sized}");
+        assert!(ok > N_EVALUATE / 50 && refused > N_EVALUATE / 2 && sized > ok / 2, "{name}: {ok} {refused} {sized}");
         unsafe { ffi::wi_model_free(m) };
     }
 }

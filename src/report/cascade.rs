@@ -48,7 +48,7 @@ pub const RESTITUTION_SPEED_M_S: f64 = 1.0;
 /// γ_n giving the carrier–API contact the restitution `e` at [`RESTITUTION_SPEED_M_S`]
 /// (bisection in log γ; e falls monotonically with γ).
 pub fn gamma_for_restitution(p: &ParamSet, e: f64) -> f64 {
-    let (mut lo, mut hi) = (1e-3_f64.ln(), 1e14_f64.ln());
+    let (mut lo, mut hi) = (1e-3_f64.ln(), 1e18_f64.ln());
     for _ in 0..60 {
         let mid = 0.5 * (lo + hi);
         if carrier_api_law(p, mid.exp()).restitution(RESTITUTION_SPEED_M_S) > e {
