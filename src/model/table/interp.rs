@@ -6,16 +6,23 @@
 //! Per call: three brackets, eight corner loads, seven lerps per quantity. No allocation,
 //! no lock, no division (inverse spacings are precomputed), no float→int conversion of an
 //! out-of-range value (inputs are clamped to the axis before the index map is read), so no
-//! floating-point exception flag is raised for a validated impact.
+//! floating-point exception flag is raised for a validated impact. No branch depends on the
+//! input either: clamping, bracketing, weights and lerps are selects (min/max, compare and
+//! blend), so random impacts cost no mispredicted branch — that, not arithmetic, was most of
+//! a call (docs/performance.md).
 
 use super::{Table, TableError};
 use crate::model::{Detachment, DetachmentModel, Evaluation, Impact, ReboundState};
 
+#[cfg(test)]
+mod legacy;
+
 /// How an input is bracketed between two axis nodes.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum Bracketing {
-    /// A precomputed uniform-cell map gives the node interval in O(1) (one correction
-    /// step). Falls back to binary search on an axis too irregular for a small map.
+    /// Equally spaced axes by one multiplication, others by a precomputed uniform-cell map
+    /// and one branch-free correction step. Falls back to binary search on an axis too
+    /// irregular for a small map.
     IndexMap,
     /// Binary search over the nodes (kept for comparison and as the fallback).
     BinarySearch,
@@ -24,129 +31,171 @@ pub enum Bracketing {
 /// Largest index map per axis; a more irregular axis is bracketed by binary search.
 const MAX_MAP_CELLS: usize = 1 << 16;
 
-/// One node interval: its ends and 1/(x1 − x0).
+/// The interval that starts at one node: the node, 1/(x1 − x0), the node's offset in the
+/// flat grid and the offset to the interval's upper node. The last node has an interval of
+/// its own (inverse 0, step 0: both "corners" are the node), so that an input on a node,
+/// the top one included, is always at t = 0 of the node's interval and comes out exact
+/// without a select in every lerp.
 #[derive(Debug, Clone, Copy)]
 struct Cell {
     x0: f64,
-    x1: f64,
     inv_dx: f64,
+    offset: usize,
+    step: usize,
+}
+
+/// One cell of an index map: the lowest interval any x mapped to this cell can lie in, and
+/// the node above it. x ≥ `next` means the interval above.
+#[derive(Debug, Clone, Copy)]
+struct MapCell {
+    next: f64,
+    i: usize,
+}
+
+/// Where an input lies on one axis: the flat offsets of its lower node and of the step to
+/// the upper one, the weight of the upper node, whether the input was clamped.
+#[derive(Debug, Clone, Copy)]
+struct Located {
+    offset: usize,
+    step: usize,
+    t: f64,
+    clamped: bool,
 }
 
 #[derive(Debug, Clone)]
 struct Axis {
     nodes: Box<[f64]>,
-    /// n − 1 cells (one degenerate cell when the axis has one node).
+    /// One interval per node (see [`Cell`]): n − 1 real ones and the last node's.
     cells: Box<[Cell]>,
     lo: f64,
     hi: f64,
-    /// Offset of this axis' index in the flat grid.
-    stride: usize,
-    /// Offset between neighbouring nodes in the flat grid; 0 on a one-node axis so that
-    /// the "upper" corner is the node itself.
-    step: usize,
-    /// Uniform map: cell c = ⌊(x − lo)·inv_map⌋ → interval index at that cell's start.
-    map: Box<[u32]>,
+    /// Index map: cell c = ⌊(x − lo)·inv_map⌋ (c ≤ m: one entry per cell and one for x = hi).
+    /// Empty when the axis is bracketed by binary search.
+    map: Box<[MapCell]>,
     inv_map: f64,
-    /// Equally spaced nodes (to 1e-12): the interval is ⌊(x − lo)·inv_h⌋ directly, no map.
-    uniform: bool,
-    inv_h: f64,
+}
+
+/// x limited to [lo, hi] (x is never NaN here): `maxsd`/`minsd`, no branch.
+#[inline(always)]
+fn clamp_to(x: f64, lo: f64, hi: f64) -> f64 {
+    let x = if x < lo { lo } else { x };
+    if x > hi {
+        hi
+    } else {
+        x
+    }
 }
 
 impl Axis {
     fn new(nodes: &[f64], stride: usize, bracketing: Bracketing) -> Axis {
         let n = nodes.len();
         let (lo, hi) = (nodes[0], nodes[n - 1]);
-        let cells: Box<[Cell]> = if n == 1 {
-            Box::new([Cell { x0: lo, x1: lo, inv_dx: 0.0 }])
-        } else {
-            // Validation guarantees x1 − x0 ≥ 1e-9·max(1,|x|): the inverse is finite.
-            nodes.windows(2).map(|w| Cell { x0: w[0], x1: w[1], inv_dx: 1.0 / (w[1] - w[0]) }).collect()
-        };
-        let step = if n == 1 { 0 } else { stride };
-        let mut axis = Axis {
-            nodes: nodes.into(),
-            cells,
-            lo,
-            hi,
-            stride,
-            step,
-            map: Box::new([]),
-            inv_map: 0.0,
-            uniform: false,
-            inv_h: 0.0,
-        };
-        if bracketing == Bracketing::IndexMap && n > 2 {
-            let h = (hi - lo) / (n - 1) as f64;
-            if nodes.windows(2).all(|w| ((w[1] - w[0]) - h).abs() <= 1e-12 * h) {
-                axis.uniform = true;
-                axis.inv_h = 1.0 / h;
-            }
-        }
-        if bracketing == Bracketing::IndexMap && !axis.uniform {
-            if n == 1 {
-                axis.map = Box::new([0]);
-            } else {
-                let min_gap = nodes.windows(2).map(|w| w[1] - w[0]).fold(f64::INFINITY, f64::min);
-                // Map cells of at most a third of the smallest gap: whatever the rounding of
-                // ⌊(x − lo)·inv_map⌋, the true interval is the mapped one or a neighbour.
-                let m = (3.0 * (hi - lo) / min_gap).ceil();
-                if m.is_finite() && m >= 1.0 && m <= MAX_MAP_CELLS as f64 {
-                    let m = m as usize;
-                    let w = (hi - lo) / m as f64;
-                    let last = n - 2;
-                    axis.map = (0..m)
-                        .map(|c| {
-                            let x = lo + c as f64 * w;
-                            (nodes.partition_point(|&v| v <= x).saturating_sub(1).min(last)) as u32
-                        })
-                        .collect();
-                    axis.inv_map = m as f64 / (hi - lo);
-                }
+        // Validation guarantees x1 − x0 ≥ 1e-9·max(1,|x|): the inverses are finite.
+        let cells = (0..n)
+            .map(|i| match nodes.get(i + 1) {
+                Some(&x1) => Cell { x0: nodes[i], inv_dx: 1.0 / (x1 - nodes[i]), offset: i * stride, step: stride },
+                None => Cell { x0: nodes[i], inv_dx: 0.0, offset: i * stride, step: 0 },
+            })
+            .collect();
+        let mut axis = Axis { nodes: nodes.into(), cells, lo, hi, map: Box::new([]), inv_map: 0.0 };
+        if bracketing == Bracketing::IndexMap {
+            if let Some((map, inv_map)) = Self::index_map(nodes) {
+                (axis.map, axis.inv_map) = (map, inv_map);
             }
         }
         axis
     }
 
-    /// Interval index, weight of the upper node in [0, 1], and whether x was clamped.
+    /// The index map of an axis, `None` if it would exceed [`MAX_MAP_CELLS`].
+    ///
+    /// Equally spaced nodes (to 1e-12): one map cell per interval, c = ⌊(x − lo)·inv_h⌋,
+    /// corrected upwards when x ≥ node c + 1 (a product rounded down at a node). A product
+    /// rounded up just below node c gives t < 0, clamped to 0: that node's value, as before.
+    ///
+    /// Other axes: cells of width w ≤ min_gap / 2; cell c records the interval of
+    /// lo + (c − ¼)·w. An x that ⌊(x − lo)·inv_map⌋ sends to c lies in [lo + (c − ¼)w,
+    /// lo + (c + 1¼)w) whatever the rounding (far below ¼ cell), a span of 1½·w ≤ ¾·min_gap
+    /// that holds at most one node: the interval is the recorded one or the next, decided by
+    /// one compare with `next`.
+    ///
+    /// Either way an x on a node lands on that node's interval at t = 0, x = hi on the top
+    /// node's own interval.
+    fn index_map(nodes: &[f64]) -> Option<(Box<[MapCell]>, f64)> {
+        let n = nodes.len();
+        let (lo, hi) = (nodes[0], nodes[n - 1]);
+        if n == 1 {
+            // (x − lo)·0 = 0, and x = lo = hi is the node's own interval.
+            return Some((vec![MapCell { next: f64::INFINITY, i: 0 }; 2].into(), 0.0));
+        }
+        let last = n - 2;
+        let cell = |i: usize| MapCell { next: nodes[i + 1], i };
+        let h = (hi - lo) / (n - 1) as f64;
+        if nodes.windows(2).all(|w| ((w[1] - w[0]) - h).abs() <= 1e-12 * h) {
+            let map = (0..=last + 1).map(|c| cell(c.min(last))).collect();
+            return Some((map, 1.0 / h));
+        }
+        let min_gap = nodes.windows(2).map(|w| w[1] - w[0]).fold(f64::INFINITY, f64::min);
+        let m = (2.0 * (hi - lo) / min_gap).ceil();
+        if !(m.is_finite() && m >= 1.0 && m <= MAX_MAP_CELLS as f64) {
+            return None;
+        }
+        let m = m as usize;
+        let w = (hi - lo) / m as f64;
+        let map = (0..=m)
+            .map(|c| {
+                let probe = (lo + (c as f64 - 0.25) * w).max(lo);
+                cell(nodes.partition_point(|&v| v <= probe).saturating_sub(1).min(last))
+            })
+            .collect();
+        Some((map, m as f64 / (hi - lo)))
+    }
+
+    /// Where x lies, by the index map if the axis has one, else by binary search.
     #[inline(always)]
-    fn locate(&self, x: f64) -> (usize, f64, bool) {
-        let clamped = x < self.lo || x > self.hi;
-        let x = x.max(self.lo).min(self.hi);
-        let last = self.cells.len() - 1;
-        let i = if self.uniform {
-            // x ∈ [lo, hi]: the product is in [0, n − 1], the conversion exact and safe. A
-            // rounding that lands one interval off only moves t to 0 or 1 at a node, where
-            // both intervals give the node's value (the `x >= x1` test below keeps nodes exact).
-            (((x - self.lo) * self.inv_h) as usize).min(last)
-        } else if !self.map.is_empty() {
-            // x ∈ [lo, hi], so the product is in [0, m]: the conversion is exact and safe.
-            let c = (((x - self.lo) * self.inv_map) as usize).min(self.map.len() - 1);
-            let mut i = self.map[c] as usize;
-            if i > 0 && x < self.cells[i].x0 {
-                i -= 1;
-            }
-            if i < last && x >= self.cells[i].x1 {
-                i += 1;
-            }
-            i
+    fn locate(&self, x: f64) -> Located {
+        if self.map.is_empty() {
+            self.locate_searched(x)
         } else {
-            self.nodes.partition_point(|&v| v <= x).saturating_sub(1).min(last)
-        };
+            self.locate_mapped(x)
+        }
+    }
+
+    /// `locate` through the index map (the map must exist).
+    #[inline(always)]
+    fn locate_mapped(&self, x: f64) -> Located {
+        // `|` of the two compares, not `||`: no branch.
+        let clamped = (x < self.lo) | (x > self.hi);
+        let x = clamp_to(x, self.lo, self.hi);
+        // x ∈ [lo, hi], so the product is in [0, m] (m ≤ 2^16): the conversion is exact and
+        // raises nothing. `as u32` saturates in fewer instructions than `as usize`.
+        let e = self.map[((x - self.lo) * self.inv_map) as u32 as usize];
+        self.weight(x, e.i + (x >= e.next) as usize, clamped)
+    }
+
+    #[inline(always)]
+    fn locate_searched(&self, x: f64) -> Located {
+        let clamped = (x < self.lo) | (x > self.hi);
+        let x = clamp_to(x, self.lo, self.hi);
+        // The last node ≤ x: x ≥ lo, so there is one; x = hi is the top node's interval.
+        self.weight(x, self.nodes.partition_point(|&v| v <= x).saturating_sub(1), clamped)
+    }
+
+    #[inline(always)]
+    fn weight(&self, x: f64, i: usize, clamped: bool) -> Located {
         let c = self.cells[i];
-        // The upper node is hit exactly (t = 1), not through (x1 − x0)·inv_dx ≈ 1.
-        let t = if x >= c.x1 { 1.0 } else { ((x - c.x0) * c.inv_dx).clamp(0.0, 1.0) };
-        (i, t, clamped)
+        // x ∈ [x0, x1) up to the rounding of a uniform map: t ∈ [0, 1] after the clamp, 0 on a
+        // node and on the top node's own interval (inverse 0).
+        let t = clamp_to((x - c.x0) * c.inv_dx, 0.0, 1.0);
+        Located { offset: c.offset, step: c.step, t, clamped }
     }
 }
 
-/// a + t (b − a): exact at t = 0, monotone in t; t = 1 gives b exactly.
+/// a + t (b − a): exact at t = 0, monotone in t. No select for t = 1: bracketing puts an
+/// input on a node at t = 0 of that node's interval (t = 1 only within rounding of a node,
+/// where a + (b − a) is b to an ulp).
 #[inline(always)]
 fn lerp(a: f64, b: f64, t: f64) -> f64 {
-    if t >= 1.0 {
-        b
-    } else {
-        a + t * (b - a)
-    }
+    a + t * (b - a)
 }
 
 #[inline(always)]
@@ -194,10 +243,10 @@ struct SliceCorners {
 #[inline(always)]
 fn detachment_of(r: [f64; 4]) -> Detachment {
     Detachment {
-        fraction: r[0].clamp(0.0, 1.0),
-        north: r[1].clamp(0.0, 1.0),
-        south: r[2].clamp(0.0, 1.0),
-        deposited: r[3].clamp(0.0, 1.0),
+        fraction: clamp_to(r[0], 0.0, 1.0),
+        north: clamp_to(r[1], 0.0, 1.0),
+        south: clamp_to(r[2], 0.0, 1.0),
+        deposited: clamp_to(r[3], 0.0, 1.0),
     }
 }
 
@@ -222,6 +271,8 @@ pub struct TableModel {
     /// Per node [e_n, e_t], NaN where undefined (never used in arithmetic: see `rebound`).
     rebound: Box<[[f64; 2]]>,
     bracketing: Bracketing,
+    /// Every axis has an index map (the per-call fast path).
+    mapped: bool,
 }
 
 impl TableModel {
@@ -258,7 +309,22 @@ impl TableModel {
             .collect();
         let spread = d.detached_spread.clone().into_boxed_slice();
         let fraction = d.detached_fraction.clone().into_boxed_slice();
-        TableModel { speed, angle, spin, coverage, top, state, values, fraction, spread, rebound, bracketing, table }
+        let mapped = [&speed, &angle, &spin, &coverage].iter().all(|a| !a.map.is_empty());
+        TableModel {
+            speed,
+            angle,
+            spin,
+            coverage,
+            top,
+            state,
+            values,
+            fraction,
+            spread,
+            rebound,
+            bracketing,
+            mapped,
+            table,
+        }
     }
 
     /// Load a table file and build its model (errors as [`Table::load`]).
@@ -284,19 +350,33 @@ impl TableModel {
     /// As `corners`, relative to the start of a coverage slice.
     #[inline(always)]
     fn corners_in_slice(&self, impact: &Impact) -> (usize, [f64; 3], [usize; 3], bool) {
-        let (is, ts, cs) = self.speed.locate(impact.speed_m_s);
-        let (ia, ta, ca) = self.angle.locate(impact.angle_rad);
-        let (iw, tw, cw) = self.spin.locate(impact.spin_y_rad_s);
-        let base = is * self.speed.stride + ia * self.angle.stride + iw * self.spin.stride;
-        (base, [ts, ta, tw], [self.speed.step, self.angle.step, self.spin.step], cs || ca || cw)
+        // One predictable branch per call, not one per axis.
+        if self.mapped {
+            self.corners_by(impact, Axis::locate_mapped)
+        } else {
+            self.corners_by(impact, Axis::locate)
+        }
+    }
+
+    #[inline(always)]
+    fn corners_by(&self, impact: &Impact, locate: impl Fn(&Axis, f64) -> Located) -> (usize, [f64; 3], [usize; 3], bool) {
+        let s = locate(&self.speed, impact.speed_m_s);
+        let a = locate(&self.angle, impact.angle_rad);
+        let w = locate(&self.spin, impact.spin_y_rad_s);
+        (s.offset + a.offset + w.offset, [s.t, a.t, w.t], [s.step, a.step, w.step], s.clamped | a.clamped | w.clamped)
     }
 
     /// Corners of both coverage slices around `remaining`.
     #[inline(always)]
     fn corners_at(&self, impact: &Impact, remaining: f64) -> SliceCorners {
-        let (b, t, d, c) = self.corners_in_slice(impact);
-        let (ic, tc, cc) = self.coverage.locate(remaining);
-        SliceCorners { base: b + ic * self.coverage.stride, dc: self.coverage.step, tc, t, d, clamped: c || cc }
+        let (b, t, d, c, k) = if self.mapped {
+            let (b, t, d, c) = self.corners_by(impact, Axis::locate_mapped);
+            (b, t, d, c, self.coverage.locate_mapped(remaining))
+        } else {
+            let (b, t, d, c) = self.corners_by(impact, Axis::locate);
+            (b, t, d, c, self.coverage.locate(remaining))
+        };
+        SliceCorners { base: b + k.offset, dc: k.step, tc: k.t, t, d, clamped: c | k.clamped }
     }
 
     /// [detached, north, south, deposited] between two coverage slices.
@@ -370,7 +450,7 @@ impl DetachmentModel for TableModel {
         let v = &self.fraction;
         let a0 = lerp(lerp(v[b], v[b + dw], tw), lerp(v[b + da], v[b + da + dw], tw), ta);
         let a1 = lerp(lerp(v[b + ds], v[b + ds + dw], tw), lerp(v[b + ds + da], v[b + ds + da + dw], tw), ta);
-        (lerp(a0, a1, ts).clamp(0.0, 1.0), clamped)
+        (clamp_to(lerp(a0, a1, ts), 0.0, 1.0), clamped)
     }
 
     #[inline]
