@@ -250,6 +250,23 @@ fn detachment_of(r: [f64; 4]) -> Detachment {
     }
 }
 
+/// Call the AVX2 compilation of a method when the CPU has AVX2 (detected once, when the
+/// model is built), the portable one otherwise.
+macro_rules! wide {
+    ($self:ident, $portable:ident, $avx2:ident($($arg:expr),*)) => {{
+        #[cfg(target_arch = "x86_64")]
+        let r = if $self.avx2 {
+            // SAFETY: `avx2` is set only when the CPU reports AVX2.
+            unsafe { $self.$avx2($($arg),*) }
+        } else {
+            $self.$portable($($arg),*)
+        };
+        #[cfg(not(target_arch = "x86_64"))]
+        let r = $self.$portable($($arg),*);
+        r
+    }};
+}
+
 /// The table model: trilinear interpolation in (speed, angle, w_y), linear between coverage
 /// slices, clamped to the axes.
 #[derive(Debug, Clone)]
@@ -273,6 +290,19 @@ pub struct TableModel {
     bracketing: Bracketing,
     /// Every axis has an index map (the per-call fast path).
     mapped: bool,
+    /// The CPU has AVX2 (the 4-quantity paths use it).
+    avx2: bool,
+}
+
+fn cpu_has_avx2() -> bool {
+    #[cfg(target_arch = "x86_64")]
+    {
+        std::arch::is_x86_feature_detected!("avx2")
+    }
+    #[cfg(not(target_arch = "x86_64"))]
+    {
+        false
+    }
 }
 
 impl TableModel {
@@ -323,6 +353,7 @@ impl TableModel {
             rebound,
             bracketing,
             mapped,
+            avx2: cpu_has_avx2(),
             table,
         }
     }
@@ -394,6 +425,62 @@ impl TableModel {
         ReboundState { velocity_over_speed: [r[0], r[1], r[2]], spin_rad_s: [r[3], r[4], r[5]], clamped: k.clamped }
     }
 
+    #[inline(always)]
+    fn evaluate_portable(&self, impact: &Impact) -> Evaluation {
+        let (b, [ts, ta, tw], [ds, da, dw], clamped) = self.corners(impact);
+        let v = &self.values;
+        // Spin innermost, speed outermost: along speed (the axis users sweep most) the
+        // result is exactly monotone when the data are.
+        let a0 = lerp4(lerp4(v[b], v[b + dw], tw), lerp4(v[b + da], v[b + da + dw], tw), ta);
+        let a1 = lerp4(lerp4(v[b + ds], v[b + ds + dw], tw), lerp4(v[b + ds + da], v[b + ds + da + dw], tw), ta);
+        let r = lerp4(a0, a1, ts);
+        Evaluation { detachment: detachment_of(r), clamped }
+    }
+
+    #[inline(always)]
+    fn evaluate_remaining_portable(&self, impact: &Impact, remaining: f64) -> Evaluation {
+        let k = self.corners_at(impact, remaining);
+        Evaluation { detachment: self.detachment_between(&k), clamped: k.clamped }
+    }
+
+    #[inline(always)]
+    fn rebound_state_portable(&self, impact: &Impact, remaining: f64) -> ReboundState {
+        self.state_between(&self.corners_at(impact, remaining))
+    }
+
+    #[inline(always)]
+    fn evaluate_rebound_portable(&self, impact: &Impact, remaining: f64) -> (Evaluation, ReboundState) {
+        let k = self.corners_at(impact, remaining);
+        (Evaluation { detachment: self.detachment_between(&k), clamped: k.clamped }, self.state_between(&k))
+    }
+
+    // The same bodies compiled for AVX2: one [detached, north, south, deposited] lerp is one
+    // 4-wide instruction instead of two 2-wide ones. Rust never contracts a·b + c into an FMA,
+    // so both compilations round alike: the answers are bit-identical (tested).
+    #[cfg(target_arch = "x86_64")]
+    #[target_feature(enable = "avx2")]
+    fn evaluate_avx2(&self, impact: &Impact) -> Evaluation {
+        self.evaluate_portable(impact)
+    }
+
+    #[cfg(target_arch = "x86_64")]
+    #[target_feature(enable = "avx2")]
+    fn evaluate_remaining_avx2(&self, impact: &Impact, remaining: f64) -> Evaluation {
+        self.evaluate_remaining_portable(impact, remaining)
+    }
+
+    #[cfg(target_arch = "x86_64")]
+    #[target_feature(enable = "avx2")]
+    fn rebound_state_avx2(&self, impact: &Impact, remaining: f64) -> ReboundState {
+        self.rebound_state_portable(impact, remaining)
+    }
+
+    #[cfg(target_arch = "x86_64")]
+    #[target_feature(enable = "avx2")]
+    fn evaluate_rebound_avx2(&self, impact: &Impact, remaining: f64) -> (Evaluation, ReboundState) {
+        self.evaluate_rebound_portable(impact, remaining)
+    }
+
     /// Remaining-fraction nodes of the table (`[1.0]` without a coverage axis).
     pub fn coverage_nodes(&self) -> &[f64] {
         &self.coverage.nodes
@@ -455,14 +542,7 @@ impl DetachmentModel for TableModel {
 
     #[inline]
     fn evaluate(&self, impact: &Impact) -> Evaluation {
-        let (b, [ts, ta, tw], [ds, da, dw], clamped) = self.corners(impact);
-        let v = &self.values;
-        // Spin innermost, speed outermost: along speed (the axis users sweep most) the
-        // result is exactly monotone when the data are.
-        let a0 = lerp4(lerp4(v[b], v[b + dw], tw), lerp4(v[b + da], v[b + da + dw], tw), ta);
-        let a1 = lerp4(lerp4(v[b + ds], v[b + ds + dw], tw), lerp4(v[b + ds + da], v[b + ds + da + dw], tw), ta);
-        let r = lerp4(a0, a1, ts);
-        Evaluation { detachment: detachment_of(r), clamped }
+        wide!(self, evaluate_portable, evaluate_avx2(impact))
     }
 
     /// Detachment of a carrier that still holds `remaining` (∈ [0, 1]) of the full API load;
@@ -471,8 +551,7 @@ impl DetachmentModel for TableModel {
     /// nearest slice answers and `clamped` is set.
     #[inline]
     fn evaluate_remaining(&self, impact: &Impact, remaining: f64) -> Evaluation {
-        let k = self.corners_at(impact, remaining);
-        Evaluation { detachment: self.detachment_between(&k), clamped: k.clamped }
+        wide!(self, evaluate_remaining_portable, evaluate_remaining_avx2(impact, remaining))
     }
 
     /// The carrier's velocity and spin after the impact, `None` when the table has no
@@ -482,7 +561,7 @@ impl DetachmentModel for TableModel {
         if self.state.is_empty() {
             return None;
         }
-        Some(self.state_between(&self.corners_at(impact, remaining)))
+        Some(wide!(self, rebound_state_portable, rebound_state_avx2(impact, remaining)))
     }
 
     /// Both from one bracketing of the impact.
@@ -491,8 +570,7 @@ impl DetachmentModel for TableModel {
         if self.state.is_empty() {
             return None;
         }
-        let k = self.corners_at(impact, remaining);
-        Some((Evaluation { detachment: self.detachment_between(&k), clamped: k.clamped }, self.state_between(&k)))
+        Some(wide!(self, evaluate_rebound_portable, evaluate_rebound_avx2(impact, remaining)))
     }
 
     fn carrier_diameter_range_m(&self) -> (f64, f64) {
@@ -553,6 +631,224 @@ mod fraction_tests {
             let (f, c) = m.fraction(&imp);
             assert_eq!(f.to_bits(), e.detachment.fraction.to_bits());
             assert_eq!(c, e.clamped);
+        }
+    }
+}
+
+#[cfg(test)]
+mod fast_path_tests {
+    use super::legacy::LegacyModel;
+    use super::*;
+    use crate::model::table::{synthetic::synthetic_table, Axes};
+
+    fn shipped(name: &str) -> Table {
+        Table::load(format!("{}/tables/{name}", env!("CARGO_MANIFEST_DIR"))).unwrap()
+    }
+
+    fn tables() -> Vec<Table> {
+        let mut cov = Axes::paper_default();
+        cov.coverage = vec![0.1, 0.25, 0.5, 0.75, 1.0];
+        let mut single_spin = Axes::paper_default();
+        single_spin.spin_y_rad_s = vec![0.0];
+        vec![
+            shipped("table1-elastic.json"),
+            shipped("table1-elastic-coverage.json"),
+            synthetic_table(Axes::paper_default()),
+            synthetic_table(cov),
+            synthetic_table(single_spin),
+        ]
+    }
+
+    /// Deterministic inputs over and beyond every axis (about a fifth clamped on each).
+    struct Points(u64);
+    impl Points {
+        fn unit(&mut self) -> f64 {
+            self.0 = self.0.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
+            (self.0 >> 11) as f64 / (1u64 << 53) as f64
+        }
+        fn around(&mut self, nodes: &[f64]) -> f64 {
+            let (lo, hi) = (nodes[0], nodes[nodes.len() - 1]);
+            let span = (hi - lo).max(1.0);
+            lo - 0.2 * span + 1.4 * span * self.unit()
+        }
+        fn impact(&mut self, t: &Table) -> (Impact, f64) {
+            let imp = Impact {
+                speed_m_s: self.around(t.speed_m_s()).max(0.0),
+                angle_rad: self.around(t.angle_rad()).clamp(0.0, std::f64::consts::FRAC_PI_2),
+                spin_y_rad_s: self.around(t.spin_y_rad_s()),
+            };
+            (imp, self.around(t.coverage()).clamp(0.0, 1.0))
+        }
+    }
+
+    fn bits(e: &Evaluation) -> [u64; 4] {
+        let d = e.detachment;
+        [d.fraction, d.north, d.south, d.deposited].map(f64::to_bits)
+    }
+
+    fn state_bits(r: &ReboundState) -> [u64; 6] {
+        let v = r.velocity_over_speed;
+        let w = r.spin_rad_s;
+        [v[0], v[1], v[2], w[0], w[1], w[2]].map(f64::to_bits)
+    }
+
+    /// Off the nodes the fast path computes exactly what the previous implementation did
+    /// (same interval, same weight, same lerp order), so the answers are the same bits.
+    #[test]
+    fn bit_identical_to_the_previous_interpolation_off_the_nodes() {
+        for t in tables() {
+            for br in [Bracketing::IndexMap, Bracketing::BinarySearch] {
+                let (new, old) = (TableModel::with_bracketing(t.clone(), br), LegacyModel::with_bracketing(t.clone(), br));
+                let mut p = Points(7);
+                for _ in 0..20_000 {
+                    let (imp, rem) = p.impact(&t);
+                    let (e, o) = (new.evaluate(&imp), old.evaluate(&imp));
+                    assert_eq!((bits(&e), e.clamped), (bits(&o), o.clamped), "{imp:?} {br:?}");
+                    let (f, c) = new.fraction(&imp);
+                    assert_eq!((f.to_bits(), c), (o.detachment.fraction.to_bits(), o.clamped), "{imp:?}");
+                    let (e, o) = (new.evaluate_remaining(&imp, rem), old.evaluate_remaining(&imp, rem));
+                    assert_eq!((bits(&e), e.clamped), (bits(&o), o.clamped), "{imp:?} remaining {rem}");
+                    assert_eq!(new.spread(&imp).to_bits(), old.spread(&imp).to_bits());
+                    let (r, q) = (new.rebound(&imp), old.rebound(&imp));
+                    assert_eq!((r.normal.map(f64::to_bits), r.tangential.map(f64::to_bits), r.clamped), (q.normal.map(f64::to_bits), q.tangential.map(f64::to_bits), q.clamped));
+                    match (new.evaluate_rebound(&imp, rem), old.evaluate_rebound(&imp, rem)) {
+                        (Some((e, r)), Some((o, q))) => {
+                            assert_eq!(bits(&e), bits(&o));
+                            assert_eq!((state_bits(&r), r.clamped), (state_bits(&q), q.clamped), "{imp:?} {rem}");
+                        }
+                        (None, None) => {}
+                        _ => panic!("rebound availability differs"),
+                    }
+                }
+            }
+        }
+    }
+
+    /// On a node and one ulp either side the previous code selected b at t = 1 where the
+    /// fast path lands on the next interval at t = 0 (or rounds a + (b − a)): the same value
+    /// to within an ulp of the quantity.
+    #[test]
+    fn within_an_ulp_of_the_previous_interpolation_at_nodes() {
+        // x and the floats next to it (x = 0: the smallest positive one twice).
+        let near = |x: f64| {
+            let up = if x == 0.0 { 5e-324 } else { f64::from_bits(x.to_bits() + 1) };
+            let down = if x == 0.0 { 5e-324 } else { f64::from_bits(x.to_bits() - 1) };
+            [down, x, up]
+        };
+        for t in tables() {
+            let (new, old) = (TableModel::new(t.clone()), LegacyModel::new(t.clone()));
+            let (s, a, w) = (t.speed_m_s(), t.angle_rad(), t.spin_y_rad_s());
+            for (k, &v) in s.iter().enumerate() {
+                for &th in a {
+                    for &wy in w {
+                        for (vv, tt, ww) in near(v).into_iter().zip(near(th)).zip(near(wy)).map(|((x, y), z)| (x, y, z)) {
+                            let imp = Impact {
+                                speed_m_s: vv.max(0.0),
+                                angle_rad: tt.clamp(0.0, std::f64::consts::FRAC_PI_2),
+                                spin_y_rad_s: ww,
+                            };
+                            let rem = t.coverage()[k % t.coverage().len()];
+                            let (e, o) = (new.evaluate_remaining(&imp, rem), old.evaluate_remaining(&imp, rem));
+                            assert_eq!(e.clamped, o.clamped);
+                            let (d, q) = (e.detachment, o.detachment);
+                            for (x, y) in [(d.fraction, q.fraction), (d.north, q.north), (d.south, q.south), (d.deposited, q.deposited)] {
+                                assert!((x - y).abs() <= 2.3e-16, "{x} vs {y} at {imp:?}");
+                            }
+                        }
+                    }
+                }
+            }
+        }
+    }
+
+    /// A straightforward reference: the interval by a linear scan, t = (x − x0)/(x1 − x0),
+    /// the sum of the 8 (16) corner values times the products of their weights.
+    fn reference(t: &Table, imp: &Impact, rem: f64) -> ([f64; 4], bool) {
+        fn bracket(nodes: &[f64], x: f64) -> (usize, usize, f64, bool) {
+            let clamped = x < nodes[0] || x > nodes[nodes.len() - 1];
+            let x = x.clamp(nodes[0], nodes[nodes.len() - 1]);
+            if nodes.len() == 1 {
+                return (0, 0, 0.0, clamped);
+            }
+            let mut i = 0;
+            while i + 2 < nodes.len() && x >= nodes[i + 1] {
+                i += 1;
+            }
+            (i, i + 1, (x - nodes[i]) / (nodes[i + 1] - nodes[i]), clamped)
+        }
+        let (s0, s1, ts, cs) = bracket(t.speed_m_s(), imp.speed_m_s);
+        let (a0, a1, ta, ca) = bracket(t.angle_rad(), imp.angle_rad);
+        let (w0, w1, tw, cw) = bracket(t.spin_y_rad_s(), imp.spin_y_rad_s);
+        let (c0, c1, tc, cc) = bracket(t.coverage(), rem);
+        let mut acc = [0.0; 4];
+        for (ic, wc) in [(c0, 1.0 - tc), (c1, tc)] {
+            for (is, ws) in [(s0, 1.0 - ts), (s1, ts)] {
+                for (ia, wa) in [(a0, 1.0 - ta), (a1, ta)] {
+                    for (iw, ww) in [(w0, 1.0 - tw), (w1, tw)] {
+                        let v = t.values_at_coverage(ic, is, ia, iw).unwrap();
+                        let q = [v.detached_fraction, v.north_fraction, v.south_fraction, v.deposited_fraction];
+                        for k in 0..4 {
+                            acc[k] += wc * ws * wa * ww * q[k];
+                        }
+                    }
+                }
+            }
+        }
+        (acc.map(|x| x.clamp(0.0, 1.0)), cs || ca || cw || cc)
+    }
+
+    #[test]
+    fn matches_a_straightforward_interpolation_at_random_points() {
+        for t in tables() {
+            for br in [Bracketing::IndexMap, Bracketing::BinarySearch] {
+                let m = TableModel::with_bracketing(t.clone(), br);
+                let mut p = Points(11);
+                let mut n_clamped = 0;
+                for _ in 0..20_000 {
+                    let (imp, rem) = p.impact(&t);
+                    let (want, clamped) = reference(&t, &imp, rem);
+                    let e = m.evaluate_remaining(&imp, rem);
+                    let d = e.detachment;
+                    for (got, want) in [d.fraction, d.north, d.south, d.deposited].into_iter().zip(want) {
+                        assert!((got - want).abs() <= 1e-15, "{got} vs {want} at {imp:?}, remaining {rem}, {br:?}");
+                    }
+                    assert_eq!(e.clamped, clamped, "{imp:?} {rem}");
+                    n_clamped += clamped as usize;
+                    if rem == 1.0 || t.coverage().len() == 1 {
+                        let (f, c) = m.fraction(&imp);
+                        let (full, cl) = reference(&t, &imp, 1.0);
+                        assert!((f - full[0]).abs() <= 1e-15 && c == cl, "{f} vs {} at {imp:?}", full[0]);
+                    }
+                }
+                assert!(n_clamped > 2_000, "the points exercise clamping ({n_clamped})");
+            }
+        }
+    }
+
+    /// The AVX2 compilation of the 4-quantity paths rounds exactly like the portable one.
+    #[cfg(target_arch = "x86_64")]
+    #[test]
+    fn avx2_paths_are_bit_identical_to_portable_ones() {
+        if !cpu_has_avx2() {
+            return;
+        }
+        for t in tables() {
+            let m = TableModel::new(t.clone());
+            let mut p = Points(3);
+            for _ in 0..5_000 {
+                let (imp, rem) = p.impact(&t);
+                // SAFETY: the CPU has AVX2 (checked above).
+                unsafe {
+                    assert_eq!(bits(&m.evaluate_avx2(&imp)), bits(&m.evaluate_portable(&imp)));
+                    assert_eq!(bits(&m.evaluate_remaining_avx2(&imp, rem)), bits(&m.evaluate_remaining_portable(&imp, rem)));
+                    if m.has_rebound() {
+                        let (e, r) = m.evaluate_rebound_avx2(&imp, rem);
+                        let (f, q) = m.evaluate_rebound_portable(&imp, rem);
+                        assert_eq!((bits(&e), state_bits(&r)), (bits(&f), state_bits(&q)));
+                        assert_eq!(state_bits(&m.rebound_state_avx2(&imp, rem)), state_bits(&q));
+                    }
+                }
+            }
         }
     }
 }
