@@ -4,8 +4,8 @@
 //! Run: `cargo bench --bench per_call`. The inputs cycle through 1024 pre-generated impacts so
 //! that nothing is constant-folded.
 
-use std::ffi::{c_char, c_void, CString};
 use criterion::{black_box, criterion_group, criterion_main, Criterion, Throughput};
+use std::ffi::{c_char, c_void, CString};
 use wallimpact::ffi;
 use wallimpact::model::closed_form::ClosedForm;
 use wallimpact::model::table::{Table, TableModel};

@@ -390,7 +390,11 @@ impl TableModel {
     }
 
     #[inline(always)]
-    fn corners_by(&self, impact: &Impact, locate: impl Fn(&Axis, f64) -> Located) -> (usize, [f64; 3], [usize; 3], bool) {
+    fn corners_by(
+        &self,
+        impact: &Impact,
+        locate: impl Fn(&Axis, f64) -> Located,
+    ) -> (usize, [f64; 3], [usize; 3], bool) {
         let s = locate(&self.speed, impact.speed_m_s);
         let a = locate(&self.angle, impact.angle_rad);
         let w = locate(&self.spin, impact.spin_y_rad_s);
@@ -698,7 +702,8 @@ mod fast_path_tests {
     fn bit_identical_to_the_previous_interpolation_off_the_nodes() {
         for t in tables() {
             for br in [Bracketing::IndexMap, Bracketing::BinarySearch] {
-                let (new, old) = (TableModel::with_bracketing(t.clone(), br), LegacyModel::with_bracketing(t.clone(), br));
+                let (new, old) =
+                    (TableModel::with_bracketing(t.clone(), br), LegacyModel::with_bracketing(t.clone(), br));
                 let mut p = Points(7);
                 for _ in 0..20_000 {
                     let (imp, rem) = p.impact(&t);
@@ -710,7 +715,10 @@ mod fast_path_tests {
                     assert_eq!((bits(&e), e.clamped), (bits(&o), o.clamped), "{imp:?} remaining {rem}");
                     assert_eq!(new.spread(&imp).to_bits(), old.spread(&imp).to_bits());
                     let (r, q) = (new.rebound(&imp), old.rebound(&imp));
-                    assert_eq!((r.normal.map(f64::to_bits), r.tangential.map(f64::to_bits), r.clamped), (q.normal.map(f64::to_bits), q.tangential.map(f64::to_bits), q.clamped));
+                    assert_eq!(
+                        (r.normal.map(f64::to_bits), r.tangential.map(f64::to_bits), r.clamped),
+                        (q.normal.map(f64::to_bits), q.tangential.map(f64::to_bits), q.clamped)
+                    );
                     match (new.evaluate_rebound(&imp, rem), old.evaluate_rebound(&imp, rem)) {
                         (Some((e, r)), Some((o, q))) => {
                             assert_eq!(bits(&e), bits(&o));
@@ -741,7 +749,8 @@ mod fast_path_tests {
             for (k, &v) in s.iter().enumerate() {
                 for &th in a {
                     for &wy in w {
-                        for (vv, tt, ww) in near(v).into_iter().zip(near(th)).zip(near(wy)).map(|((x, y), z)| (x, y, z)) {
+                        for (vv, tt, ww) in near(v).into_iter().zip(near(th)).zip(near(wy)).map(|((x, y), z)| (x, y, z))
+                        {
                             let imp = Impact {
                                 speed_m_s: vv.max(0.0),
                                 angle_rad: tt.clamp(0.0, std::f64::consts::FRAC_PI_2),
@@ -751,7 +760,12 @@ mod fast_path_tests {
                             let (e, o) = (new.evaluate_remaining(&imp, rem), old.evaluate_remaining(&imp, rem));
                             assert_eq!(e.clamped, o.clamped);
                             let (d, q) = (e.detachment, o.detachment);
-                            for (x, y) in [(d.fraction, q.fraction), (d.north, q.north), (d.south, q.south), (d.deposited, q.deposited)] {
+                            for (x, y) in [
+                                (d.fraction, q.fraction),
+                                (d.north, q.north),
+                                (d.south, q.south),
+                                (d.deposited, q.deposited),
+                            ] {
                                 assert!((x - y).abs() <= 2.3e-16, "{x} vs {y} at {imp:?}");
                             }
                         }
@@ -840,7 +854,10 @@ mod fast_path_tests {
                 // SAFETY: the CPU has AVX2 (checked above).
                 unsafe {
                     assert_eq!(bits(&m.evaluate_avx2(&imp)), bits(&m.evaluate_portable(&imp)));
-                    assert_eq!(bits(&m.evaluate_remaining_avx2(&imp, rem)), bits(&m.evaluate_remaining_portable(&imp, rem)));
+                    assert_eq!(
+                        bits(&m.evaluate_remaining_avx2(&imp, rem)),
+                        bits(&m.evaluate_remaining_portable(&imp, rem))
+                    );
                     if m.has_rebound() {
                         let (e, r) = m.evaluate_rebound_avx2(&imp, rem);
                         let (f, q) = m.evaluate_rebound_portable(&imp, rem);

@@ -437,4 +437,3 @@ impl DetachmentModel for LegacyModel {
         )
     }
 }
-
