@@ -6,16 +6,23 @@
 //! Per call: three brackets, eight corner loads, seven lerps per quantity. No allocation,
 //! no lock, no division (inverse spacings are precomputed), no float→int conversion of an
 //! out-of-range value (inputs are clamped to the axis before the index map is read), so no
-//! floating-point exception flag is raised for a validated impact.
+//! floating-point exception flag is raised for a validated impact. No branch depends on the
+//! input either: clamping, bracketing, weights and lerps are selects (min/max, compare and
+//! blend), so random impacts cost no mispredicted branch — that, not arithmetic, was most of
+//! a call (docs/performance.md).
 
 use super::{Table, TableError};
 use crate::model::{Detachment, DetachmentModel, Evaluation, Impact, ReboundState};
 
+#[cfg(test)]
+mod legacy;
+
 /// How an input is bracketed between two axis nodes.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum Bracketing {
-    /// A precomputed uniform-cell map gives the node interval in O(1) (one correction
-    /// step). Falls back to binary search on an axis too irregular for a small map.
+    /// Equally spaced axes by one multiplication, others by a precomputed uniform-cell map
+    /// and one branch-free correction step. Falls back to binary search on an axis too
+    /// irregular for a small map.
     IndexMap,
     /// Binary search over the nodes (kept for comparison and as the fallback).
     BinarySearch,
@@ -24,129 +31,171 @@ pub enum Bracketing {
 /// Largest index map per axis; a more irregular axis is bracketed by binary search.
 const MAX_MAP_CELLS: usize = 1 << 16;
 
-/// One node interval: its ends and 1/(x1 − x0).
+/// The interval that starts at one node: the node, 1/(x1 − x0), the node's offset in the
+/// flat grid and the offset to the interval's upper node. The last node has an interval of
+/// its own (inverse 0, step 0: both "corners" are the node), so that an input on a node,
+/// the top one included, is always at t = 0 of the node's interval and comes out exact
+/// without a select in every lerp.
 #[derive(Debug, Clone, Copy)]
 struct Cell {
     x0: f64,
-    x1: f64,
     inv_dx: f64,
+    offset: usize,
+    step: usize,
+}
+
+/// One cell of an index map: the lowest interval any x mapped to this cell can lie in, and
+/// the node above it. x ≥ `next` means the interval above.
+#[derive(Debug, Clone, Copy)]
+struct MapCell {
+    next: f64,
+    i: usize,
+}
+
+/// Where an input lies on one axis: the flat offsets of its lower node and of the step to
+/// the upper one, the weight of the upper node, whether the input was clamped.
+#[derive(Debug, Clone, Copy)]
+struct Located {
+    offset: usize,
+    step: usize,
+    t: f64,
+    clamped: bool,
 }
 
 #[derive(Debug, Clone)]
 struct Axis {
     nodes: Box<[f64]>,
-    /// n − 1 cells (one degenerate cell when the axis has one node).
+    /// One interval per node (see [`Cell`]): n − 1 real ones and the last node's.
     cells: Box<[Cell]>,
     lo: f64,
     hi: f64,
-    /// Offset of this axis' index in the flat grid.
-    stride: usize,
-    /// Offset between neighbouring nodes in the flat grid; 0 on a one-node axis so that
-    /// the "upper" corner is the node itself.
-    step: usize,
-    /// Uniform map: cell c = ⌊(x − lo)·inv_map⌋ → interval index at that cell's start.
-    map: Box<[u32]>,
+    /// Index map: cell c = ⌊(x − lo)·inv_map⌋ (c ≤ m: one entry per cell and one for x = hi).
+    /// Empty when the axis is bracketed by binary search.
+    map: Box<[MapCell]>,
     inv_map: f64,
-    /// Equally spaced nodes (to 1e-12): the interval is ⌊(x − lo)·inv_h⌋ directly, no map.
-    uniform: bool,
-    inv_h: f64,
+}
+
+/// x limited to [lo, hi] (x is never NaN here): `maxsd`/`minsd`, no branch.
+#[inline(always)]
+fn clamp_to(x: f64, lo: f64, hi: f64) -> f64 {
+    let x = if x < lo { lo } else { x };
+    if x > hi {
+        hi
+    } else {
+        x
+    }
 }
 
 impl Axis {
     fn new(nodes: &[f64], stride: usize, bracketing: Bracketing) -> Axis {
         let n = nodes.len();
         let (lo, hi) = (nodes[0], nodes[n - 1]);
-        let cells: Box<[Cell]> = if n == 1 {
-            Box::new([Cell { x0: lo, x1: lo, inv_dx: 0.0 }])
-        } else {
-            // Validation guarantees x1 − x0 ≥ 1e-9·max(1,|x|): the inverse is finite.
-            nodes.windows(2).map(|w| Cell { x0: w[0], x1: w[1], inv_dx: 1.0 / (w[1] - w[0]) }).collect()
-        };
-        let step = if n == 1 { 0 } else { stride };
-        let mut axis = Axis {
-            nodes: nodes.into(),
-            cells,
-            lo,
-            hi,
-            stride,
-            step,
-            map: Box::new([]),
-            inv_map: 0.0,
-            uniform: false,
-            inv_h: 0.0,
-        };
-        if bracketing == Bracketing::IndexMap && n > 2 {
-            let h = (hi - lo) / (n - 1) as f64;
-            if nodes.windows(2).all(|w| ((w[1] - w[0]) - h).abs() <= 1e-12 * h) {
-                axis.uniform = true;
-                axis.inv_h = 1.0 / h;
-            }
-        }
-        if bracketing == Bracketing::IndexMap && !axis.uniform {
-            if n == 1 {
-                axis.map = Box::new([0]);
-            } else {
-                let min_gap = nodes.windows(2).map(|w| w[1] - w[0]).fold(f64::INFINITY, f64::min);
-                // Map cells of at most a third of the smallest gap: whatever the rounding of
-                // ⌊(x − lo)·inv_map⌋, the true interval is the mapped one or a neighbour.
-                let m = (3.0 * (hi - lo) / min_gap).ceil();
-                if m.is_finite() && m >= 1.0 && m <= MAX_MAP_CELLS as f64 {
-                    let m = m as usize;
-                    let w = (hi - lo) / m as f64;
-                    let last = n - 2;
-                    axis.map = (0..m)
-                        .map(|c| {
-                            let x = lo + c as f64 * w;
-                            (nodes.partition_point(|&v| v <= x).saturating_sub(1).min(last)) as u32
-                        })
-                        .collect();
-                    axis.inv_map = m as f64 / (hi - lo);
-                }
+        // Validation guarantees x1 − x0 ≥ 1e-9·max(1,|x|): the inverses are finite.
+        let cells = (0..n)
+            .map(|i| match nodes.get(i + 1) {
+                Some(&x1) => Cell { x0: nodes[i], inv_dx: 1.0 / (x1 - nodes[i]), offset: i * stride, step: stride },
+                None => Cell { x0: nodes[i], inv_dx: 0.0, offset: i * stride, step: 0 },
+            })
+            .collect();
+        let mut axis = Axis { nodes: nodes.into(), cells, lo, hi, map: Box::new([]), inv_map: 0.0 };
+        if bracketing == Bracketing::IndexMap {
+            if let Some((map, inv_map)) = Self::index_map(nodes) {
+                (axis.map, axis.inv_map) = (map, inv_map);
             }
         }
         axis
     }
 
-    /// Interval index, weight of the upper node in [0, 1], and whether x was clamped.
+    /// The index map of an axis, `None` if it would exceed [`MAX_MAP_CELLS`].
+    ///
+    /// Equally spaced nodes (to 1e-12): one map cell per interval, c = ⌊(x − lo)·inv_h⌋,
+    /// corrected upwards when x ≥ node c + 1 (a product rounded down at a node). A product
+    /// rounded up just below node c gives t < 0, clamped to 0: that node's value, as before.
+    ///
+    /// Other axes: cells of width w ≤ min_gap / 2; cell c records the interval of
+    /// lo + (c − ¼)·w. An x that ⌊(x − lo)·inv_map⌋ sends to c lies in [lo + (c − ¼)w,
+    /// lo + (c + 1¼)w) whatever the rounding (far below ¼ cell), a span of 1½·w ≤ ¾·min_gap
+    /// that holds at most one node: the interval is the recorded one or the next, decided by
+    /// one compare with `next`.
+    ///
+    /// Either way an x on a node lands on that node's interval at t = 0, x = hi on the top
+    /// node's own interval.
+    fn index_map(nodes: &[f64]) -> Option<(Box<[MapCell]>, f64)> {
+        let n = nodes.len();
+        let (lo, hi) = (nodes[0], nodes[n - 1]);
+        if n == 1 {
+            // (x − lo)·0 = 0, and x = lo = hi is the node's own interval.
+            return Some((vec![MapCell { next: f64::INFINITY, i: 0 }; 2].into(), 0.0));
+        }
+        let last = n - 2;
+        let cell = |i: usize| MapCell { next: nodes[i + 1], i };
+        let h = (hi - lo) / (n - 1) as f64;
+        if nodes.windows(2).all(|w| ((w[1] - w[0]) - h).abs() <= 1e-12 * h) {
+            let map = (0..=last + 1).map(|c| cell(c.min(last))).collect();
+            return Some((map, 1.0 / h));
+        }
+        let min_gap = nodes.windows(2).map(|w| w[1] - w[0]).fold(f64::INFINITY, f64::min);
+        let m = (2.0 * (hi - lo) / min_gap).ceil();
+        if !(m.is_finite() && m >= 1.0 && m <= MAX_MAP_CELLS as f64) {
+            return None;
+        }
+        let m = m as usize;
+        let w = (hi - lo) / m as f64;
+        let map = (0..=m)
+            .map(|c| {
+                let probe = (lo + (c as f64 - 0.25) * w).max(lo);
+                cell(nodes.partition_point(|&v| v <= probe).saturating_sub(1).min(last))
+            })
+            .collect();
+        Some((map, m as f64 / (hi - lo)))
+    }
+
+    /// Where x lies, by the index map if the axis has one, else by binary search.
     #[inline(always)]
-    fn locate(&self, x: f64) -> (usize, f64, bool) {
-        let clamped = x < self.lo || x > self.hi;
-        let x = x.max(self.lo).min(self.hi);
-        let last = self.cells.len() - 1;
-        let i = if self.uniform {
-            // x ∈ [lo, hi]: the product is in [0, n − 1], the conversion exact and safe. A
-            // rounding that lands one interval off only moves t to 0 or 1 at a node, where
-            // both intervals give the node's value (the `x >= x1` test below keeps nodes exact).
-            (((x - self.lo) * self.inv_h) as usize).min(last)
-        } else if !self.map.is_empty() {
-            // x ∈ [lo, hi], so the product is in [0, m]: the conversion is exact and safe.
-            let c = (((x - self.lo) * self.inv_map) as usize).min(self.map.len() - 1);
-            let mut i = self.map[c] as usize;
-            if i > 0 && x < self.cells[i].x0 {
-                i -= 1;
-            }
-            if i < last && x >= self.cells[i].x1 {
-                i += 1;
-            }
-            i
+    fn locate(&self, x: f64) -> Located {
+        if self.map.is_empty() {
+            self.locate_searched(x)
         } else {
-            self.nodes.partition_point(|&v| v <= x).saturating_sub(1).min(last)
-        };
+            self.locate_mapped(x)
+        }
+    }
+
+    /// `locate` through the index map (the map must exist).
+    #[inline(always)]
+    fn locate_mapped(&self, x: f64) -> Located {
+        // `|` of the two compares, not `||`: no branch.
+        let clamped = (x < self.lo) | (x > self.hi);
+        let x = clamp_to(x, self.lo, self.hi);
+        // x ∈ [lo, hi], so the product is in [0, m] (m ≤ 2^16): the conversion is exact and
+        // raises nothing. `as u32` saturates in fewer instructions than `as usize`.
+        let e = self.map[((x - self.lo) * self.inv_map) as u32 as usize];
+        self.weight(x, e.i + (x >= e.next) as usize, clamped)
+    }
+
+    #[inline(always)]
+    fn locate_searched(&self, x: f64) -> Located {
+        let clamped = (x < self.lo) | (x > self.hi);
+        let x = clamp_to(x, self.lo, self.hi);
+        // The last node ≤ x: x ≥ lo, so there is one; x = hi is the top node's interval.
+        self.weight(x, self.nodes.partition_point(|&v| v <= x).saturating_sub(1), clamped)
+    }
+
+    #[inline(always)]
+    fn weight(&self, x: f64, i: usize, clamped: bool) -> Located {
         let c = self.cells[i];
-        // The upper node is hit exactly (t = 1), not through (x1 − x0)·inv_dx ≈ 1.
-        let t = if x >= c.x1 { 1.0 } else { ((x - c.x0) * c.inv_dx).clamp(0.0, 1.0) };
-        (i, t, clamped)
+        // x ∈ [x0, x1) up to the rounding of a uniform map: t ∈ [0, 1] after the clamp, 0 on a
+        // node and on the top node's own interval (inverse 0).
+        let t = clamp_to((x - c.x0) * c.inv_dx, 0.0, 1.0);
+        Located { offset: c.offset, step: c.step, t, clamped }
     }
 }
 
-/// a + t (b − a): exact at t = 0, monotone in t; t = 1 gives b exactly.
+/// a + t (b − a): exact at t = 0, monotone in t. No select for t = 1: bracketing puts an
+/// input on a node at t = 0 of that node's interval (t = 1 only within rounding of a node,
+/// where a + (b − a) is b to an ulp).
 #[inline(always)]
 fn lerp(a: f64, b: f64, t: f64) -> f64 {
-    if t >= 1.0 {
-        b
-    } else {
-        a + t * (b - a)
-    }
+    a + t * (b - a)
 }
 
 #[inline(always)]
@@ -194,11 +243,28 @@ struct SliceCorners {
 #[inline(always)]
 fn detachment_of(r: [f64; 4]) -> Detachment {
     Detachment {
-        fraction: r[0].clamp(0.0, 1.0),
-        north: r[1].clamp(0.0, 1.0),
-        south: r[2].clamp(0.0, 1.0),
-        deposited: r[3].clamp(0.0, 1.0),
+        fraction: clamp_to(r[0], 0.0, 1.0),
+        north: clamp_to(r[1], 0.0, 1.0),
+        south: clamp_to(r[2], 0.0, 1.0),
+        deposited: clamp_to(r[3], 0.0, 1.0),
     }
+}
+
+/// Call the AVX2 compilation of a method when the CPU has AVX2 (detected once, when the
+/// model is built), the portable one otherwise.
+macro_rules! wide {
+    ($self:ident, $portable:ident, $avx2:ident($($arg:expr),*)) => {{
+        #[cfg(target_arch = "x86_64")]
+        let r = if $self.avx2 {
+            // SAFETY: `avx2` is set only when the CPU reports AVX2.
+            unsafe { $self.$avx2($($arg),*) }
+        } else {
+            $self.$portable($($arg),*)
+        };
+        #[cfg(not(target_arch = "x86_64"))]
+        let r = $self.$portable($($arg),*);
+        r
+    }};
 }
 
 /// The table model: trilinear interpolation in (speed, angle, w_y), linear between coverage
@@ -222,6 +288,21 @@ pub struct TableModel {
     /// Per node [e_n, e_t], NaN where undefined (never used in arithmetic: see `rebound`).
     rebound: Box<[[f64; 2]]>,
     bracketing: Bracketing,
+    /// Every axis has an index map (the per-call fast path).
+    mapped: bool,
+    /// The CPU has AVX2 (the 4-quantity paths use it).
+    avx2: bool,
+}
+
+fn cpu_has_avx2() -> bool {
+    #[cfg(target_arch = "x86_64")]
+    {
+        std::arch::is_x86_feature_detected!("avx2")
+    }
+    #[cfg(not(target_arch = "x86_64"))]
+    {
+        false
+    }
 }
 
 impl TableModel {
@@ -258,7 +339,23 @@ impl TableModel {
             .collect();
         let spread = d.detached_spread.clone().into_boxed_slice();
         let fraction = d.detached_fraction.clone().into_boxed_slice();
-        TableModel { speed, angle, spin, coverage, top, state, values, fraction, spread, rebound, bracketing, table }
+        let mapped = [&speed, &angle, &spin, &coverage].iter().all(|a| !a.map.is_empty());
+        TableModel {
+            speed,
+            angle,
+            spin,
+            coverage,
+            top,
+            state,
+            values,
+            fraction,
+            spread,
+            rebound,
+            bracketing,
+            mapped,
+            avx2: cpu_has_avx2(),
+            table,
+        }
     }
 
     /// Load a table file and build its model (errors as [`Table::load`]).
@@ -284,19 +381,37 @@ impl TableModel {
     /// As `corners`, relative to the start of a coverage slice.
     #[inline(always)]
     fn corners_in_slice(&self, impact: &Impact) -> (usize, [f64; 3], [usize; 3], bool) {
-        let (is, ts, cs) = self.speed.locate(impact.speed_m_s);
-        let (ia, ta, ca) = self.angle.locate(impact.angle_rad);
-        let (iw, tw, cw) = self.spin.locate(impact.spin_y_rad_s);
-        let base = is * self.speed.stride + ia * self.angle.stride + iw * self.spin.stride;
-        (base, [ts, ta, tw], [self.speed.step, self.angle.step, self.spin.step], cs || ca || cw)
+        // One predictable branch per call, not one per axis.
+        if self.mapped {
+            self.corners_by(impact, Axis::locate_mapped)
+        } else {
+            self.corners_by(impact, Axis::locate)
+        }
+    }
+
+    #[inline(always)]
+    fn corners_by(
+        &self,
+        impact: &Impact,
+        locate: impl Fn(&Axis, f64) -> Located,
+    ) -> (usize, [f64; 3], [usize; 3], bool) {
+        let s = locate(&self.speed, impact.speed_m_s);
+        let a = locate(&self.angle, impact.angle_rad);
+        let w = locate(&self.spin, impact.spin_y_rad_s);
+        (s.offset + a.offset + w.offset, [s.t, a.t, w.t], [s.step, a.step, w.step], s.clamped | a.clamped | w.clamped)
     }
 
     /// Corners of both coverage slices around `remaining`.
     #[inline(always)]
     fn corners_at(&self, impact: &Impact, remaining: f64) -> SliceCorners {
-        let (b, t, d, c) = self.corners_in_slice(impact);
-        let (ic, tc, cc) = self.coverage.locate(remaining);
-        SliceCorners { base: b + ic * self.coverage.stride, dc: self.coverage.step, tc, t, d, clamped: c || cc }
+        let (b, t, d, c, k) = if self.mapped {
+            let (b, t, d, c) = self.corners_by(impact, Axis::locate_mapped);
+            (b, t, d, c, self.coverage.locate_mapped(remaining))
+        } else {
+            let (b, t, d, c) = self.corners_by(impact, Axis::locate);
+            (b, t, d, c, self.coverage.locate(remaining))
+        };
+        SliceCorners { base: b + k.offset, dc: k.step, tc: k.t, t, d, clamped: c | k.clamped }
     }
 
     /// [detached, north, south, deposited] between two coverage slices.
@@ -312,6 +427,62 @@ impl TableModel {
         let v = &self.state;
         let r = lerp_n(tri(v, k.base, k.t, k.d), tri(v, k.base + k.dc, k.t, k.d), k.tc);
         ReboundState { velocity_over_speed: [r[0], r[1], r[2]], spin_rad_s: [r[3], r[4], r[5]], clamped: k.clamped }
+    }
+
+    #[inline(always)]
+    fn evaluate_portable(&self, impact: &Impact) -> Evaluation {
+        let (b, [ts, ta, tw], [ds, da, dw], clamped) = self.corners(impact);
+        let v = &self.values;
+        // Spin innermost, speed outermost: along speed (the axis users sweep most) the
+        // result is exactly monotone when the data are.
+        let a0 = lerp4(lerp4(v[b], v[b + dw], tw), lerp4(v[b + da], v[b + da + dw], tw), ta);
+        let a1 = lerp4(lerp4(v[b + ds], v[b + ds + dw], tw), lerp4(v[b + ds + da], v[b + ds + da + dw], tw), ta);
+        let r = lerp4(a0, a1, ts);
+        Evaluation { detachment: detachment_of(r), clamped }
+    }
+
+    #[inline(always)]
+    fn evaluate_remaining_portable(&self, impact: &Impact, remaining: f64) -> Evaluation {
+        let k = self.corners_at(impact, remaining);
+        Evaluation { detachment: self.detachment_between(&k), clamped: k.clamped }
+    }
+
+    #[inline(always)]
+    fn rebound_state_portable(&self, impact: &Impact, remaining: f64) -> ReboundState {
+        self.state_between(&self.corners_at(impact, remaining))
+    }
+
+    #[inline(always)]
+    fn evaluate_rebound_portable(&self, impact: &Impact, remaining: f64) -> (Evaluation, ReboundState) {
+        let k = self.corners_at(impact, remaining);
+        (Evaluation { detachment: self.detachment_between(&k), clamped: k.clamped }, self.state_between(&k))
+    }
+
+    // The same bodies compiled for AVX2: one [detached, north, south, deposited] lerp is one
+    // 4-wide instruction instead of two 2-wide ones. Rust never contracts a·b + c into an FMA,
+    // so both compilations round alike: the answers are bit-identical (tested).
+    #[cfg(target_arch = "x86_64")]
+    #[target_feature(enable = "avx2")]
+    fn evaluate_avx2(&self, impact: &Impact) -> Evaluation {
+        self.evaluate_portable(impact)
+    }
+
+    #[cfg(target_arch = "x86_64")]
+    #[target_feature(enable = "avx2")]
+    fn evaluate_remaining_avx2(&self, impact: &Impact, remaining: f64) -> Evaluation {
+        self.evaluate_remaining_portable(impact, remaining)
+    }
+
+    #[cfg(target_arch = "x86_64")]
+    #[target_feature(enable = "avx2")]
+    fn rebound_state_avx2(&self, impact: &Impact, remaining: f64) -> ReboundState {
+        self.rebound_state_portable(impact, remaining)
+    }
+
+    #[cfg(target_arch = "x86_64")]
+    #[target_feature(enable = "avx2")]
+    fn evaluate_rebound_avx2(&self, impact: &Impact, remaining: f64) -> (Evaluation, ReboundState) {
+        self.evaluate_rebound_portable(impact, remaining)
     }
 
     /// Remaining-fraction nodes of the table (`[1.0]` without a coverage axis).
@@ -370,19 +541,12 @@ impl DetachmentModel for TableModel {
         let v = &self.fraction;
         let a0 = lerp(lerp(v[b], v[b + dw], tw), lerp(v[b + da], v[b + da + dw], tw), ta);
         let a1 = lerp(lerp(v[b + ds], v[b + ds + dw], tw), lerp(v[b + ds + da], v[b + ds + da + dw], tw), ta);
-        (lerp(a0, a1, ts).clamp(0.0, 1.0), clamped)
+        (clamp_to(lerp(a0, a1, ts), 0.0, 1.0), clamped)
     }
 
     #[inline]
     fn evaluate(&self, impact: &Impact) -> Evaluation {
-        let (b, [ts, ta, tw], [ds, da, dw], clamped) = self.corners(impact);
-        let v = &self.values;
-        // Spin innermost, speed outermost: along speed (the axis users sweep most) the
-        // result is exactly monotone when the data are.
-        let a0 = lerp4(lerp4(v[b], v[b + dw], tw), lerp4(v[b + da], v[b + da + dw], tw), ta);
-        let a1 = lerp4(lerp4(v[b + ds], v[b + ds + dw], tw), lerp4(v[b + ds + da], v[b + ds + da + dw], tw), ta);
-        let r = lerp4(a0, a1, ts);
-        Evaluation { detachment: detachment_of(r), clamped }
+        wide!(self, evaluate_portable, evaluate_avx2(impact))
     }
 
     /// Detachment of a carrier that still holds `remaining` (∈ [0, 1]) of the full API load;
@@ -391,8 +555,7 @@ impl DetachmentModel for TableModel {
     /// nearest slice answers and `clamped` is set.
     #[inline]
     fn evaluate_remaining(&self, impact: &Impact, remaining: f64) -> Evaluation {
-        let k = self.corners_at(impact, remaining);
-        Evaluation { detachment: self.detachment_between(&k), clamped: k.clamped }
+        wide!(self, evaluate_remaining_portable, evaluate_remaining_avx2(impact, remaining))
     }
 
     /// The carrier's velocity and spin after the impact, `None` when the table has no
@@ -402,7 +565,7 @@ impl DetachmentModel for TableModel {
         if self.state.is_empty() {
             return None;
         }
-        Some(self.state_between(&self.corners_at(impact, remaining)))
+        Some(wide!(self, rebound_state_portable, rebound_state_avx2(impact, remaining)))
     }
 
     /// Both from one bracketing of the impact.
@@ -411,8 +574,7 @@ impl DetachmentModel for TableModel {
         if self.state.is_empty() {
             return None;
         }
-        let k = self.corners_at(impact, remaining);
-        Some((Evaluation { detachment: self.detachment_between(&k), clamped: k.clamped }, self.state_between(&k)))
+        Some(wide!(self, evaluate_rebound_portable, evaluate_rebound_avx2(impact, remaining)))
     }
 
     fn carrier_diameter_range_m(&self) -> (f64, f64) {
@@ -473,6 +635,237 @@ mod fraction_tests {
             let (f, c) = m.fraction(&imp);
             assert_eq!(f.to_bits(), e.detachment.fraction.to_bits());
             assert_eq!(c, e.clamped);
+        }
+    }
+}
+
+#[cfg(test)]
+mod fast_path_tests {
+    use super::legacy::LegacyModel;
+    use super::*;
+    use crate::model::table::{synthetic::synthetic_table, Axes};
+
+    fn shipped(name: &str) -> Table {
+        Table::load(format!("{}/tables/{name}", env!("CARGO_MANIFEST_DIR"))).unwrap()
+    }
+
+    fn tables() -> Vec<Table> {
+        let mut cov = Axes::paper_default();
+        cov.coverage = vec![0.1, 0.25, 0.5, 0.75, 1.0];
+        let mut single_spin = Axes::paper_default();
+        single_spin.spin_y_rad_s = vec![0.0];
+        vec![
+            shipped("table1-elastic.json"),
+            shipped("table1-elastic-coverage.json"),
+            synthetic_table(Axes::paper_default()),
+            synthetic_table(cov),
+            synthetic_table(single_spin),
+        ]
+    }
+
+    /// Deterministic inputs over and beyond every axis (about a fifth clamped on each).
+    struct Points(u64);
+    impl Points {
+        fn unit(&mut self) -> f64 {
+            self.0 = self.0.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
+            (self.0 >> 11) as f64 / (1u64 << 53) as f64
+        }
+        fn around(&mut self, nodes: &[f64]) -> f64 {
+            let (lo, hi) = (nodes[0], nodes[nodes.len() - 1]);
+            let span = (hi - lo).max(1.0);
+            lo - 0.2 * span + 1.4 * span * self.unit()
+        }
+        fn impact(&mut self, t: &Table) -> (Impact, f64) {
+            let imp = Impact {
+                speed_m_s: self.around(t.speed_m_s()).max(0.0),
+                angle_rad: self.around(t.angle_rad()).clamp(0.0, std::f64::consts::FRAC_PI_2),
+                spin_y_rad_s: self.around(t.spin_y_rad_s()),
+            };
+            (imp, self.around(t.coverage()).clamp(0.0, 1.0))
+        }
+    }
+
+    fn bits(e: &Evaluation) -> [u64; 4] {
+        let d = e.detachment;
+        [d.fraction, d.north, d.south, d.deposited].map(f64::to_bits)
+    }
+
+    fn state_bits(r: &ReboundState) -> [u64; 6] {
+        let v = r.velocity_over_speed;
+        let w = r.spin_rad_s;
+        [v[0], v[1], v[2], w[0], w[1], w[2]].map(f64::to_bits)
+    }
+
+    /// Off the nodes the fast path computes exactly what the previous implementation did
+    /// (same interval, same weight, same lerp order), so the answers are the same bits.
+    #[test]
+    fn bit_identical_to_the_previous_interpolation_off_the_nodes() {
+        for t in tables() {
+            for br in [Bracketing::IndexMap, Bracketing::BinarySearch] {
+                let (new, old) =
+                    (TableModel::with_bracketing(t.clone(), br), LegacyModel::with_bracketing(t.clone(), br));
+                let mut p = Points(7);
+                for _ in 0..20_000 {
+                    let (imp, rem) = p.impact(&t);
+                    let (e, o) = (new.evaluate(&imp), old.evaluate(&imp));
+                    assert_eq!((bits(&e), e.clamped), (bits(&o), o.clamped), "{imp:?} {br:?}");
+                    let (f, c) = new.fraction(&imp);
+                    assert_eq!((f.to_bits(), c), (o.detachment.fraction.to_bits(), o.clamped), "{imp:?}");
+                    let (e, o) = (new.evaluate_remaining(&imp, rem), old.evaluate_remaining(&imp, rem));
+                    assert_eq!((bits(&e), e.clamped), (bits(&o), o.clamped), "{imp:?} remaining {rem}");
+                    assert_eq!(new.spread(&imp).to_bits(), old.spread(&imp).to_bits());
+                    let (r, q) = (new.rebound(&imp), old.rebound(&imp));
+                    assert_eq!(
+                        (r.normal.map(f64::to_bits), r.tangential.map(f64::to_bits), r.clamped),
+                        (q.normal.map(f64::to_bits), q.tangential.map(f64::to_bits), q.clamped)
+                    );
+                    match (new.evaluate_rebound(&imp, rem), old.evaluate_rebound(&imp, rem)) {
+                        (Some((e, r)), Some((o, q))) => {
+                            assert_eq!(bits(&e), bits(&o));
+                            assert_eq!((state_bits(&r), r.clamped), (state_bits(&q), q.clamped), "{imp:?} {rem}");
+                        }
+                        (None, None) => {}
+                        _ => panic!("rebound availability differs"),
+                    }
+                }
+            }
+        }
+    }
+
+    /// On a node and one ulp either side the previous code selected b at t = 1 where the
+    /// fast path lands on the next interval at t = 0 (or rounds a + (b − a)): the same value
+    /// to within an ulp of the quantity.
+    #[test]
+    fn within_an_ulp_of_the_previous_interpolation_at_nodes() {
+        // x and the floats next to it (x = 0: the smallest positive one twice).
+        let near = |x: f64| {
+            let up = if x == 0.0 { 5e-324 } else { f64::from_bits(x.to_bits() + 1) };
+            let down = if x == 0.0 { 5e-324 } else { f64::from_bits(x.to_bits() - 1) };
+            [down, x, up]
+        };
+        for t in tables() {
+            let (new, old) = (TableModel::new(t.clone()), LegacyModel::new(t.clone()));
+            let (s, a, w) = (t.speed_m_s(), t.angle_rad(), t.spin_y_rad_s());
+            for (k, &v) in s.iter().enumerate() {
+                for &th in a {
+                    for &wy in w {
+                        for (vv, tt, ww) in near(v).into_iter().zip(near(th)).zip(near(wy)).map(|((x, y), z)| (x, y, z))
+                        {
+                            let imp = Impact {
+                                speed_m_s: vv.max(0.0),
+                                angle_rad: tt.clamp(0.0, std::f64::consts::FRAC_PI_2),
+                                spin_y_rad_s: ww,
+                            };
+                            let rem = t.coverage()[k % t.coverage().len()];
+                            let (e, o) = (new.evaluate_remaining(&imp, rem), old.evaluate_remaining(&imp, rem));
+                            assert_eq!(e.clamped, o.clamped);
+                            let (d, q) = (e.detachment, o.detachment);
+                            for (x, y) in [
+                                (d.fraction, q.fraction),
+                                (d.north, q.north),
+                                (d.south, q.south),
+                                (d.deposited, q.deposited),
+                            ] {
+                                assert!((x - y).abs() <= 2.3e-16, "{x} vs {y} at {imp:?}");
+                            }
+                        }
+                    }
+                }
+            }
+        }
+    }
+
+    /// A straightforward reference: the interval by a linear scan, t = (x − x0)/(x1 − x0),
+    /// the sum of the 8 (16) corner values times the products of their weights.
+    fn reference(t: &Table, imp: &Impact, rem: f64) -> ([f64; 4], bool) {
+        fn bracket(nodes: &[f64], x: f64) -> (usize, usize, f64, bool) {
+            let clamped = x < nodes[0] || x > nodes[nodes.len() - 1];
+            let x = x.clamp(nodes[0], nodes[nodes.len() - 1]);
+            if nodes.len() == 1 {
+                return (0, 0, 0.0, clamped);
+            }
+            let mut i = 0;
+            while i + 2 < nodes.len() && x >= nodes[i + 1] {
+                i += 1;
+            }
+            (i, i + 1, (x - nodes[i]) / (nodes[i + 1] - nodes[i]), clamped)
+        }
+        let (s0, s1, ts, cs) = bracket(t.speed_m_s(), imp.speed_m_s);
+        let (a0, a1, ta, ca) = bracket(t.angle_rad(), imp.angle_rad);
+        let (w0, w1, tw, cw) = bracket(t.spin_y_rad_s(), imp.spin_y_rad_s);
+        let (c0, c1, tc, cc) = bracket(t.coverage(), rem);
+        let mut acc = [0.0; 4];
+        for (ic, wc) in [(c0, 1.0 - tc), (c1, tc)] {
+            for (is, ws) in [(s0, 1.0 - ts), (s1, ts)] {
+                for (ia, wa) in [(a0, 1.0 - ta), (a1, ta)] {
+                    for (iw, ww) in [(w0, 1.0 - tw), (w1, tw)] {
+                        let v = t.values_at_coverage(ic, is, ia, iw).unwrap();
+                        let q = [v.detached_fraction, v.north_fraction, v.south_fraction, v.deposited_fraction];
+                        for k in 0..4 {
+                            acc[k] += wc * ws * wa * ww * q[k];
+                        }
+                    }
+                }
+            }
+        }
+        (acc.map(|x| x.clamp(0.0, 1.0)), cs || ca || cw || cc)
+    }
+
+    #[test]
+    fn matches_a_straightforward_interpolation_at_random_points() {
+        for t in tables() {
+            for br in [Bracketing::IndexMap, Bracketing::BinarySearch] {
+                let m = TableModel::with_bracketing(t.clone(), br);
+                let mut p = Points(11);
+                let mut n_clamped = 0;
+                for _ in 0..20_000 {
+                    let (imp, rem) = p.impact(&t);
+                    let (want, clamped) = reference(&t, &imp, rem);
+                    let e = m.evaluate_remaining(&imp, rem);
+                    let d = e.detachment;
+                    for (got, want) in [d.fraction, d.north, d.south, d.deposited].into_iter().zip(want) {
+                        assert!((got - want).abs() <= 1e-15, "{got} vs {want} at {imp:?}, remaining {rem}, {br:?}");
+                    }
+                    assert_eq!(e.clamped, clamped, "{imp:?} {rem}");
+                    n_clamped += clamped as usize;
+                    if rem == 1.0 || t.coverage().len() == 1 {
+                        let (f, c) = m.fraction(&imp);
+                        let (full, cl) = reference(&t, &imp, 1.0);
+                        assert!((f - full[0]).abs() <= 1e-15 && c == cl, "{f} vs {} at {imp:?}", full[0]);
+                    }
+                }
+                assert!(n_clamped > 2_000, "the points exercise clamping ({n_clamped})");
+            }
+        }
+    }
+
+    /// The AVX2 compilation of the 4-quantity paths rounds exactly like the portable one.
+    #[cfg(target_arch = "x86_64")]
+    #[test]
+    fn avx2_paths_are_bit_identical_to_portable_ones() {
+        if !cpu_has_avx2() {
+            return;
+        }
+        for t in tables() {
+            let m = TableModel::new(t.clone());
+            let mut p = Points(3);
+            for _ in 0..5_000 {
+                let (imp, rem) = p.impact(&t);
+                // SAFETY: the CPU has AVX2 (checked above).
+                unsafe {
+                    assert_eq!(bits(&m.evaluate_avx2(&imp)), bits(&m.evaluate_portable(&imp)));
+                    assert_eq!(
+                        bits(&m.evaluate_remaining_avx2(&imp, rem)),
+                        bits(&m.evaluate_remaining_portable(&imp, rem))
+                    );
+                    if m.has_rebound() {
+                        let (e, r) = m.evaluate_rebound_avx2(&imp, rem);
+                        let (f, q) = m.evaluate_rebound_portable(&imp, rem);
+                        assert_eq!((bits(&e), state_bits(&r)), (bits(&f), state_bits(&q)));
+                        assert_eq!(state_bits(&m.rebound_state_avx2(&imp, rem)), state_bits(&q));
+                    }
+                }
+            }
         }
     }
 }
