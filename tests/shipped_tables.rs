@@ -7,7 +7,24 @@ use wallimpact::dem::{self, DemSettings, ImpactConfig, WallKind};
 use wallimpact::model::table::{Table, TableModel};
 use wallimpact::model::{DetachmentModel, Impact};
 
-const TABLES: [&str; 3] = ["tables/table1-elastic.json", "tables/table1-sticky.json", "tables/tong2015-elastic.json"];
+/// At the impact-only reading (t_off + 2 µs) and at the paper-consistent one (t_off + 25 µs).
+const TABLES: [&str; 6] = [
+    "tables/table1-elastic.json",
+    "tables/table1-sticky.json",
+    "tables/tong2015-elastic.json",
+    "tables/table1-elastic-t25us.json",
+    "tables/table1-sticky-t25us.json",
+    "tables/tong2015-elastic-t25us.json",
+];
+
+/// The reading a table's name promises, in µs after t_off.
+fn reading_us_of(name: &str) -> f64 {
+    if name.contains("-t25us") {
+        25.0
+    } else {
+        2.0
+    }
+}
 
 fn load(name: &str) -> Table {
     Table::load(Path::new(env!("CARGO_MANIFEST_DIR")).join(name)).unwrap_or_else(|e| panic!("{e}"))
@@ -22,8 +39,31 @@ fn shipped_tables_load_with_provenance_on_the_paper_grid() {
         assert_eq!(t.spin_y_rad_s().len(), 5, "{name}: five spins");
         assert!(t.generator().command_line.contains("sweep"), "{name}: command line recorded");
         assert!(!t.orientation_seeds().is_empty());
+        let settle_us = t.dem_settings()["settle_s"].as_f64().unwrap() * 1e6;
+        assert!((settle_us - reading_us_of(name)).abs() < 1e-9, "{name}: read at {settle_us} µs");
         let m = TableModel::new(t);
         assert!(m.describe().contains(name.rsplit('/').next().unwrap()));
+        let says = format!("t_off + {} µs", reading_us_of(name));
+        assert!(m.describe().contains(&says), "{name}: describe does not say `{says}`: {}", m.describe());
+    }
+}
+
+/// Every shipped table, at either reading, loads through the C ABI, says its reading in
+/// `wi_model_describe` and answers.
+#[test]
+fn shipped_tables_load_through_the_c_abi_with_their_reading() {
+    use std::ffi::{CStr, CString};
+    use wallimpact::ffi;
+    for name in TABLES {
+        let path = CString::new(Path::new(env!("CARGO_MANIFEST_DIR")).join(name).to_str().unwrap()).unwrap();
+        let m = unsafe { ffi::wi_model_from_table(path.as_ptr()) };
+        assert!(!m.is_null(), "{name}");
+        let d = unsafe { CStr::from_ptr(ffi::wi_model_describe(m)) }.to_str().unwrap().to_string();
+        assert!(d.contains(&format!("t_off + {} µs", reading_us_of(name))), "{name}: {d}");
+        let mut eta = -1.0;
+        let s = unsafe { ffi::wi_detachment_fraction(m, 10.0, 0.7, 0.0, &mut eta) };
+        assert!(s == 0 && (0.0..=1.0).contains(&eta), "{name}: status {s}, η {eta}");
+        unsafe { ffi::wi_model_free(m) };
     }
 }
 
