@@ -1271,7 +1271,10 @@ fn reading_study_cmd(a: &ReadingStudyArgs) -> Result<(), String> {
         let points = [(1.0, 90.0), (5.0, 45.0), (7.0, 45.0), (10.0, 45.0), (20.0, 10.0), (20.0, 90.0)];
         let figs = [
             (reading::figure_eta_vs_time(&e, &cf, &points, t), with("-vs-time")),
-            (reading::figure_eta_vs_angle(&e, &cf, &[1.0, 5.0, 10.0, 20.0], &[2e-6, 10e-6, t, 50e-6]), with("-vs-angle")),
+            (
+                reading::figure_eta_vs_angle(&e, &cf, &[1.0, 5.0, 10.0, 20.0], &[2e-6, 10e-6, t, 50e-6]),
+                with("-vs-angle"),
+            ),
         ];
         for (fig, path) in figs {
             for f in wallimpact::report::figures::write_line_figure(&fig, &path)? {
@@ -1340,7 +1343,8 @@ fn cascade_cmd(a: &CascadeArgs) -> Result<(), String> {
         for &(v, ang) in &points {
             let mut p = base.clone().into_os_string();
             p.push(format!("-{v}-{:.0}", ang.to_degrees()));
-            for f in wallimpact::report::figures::write_line_figure(&cascade::figure(&rows, v, ang), &PathBuf::from(p))? {
+            for f in wallimpact::report::figures::write_line_figure(&cascade::figure(&rows, v, ang), &PathBuf::from(p))?
+            {
                 eprintln!("wrote {}", f.display());
             }
         }

@@ -72,7 +72,8 @@ pub fn restitutions(p: &ParamSet, d: Damping) -> (f64, f64) {
 /// contacts with restitution 0.99, 0.9, 0.7 (γ_t/γ_n kept at Table 1's ratio); no API–API
 /// adhesion.
 pub fn variants(p: &ParamSet) -> Vec<Variant> {
-    let base = Variant { name: "Table 1 as is".into(), rolling_resistance: 0.0, api_damping: None, api_api_adhesion: true };
+    let base =
+        Variant { name: "Table 1 as is".into(), rolling_resistance: 0.0, api_damping: None, api_api_adhesion: true };
     let mut v = vec![base.clone()];
     for mu_r in [0.01, 0.05, 0.1] {
         v.push(Variant { name: format!("rolling resistance μ_r = {mu_r}"), rolling_resistance: mu_r, ..base.clone() });
@@ -116,7 +117,8 @@ fn ke_relative(s: &Snapshot, api_mass_kg: f64) -> f64 {
         if d - rc - s.radii_m[i] > s.radii_m[i] {
             continue;
         }
-        let rigid = [vc[0] + w[1] * r[2] - w[2] * r[1], vc[1] + w[2] * r[0] - w[0] * r[2], vc[2] + w[0] * r[1] - w[1] * r[0]];
+        let rigid =
+            [vc[0] + w[1] * r[2] - w[2] * r[1], vc[1] + w[2] * r[0] - w[0] * r[2], vc[2] + w[0] * r[1] - w[1] * r[0]];
         let u: f64 = (0..3).map(|k| (s.velocities_m_s[i][k] - rigid[k]).powi(2)).sum();
         ke += 0.5 * api_mass_kg * u;
     }
@@ -138,11 +140,18 @@ pub fn trace(cfg: &ImpactConfig, until_s: f64, every_s: f64) -> Result<Trace, St
     })
     .map_err(|e| e.to_string())?;
     let t_off = o.t_off_s.ok_or("the carrier never left the wall")?;
-    let mut t = Trace { after_off_s: vec![], eta: vec![], ke_rel_j: vec![], api_api_per_step: vec![], wall_time_s: o.wall_time_s };
+    let mut t = Trace {
+        after_off_s: vec![],
+        eta: vec![],
+        ke_rel_j: vec![],
+        api_api_per_step: vec![],
+        wall_time_s: o.wall_time_s,
+    };
     let mut prev: Option<(u64, u64)> = None;
     for r in &o.readings {
         let at = t_off + r.after_off_s;
-        let Some(k) = (0..snaps.len()).min_by(|&a, &b| (snaps[a].0 - at).abs().total_cmp(&(snaps[b].0 - at).abs())) else {
+        let Some(k) = (0..snaps.len()).min_by(|&a, &b| (snaps[a].0 - at).abs().total_cmp(&(snaps[b].0 - at).abs()))
+        else {
             continue;
         };
         let (_, ke, aa, steps) = snaps[k];
@@ -191,7 +200,12 @@ pub fn study(
             jobs.push((v.clone(), speed, angle));
         }
     }
-    progress(&format!("cascade: {} variants × points, {} seeds each, to t_off + {:.0} µs", jobs.len(), seeds.len(), until_s * 1e6));
+    progress(&format!(
+        "cascade: {} variants × points, {} seeds each, to t_off + {:.0} µs",
+        jobs.len(),
+        seeds.len(),
+        until_s * 1e6
+    ));
     let rows: Vec<Result<CascadeRow, String>> = jobs
         .par_iter()
         .map(|(v, speed, angle)| {
@@ -265,12 +279,19 @@ pub fn markdown(p: &ParamSet, rows: &[CascadeRow], at_s: &[f64]) -> String {
             let _ = writeln!(m, "{line}");
         }
         // The spread over lattice orientation of the baseline.
-        if let Some(b) = rows.iter().find(|r| r.speed_m_s == speed && r.angle_rad == angle && r.variant.name == "Table 1 as is") {
+        if let Some(b) =
+            rows.iter().find(|r| r.speed_m_s == speed && r.angle_rad == angle && r.variant.name == "Table 1 as is")
+        {
             let per_seed: Vec<String> = b
                 .traces
                 .iter()
                 .zip(&b.seeds)
-                .map(|(t, s)| format!("seed {s}: {}", t.eta.iter().step_by(10).map(|x| format!("{x:.2}")).collect::<Vec<_>>().join("/")))
+                .map(|(t, s)| {
+                    format!(
+                        "seed {s}: {}",
+                        t.eta.iter().step_by(10).map(|x| format!("{x:.2}")).collect::<Vec<_>>().join("/")
+                    )
+                })
                 .collect();
             let _ = writeln!(m, "\nLattice orientation (Table 1 as is, η every 10 samples): {}.", per_seed.join("; "));
         }

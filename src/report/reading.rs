@@ -47,7 +47,11 @@ impl ReadingSweep {
             (spec.speeds_m_s.len(), spec.angles_rad.len(), spec.spins_y_rad_s.len(), spec.seeds.len());
         let jobs = ns * na * nw * nseed;
         if results.len() < jobs {
-            return Err(format!("{}: {} of {jobs} impacts finished; finish the sweep first", path.display(), results.len()));
+            return Err(format!(
+                "{}: {} of {jobs} impacts finished; finish the sweep first",
+                path.display(),
+                results.len()
+            ));
         }
         let mut recorded = Vec::with_capacity(results.len());
         for (&index, r) in &results {
@@ -81,15 +85,14 @@ impl ReadingSweep {
             (0..readings_s.len()).map(|r| f(&v.iter().map(|s| s[r]).collect::<Vec<_>>())).collect()
         };
         let mean = |x: &[f64]| x.iter().sum::<f64>() / x.len() as f64;
-        let range = |x: &[f64]| {
-            x.iter().cloned().fold(f64::MIN, f64::max) - x.iter().cloned().fold(f64::MAX, f64::min)
-        };
+        let range = |x: &[f64]| x.iter().cloned().fold(f64::MIN, f64::max) - x.iter().cloned().fold(f64::MAX, f64::min);
         let map3 = |f: &dyn Fn(&Vec<Vec<f64>>) -> Vec<f64>| -> Vec<Vec<Vec<Vec<f64>>>> {
             eta.iter().map(|a| a.iter().map(|w| w.iter().map(f).collect()).collect()).collect()
         };
         let eta_mean = map3(&|v| over_seeds(v, &mean));
         let spread = map3(&|v| over_seeds(v, &range));
-        let contact_s = contact.iter().map(|a| a.iter().map(|w| w.iter().map(|c| mean(c)).collect()).collect()).collect();
+        let contact_s =
+            contact.iter().map(|a| a.iter().map(|w| w.iter().map(|c| mean(c)).collect()).collect()).collect();
         Ok(ReadingSweep { spec, readings_s, eta: eta_mean, spread, contact_s, incomplete })
     }
 
@@ -116,7 +119,9 @@ impl ReadingSweep {
     /// Index of the reading nearest `t_s`.
     pub fn reading_index(&self, t_s: f64) -> usize {
         let d = |r: &f64| (r - t_s).abs();
-        (0..self.readings_s.len()).min_by(|&a, &b| d(&self.readings_s[a]).total_cmp(&d(&self.readings_s[b]))).unwrap_or(0)
+        (0..self.readings_s.len())
+            .min_by(|&a, &b| d(&self.readings_s[a]).total_cmp(&d(&self.readings_s[b])))
+            .unwrap_or(0)
     }
     /// η at a time after FIRST CONTACT (linear between readings; NaN outside them).
     fn eta_after_contact(&self, i: usize, j: usize, k: usize, t_s: f64) -> f64 {
@@ -209,9 +214,9 @@ pub fn gaps_after_contact(s: &ReadingSweep, cf: &ClosedForm, n: Nodes, times_s: 
     times_s
         .iter()
         .map(|&t| {
-            let it = nodes.iter().map(|&(i, j, k)| {
-                (s.eta_after_contact(i, j, k, t), closed(cf, s.speeds()[i], s.angles()[j]))
-            });
+            let it = nodes
+                .iter()
+                .map(|&(i, j, k)| (s.eta_after_contact(i, j, k, t), closed(cf, s.speeds()[i], s.angles()[j])));
             gap_of(it, t)
         })
         .collect()
@@ -231,7 +236,12 @@ fn deg(a: f64) -> f64 {
 }
 
 /// The markdown report of an elastic sweep (and, when given, a sticky one).
-pub fn markdown(elastic: &ReadingSweep, sticky: Option<&ReadingSweep>, cf: &ClosedForm, t_star_s: Option<f64>) -> String {
+pub fn markdown(
+    elastic: &ReadingSweep,
+    sticky: Option<&ReadingSweep>,
+    cf: &ClosedForm,
+    t_star_s: Option<f64>,
+) -> String {
     let mut m = String::new();
     let g7 = gaps(elastic, cf, Nodes::PAPER);
     let g7all = gaps(elastic, cf, Nodes::PAPER_ALL_SPINS);
@@ -494,10 +504,9 @@ pub fn figure_eta_vs_time(e: &ReadingSweep, cf: &ClosedForm, points: &[(f64, f64
     let z = e.zero_spin().unwrap_or(0);
     let mut series = Vec::new();
     for (n, &(v, a_deg)) in points.iter().enumerate() {
-        let (Some(i), Some(j)) = (
-            e.speeds().iter().position(|&x| x == v),
-            e.angles().iter().position(|&x| (deg(x) - a_deg).abs() < 1e-6),
-        ) else {
+        let (Some(i), Some(j)) =
+            (e.speeds().iter().position(|&x| x == v), e.angles().iter().position(|&x| (deg(x) - a_deg).abs() < 1e-6))
+        else {
             continue;
         };
         let color = palette(n);
@@ -505,14 +514,23 @@ pub fn figure_eta_vs_time(e: &ReadingSweep, cf: &ClosedForm, points: &[(f64, f64
         series.push(Series::new(format!("DEM {v} m/s, {a_deg}°"), pts, color).marker(Marker::Circle));
         let c = closed(cf, v, a_deg.to_radians());
         let last = us(*e.readings_s.last().unwrap_or(&0.0));
-        series.push(Series::new("closed form (dashed)", vec![(0.0, c), (last, c)], color).line(Line::Dashed).marker(Marker::None).width(1));
+        series.push(
+            Series::new("closed form (dashed)", vec![(0.0, c), (last, c)], color)
+                .line(Line::Dashed)
+                .marker(Marker::None)
+                .width(1),
+        );
     }
     let last = us(*e.readings_s.last().unwrap_or(&50e-6));
     series.push(
-        Series::new(format!("T* = t_off + {:.1} µs", us(t_star_s)), vec![(us(t_star_s), 0.0), (us(t_star_s), 1.0)], RGBColor(120, 120, 120))
-            .line(Line::Dashed)
-            .marker(Marker::None)
-            .width(1),
+        Series::new(
+            format!("T* = t_off + {:.1} µs", us(t_star_s)),
+            vec![(us(t_star_s), 0.0), (us(t_star_s), 1.0)],
+            RGBColor(120, 120, 120),
+        )
+        .line(Line::Dashed)
+        .marker(Marker::None)
+        .width(1),
     );
     LineFigure {
         title: "η against the reading time (table1, elastic wall, w_y = 0)".into(),
