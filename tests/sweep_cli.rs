@@ -88,6 +88,60 @@ fn shards_merge_to_the_unsharded_table_and_sweeps_resume() {
     assert!(!o.status.success() && err.contains("different sweep"), "{err}");
 }
 
+/// A sweep with a carrier-diameter axis (30 and 40 µm: 98 and 162 APIs): shards merged give the
+/// unsharded sized table, whose slices are the preset scaled to each diameter.
+#[test]
+fn sized_shards_merge_to_the_unsharded_sized_table() {
+    use wallimpact::model::table::SizedTable;
+    let d = tmpdir("sized");
+    let grid = [
+        "--speeds",
+        "3",
+        "--angles-deg",
+        "30,90",
+        "--spins-y",
+        "0",
+        "--carrier-diameter-um",
+        "30,40",
+        "--threads",
+        "2",
+    ];
+    let sized = |out: &Path, extra: &[&str]| {
+        bin().arg("sweep").args(grid).arg("--quiet").arg("--out").arg(out).args(extra).output().unwrap()
+    };
+    let whole = d.join("whole.json");
+    let o = sized(&whole, &["--csv", d.join("whole.csv").to_str().unwrap()]);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let t = SizedTable::load(&whole).unwrap();
+    assert_eq!(t.carrier_diameter_m(), vec![30e-6, 40e-6]);
+    assert!(Table::load(&whole).is_err());
+    let counts: Vec<u32> = t.slices().iter().map(|s| s.params().api_count).collect();
+    assert_eq!(counts, vec![98, 162]);
+    assert!(std::fs::read_to_string(d.join("whole.csv")).unwrap().contains(",carrier_diameter_m"));
+
+    let part = d.join("part.json");
+    let mut journals = Vec::new();
+    for k in 1..=3 {
+        let o = sized(&part, &["--shard", &format!("{k}/3")]);
+        assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+        journals.push(d.join(format!("part.json.shard-{k}-of-3.journal.jsonl")));
+    }
+    let o = bin().args(["merge", "--out"]).arg(&part).args(&journals).output().unwrap();
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let strip = |t: &SizedTable| {
+        let mut v: serde_json::Value = serde_json::from_slice(&t.to_json_vec()).unwrap();
+        let o = v.as_object_mut().unwrap();
+        o.remove("created_utc");
+        o.remove("generator");
+        o.remove("notes");
+        v.to_string()
+    };
+    assert_eq!(strip(&SizedTable::load(&part).unwrap()), strip(&t), "merged sized shards differ");
+    // A fixed API count cannot go with a diameter axis (it follows each diameter).
+    let o = sized(&d.join("x.json"), &["--apis", "50"]);
+    assert!(!o.status.success() && String::from_utf8_lossy(&o.stderr).contains("API count follows"));
+}
+
 #[test]
 fn bad_arguments_say_what_is_wrong() {
     let d = tmpdir("bad");

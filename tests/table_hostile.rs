@@ -80,8 +80,8 @@ fn fixture_specs() -> Vec<Spec> {
         },
         Spec {
             file: "wrong-version.json",
-            bytes: edit(|v| v["format_version"] = json!(3)),
-            expect: &["unsupported format_version 3", "versions 1 and 2"],
+            bytes: edit(|v| v["format_version"] = json!(4)),
+            expect: &["unsupported format_version 4", "versions 1, 2 and 3"],
         },
         Spec {
             file: "not-a-table.json",

@@ -34,7 +34,8 @@ fn written_file_is_self_describing() {
     let v: serde_json::Value = serde_json::from_slice(&t.to_json_vec()).unwrap();
     assert_eq!(v["format"], "wallimpact-table");
     assert_eq!(v["format_version"], FORMAT_VERSION);
-    assert_eq!(v["grid_shape"], serde_json::json!([6, 5, 3, 1]));
+    assert_eq!(v["grid_shape"], serde_json::json!([6, 5, 3, 1, 1]));
+    assert_eq!(v["carrier_diameter_m"], serde_json::json!([100e-6]));
     assert_eq!(v["coverage"], serde_json::json!([1.0]));
     assert_eq!(v["rebound_velocity_over_speed"].as_array().unwrap().len(), 90);
     assert_eq!(v["params"]["name"], "table1");

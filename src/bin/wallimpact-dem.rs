@@ -284,6 +284,11 @@ struct SweepArgs {
     /// Each agglomerate is the full monolayer randomly thinned by its orientation seed.
     #[arg(long, default_value = "1")]
     coverages: String,
+    /// Carrier diameters [µm], comma list and/or start:stop:step ranges, e.g. 50,75,100,140,200:
+    /// a table with a diameter axis, each slice built from the preset by docs/design.md §8
+    /// (density, Eq. 8 coverage and surface energy kept). Default: the preset's carrier alone.
+    #[arg(long)]
+    carrier_diameter_um: Option<String>,
     /// Coulomb friction coefficient μ [-] (default: the preset's).
     #[arg(long)]
     friction: Option<f64>,
@@ -467,6 +472,12 @@ fn sweep_cmd(a: &SweepArgs) -> Result<(), String> {
         dem_settings: serde_json::to_value(&settings).map_err(|e| e.to_string())?,
         generator_version: sweep::dem_runner::generator_version(),
         coverages: parse_axis(&a.coverages).map_err(|e| format!("--coverages: {e}"))?,
+        carrier_diameters_m: match &a.carrier_diameter_um {
+            Some(s) => {
+                parse_axis(s).map_err(|e| format!("--carrier-diameter-um: {e}"))?.iter().map(|d| d / 1e6).collect()
+            }
+            None => Vec::new(),
+        },
     };
     spec.validate().map_err(|e| format!("bad sweep: {e}"))?;
     let shard = match &a.shard {
@@ -505,12 +516,12 @@ fn sweep_cmd(a: &SweepArgs) -> Result<(), String> {
         );
         return Ok(());
     }
-    let table = sweep::to_table(&spec, &report.results, &command_line(), None)?;
+    let table = sweep::to_sized_table(&spec, &report.results, &command_line(), None)?;
     write_table(&table, &a.out, &a.csv)
 }
 
 fn write_table(
-    table: &wallimpact::model::table::Table,
+    table: &wallimpact::model::table::SizedTable,
     out: &std::path::Path,
     csv: &Option<std::path::PathBuf>,
 ) -> Result<(), String> {
@@ -662,7 +673,7 @@ fn merge_cmd(a: &MergeArgs) -> Result<(), String> {
     let paths: Vec<&std::path::Path> = a.journals.iter().map(|p| p.as_path()).collect();
     let (spec, results) = wallimpact::sweep::merge_journals(&paths)?;
     let notes = format!("merged from {} shard journals", paths.len());
-    let table = wallimpact::sweep::to_table(&spec, &results, &command_line(), Some(notes))?;
+    let table = wallimpact::sweep::to_sized_table(&spec, &results, &command_line(), Some(notes))?;
     write_table(&table, &a.out, &a.csv)
 }
 
@@ -702,6 +713,11 @@ struct RunArgs {
     /// Coulomb friction coefficient μ [-] (default: the preset's, 0.3).
     #[arg(long)]
     friction: Option<f64>,
+    /// Carrier diameter [µm] (default: the preset's, 100 for table1): the preset's density,
+    /// Eq. 8 coverage and surface energy are kept (docs/design.md §8), so the API count and
+    /// F_c follow the size (table1: 338 APIs at 60 µm, 1682 at 140 µm).
+    #[arg(long)]
+    carrier_diameter_um: Option<f64>,
     /// Multiplies every damping coefficient γn, γt [-]; 0 switches damping off.
     #[arg(long)]
     damping_scale: Option<f64>,
@@ -738,6 +754,9 @@ struct RunArgs {
 
 fn build_config(a: &RunArgs) -> Result<ImpactConfig, String> {
     let mut params = a.params.load()?;
+    if let Some(d_um) = a.carrier_diameter_um {
+        params = params.with_carrier_diameter(d_um / 1e6).map_err(|e| format!("--carrier-diameter-um: {e}"))?;
+    }
     if let Some(mu) = a.friction {
         params.friction = mu;
     }

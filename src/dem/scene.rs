@@ -234,4 +234,33 @@ mod tests {
         assert!((a.quaternion().norm() - 1.0).abs() < 1e-12);
         assert_ne!(random_rotation(8), a);
     }
+
+    /// A 60 µm carrier built from table1 (docs/design.md §8): the scene and the engine take
+    /// radius, mass, inertia, API count and F_c from the sized parameter set.
+    #[test]
+    fn sized_carrier_scene_takes_the_sized_params() {
+        use crate::dem::{Engine, ImpactConfig};
+        let p = crate::params::ParamSet::table1();
+        let q = p.with_carrier_diameter(60e-6).unwrap();
+        let cfg = ImpactConfig::new(q.clone(), 5.0, 0.7);
+        let e = Engine::new(&cfg).unwrap();
+        assert_eq!(e.api_count(), 338);
+        assert_eq!(e.radius(0), 30e-6);
+        // (0.6)³ of the preset's 1.31e-9 kg, by hand: 2.8296e-10 kg; I = 2/5 m R².
+        assert!((e.mass(0) / 2.8296e-10 - 1.0).abs() < 1e-12, "{}", e.mass(0));
+        assert!((e.inertia(0) / (0.4 * 2.8296e-10 * 30e-6 * 30e-6) - 1.0).abs() < 1e-12);
+        assert_eq!(e.mass(1), p.api.mass_kg);
+        // F_c = 2.58e-7 N · R_eff(30, 2.5 µm) / R_eff(50, 2.5 µm); every API sits at its Eq. 12
+        // overlap δ = (F_c / (k_n √R_eff))^(2/3).
+        let fc: f64 = 2.58e-7 * (30.0 * 2.5 / 32.5) / (50.0 * 2.5 / 52.5);
+        let r_eff: f64 = 30e-6 * 2.5e-6 / 32.5e-6;
+        let e_star = 1.0 / ((1.0 - 0.24 * 0.24) / 63e9 + (1.0 - 0.3 * 0.3) / 2.15e9);
+        let delta = (fc / (4.0 / 3.0 * e_star * r_eff.sqrt())).powf(2.0 / 3.0);
+        assert!((e.overlap_eq_m() / delta - 1.0).abs() < 1e-9, "{} vs {delta}", e.overlap_eq_m());
+        for i in 1..=338 {
+            assert!((e.carrier_api_gap(i) + delta).abs() < 1e-6 * delta, "API {i}: gap {}", e.carrier_api_gap(i));
+            let d = (e.position(i) - e.position(0)).norm();
+            assert!((d - (32.5e-6 - delta)).abs() < 1e-15, "API {i} at {d}");
+        }
+    }
 }

@@ -2,7 +2,7 @@
 
 use super::{aggregate, Job, JobResult, SweepSpec};
 use crate::dem::{self, DemSettings, ImpactConfig, WallKind};
-use crate::model::table::{utc_now_iso8601, Axes, Generator, Table, TableBuilder, TableMeta};
+use crate::model::table::{utc_now_iso8601, Axes, Generator, SizedTable, Table, TableBuilder, TableMeta};
 use std::collections::BTreeMap;
 
 /// The generator version tables record (the crate version).
@@ -16,7 +16,7 @@ pub fn impact_config(spec: &SweepSpec, job: &Job) -> Result<ImpactConfig, String
     let settings: DemSettings =
         serde_json::from_value(spec.dem_settings.clone()).map_err(|e| format!("sweep DEM settings: {e}"))?;
     Ok(ImpactConfig {
-        params: spec.params.clone(),
+        params: spec.params_at(job.i_diameter)?,
         speed_m_s: job.speed_m_s,
         angle_rad: job.angle_rad,
         spin_y_rad_s: job.spin_y_rad_s,
@@ -83,15 +83,62 @@ pub fn dem_runner(spec: &SweepSpec) -> impl Fn(&Job) -> Result<JobResult, String
     }
 }
 
-/// A table from a complete sweep: the boundary rows speed 0 and angle 0 (η = 0) are added
-/// in front of the swept axes; every other node is the mean over the orientation seeds.
+/// A table from a complete one-carrier sweep (no diameter axis): the boundary rows speed 0
+/// and angle 0 (η = 0) are added in front of the swept axes; every other node is the mean over
+/// the orientation seeds. A sweep with a diameter axis is refused: use [`to_sized_table`].
 pub fn to_table(
     spec: &SweepSpec,
     results: &BTreeMap<usize, JobResult>,
     command_line: &str,
     notes: Option<String>,
 ) -> Result<Table, String> {
+    if !spec.carrier_diameters_m.is_empty() {
+        return Err("the sweep has a carrier-diameter axis: make its table with to_sized_table".into());
+    }
     let stats = aggregate(spec, results)?;
+    let mut settings = spec.dem_settings.clone();
+    if let Some(o) = settings.as_object_mut() {
+        o.insert("api_count".into(), spec.api_count.unwrap_or(spec.params.api_count).into());
+    }
+    slice_table(spec, &spec.params, settings, stats, command_line, notes)
+}
+
+/// The table of any complete sweep: one slice per carrier diameter (each built from
+/// `spec.params_at(i)`), joined with the reference `spec.params` ([`SizedTable::from_slices`]);
+/// a sweep without a diameter axis gives the table of [`to_table`].
+pub fn to_sized_table(
+    spec: &SweepSpec,
+    results: &BTreeMap<usize, JobResult>,
+    command_line: &str,
+    notes: Option<String>,
+) -> Result<SizedTable, String> {
+    if spec.carrier_diameters_m.is_empty() {
+        return to_table(spec, results, command_line, notes).map(SizedTable::from);
+    }
+    let mut stats = aggregate(spec, results)?;
+    let [ns, na, nw, _] = spec.grid_shape();
+    let per = ns * na * nw * spec.coverages.len();
+    let mut slices = Vec::with_capacity(spec.carrier_diameters_m.len());
+    for i in 0..spec.carrier_diameters_m.len() {
+        let rest = stats.split_off(per);
+        let params = spec.params_at(i)?;
+        // No `api_count` in the shared settings: it follows each slice's params (Eq. 8).
+        let settings = spec.dem_settings.clone();
+        slices.push(slice_table(spec, &params, settings, stats, command_line, notes.clone())?);
+        stats = rest;
+    }
+    SizedTable::from_slices(spec.params.clone(), &slices).map_err(|e| e.to_string())
+}
+
+/// One carrier's table from its aggregated points (coverage, speed, angle, spin row-major).
+fn slice_table(
+    spec: &SweepSpec,
+    params: &crate::params::ParamSet,
+    mut settings: serde_json::Value,
+    stats: Vec<crate::model::table::PointValues>,
+    command_line: &str,
+    notes: Option<String>,
+) -> Result<Table, String> {
     let mut speeds = vec![0.0];
     speeds.extend(&spec.speeds_m_s);
     let mut angles = vec![0.0];
@@ -102,11 +149,9 @@ pub fn to_table(
         spin_y_rad_s: spec.spins_y_rad_s.clone(),
         coverage: spec.coverages.clone(),
     };
-    let mut settings = spec.dem_settings.clone();
     if let Some(o) = settings.as_object_mut() {
         o.insert("spin_par_rad_s".into(), spec.spin_par_rad_s.into());
         o.insert("spin_per_rad_s".into(), spec.spin_per_rad_s.into());
-        o.insert("api_count".into(), spec.api_count.unwrap_or(spec.params.api_count).into());
     }
     let meta = TableMeta {
         generator: Generator {
@@ -115,7 +160,7 @@ pub fn to_table(
             command_line: command_line.into(),
         },
         created_utc: utc_now_iso8601(),
-        params: spec.params.clone(),
+        params: params.clone(),
         wall: spec.wall.clone(),
         dem_settings: settings,
         orientation_seeds: spec.seeds.clone(),

@@ -10,7 +10,7 @@ pub mod axis;
 pub mod dem_runner;
 pub mod journal;
 
-pub use dem_runner::{dem_runner, to_table};
+pub use dem_runner::{dem_runner, to_sized_table, to_table};
 
 use serde::{Deserialize, Serialize};
 use std::collections::BTreeMap;
@@ -48,6 +48,12 @@ pub struct SweepSpec {
     /// left out of the canonical JSON so that full-load journals keep their fingerprint.
     #[serde(default = "full_load", skip_serializing_if = "is_full_load")]
     pub coverages: Vec<f64>,
+    /// Carrier diameters [m], the outermost axis (outside coverage); each impact's physics is
+    /// `params.with_carrier_diameter(d)` (docs/design.md §8). Empty, the default: the
+    /// parameter set's carrier alone, left out of the canonical JSON so that one-size journals
+    /// keep their fingerprint.
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub carrier_diameters_m: Vec<f64>,
 }
 
 fn full_load() -> Vec<f64> {
@@ -70,6 +76,9 @@ pub struct Job {
     /// Remaining API fraction of this impact and its index on the coverage axis.
     pub coverage: f64,
     pub i_coverage: usize,
+    /// Carrier diameter of this impact [m] and its index on the diameter axis.
+    pub carrier_diameter_m: f64,
+    pub i_diameter: usize,
 }
 
 /// What the sweep keeps of one impact.
@@ -122,15 +131,38 @@ impl SweepSpec {
         self.grid_shape().iter().product()
     }
 
-    pub fn job_count(&self) -> usize {
+    /// Jobs of one diameter slice (every coverage).
+    fn diameter_jobs(&self) -> usize {
         self.slice_jobs() * self.coverages.len()
     }
 
-    /// Job `index` in row-major order (coverage, speed, angle, spin, seed): a full-load
-    /// sweep numbers its jobs as before coverage existed.
+    pub fn job_count(&self) -> usize {
+        self.diameter_jobs() * self.diameters_m().len()
+    }
+
+    /// The carrier diameters swept [m]: the axis, or the parameter set's carrier alone.
+    pub fn diameters_m(&self) -> Vec<f64> {
+        if self.carrier_diameters_m.is_empty() {
+            vec![self.params.carrier.diameter_m]
+        } else {
+            self.carrier_diameters_m.clone()
+        }
+    }
+
+    /// The physics of diameter slice `i_diameter` (docs/design.md §8).
+    pub fn params_at(&self, i_diameter: usize) -> Result<ParamSet, String> {
+        match self.carrier_diameters_m.get(i_diameter) {
+            Some(&d) => self.params.with_carrier_diameter(d).map_err(|e| e.to_string()),
+            None => Ok(self.params.clone()),
+        }
+    }
+
+    /// Job `index` in row-major order (diameter, coverage, speed, angle, spin, seed): a
+    /// one-size, full-load sweep numbers its jobs as before either axis existed.
     pub fn job(&self, index: usize) -> Job {
         let [_, na, nw, nk] = self.grid_shape();
-        let (c, r) = (index / self.slice_jobs(), index % self.slice_jobs());
+        let (i_d, index_in_d) = (index / self.diameter_jobs(), index % self.diameter_jobs());
+        let (c, r) = (index_in_d / self.slice_jobs(), index_in_d % self.slice_jobs());
         let k = r % nk;
         let w = (r / nk) % nw;
         let a = (r / (nk * nw)) % na;
@@ -144,6 +176,8 @@ impl SweepSpec {
             at: [s, a, w, k],
             coverage: self.coverages[c],
             i_coverage: c,
+            carrier_diameter_m: self.diameters_m()[i_d],
+            i_diameter: i_d,
         }
     }
 
@@ -169,6 +203,17 @@ impl SweepSpec {
             return Err(
                 "coverages: the last value must be 1 (the full load); a table answers a fully loaded carrier".into()
             );
+        }
+        if !self.carrier_diameters_m.is_empty() {
+            axis("carrier diameters", &self.carrier_diameters_m, 1e-9, 1.0)?;
+            if self.api_count.is_some() {
+                return Err("carrier diameters: the API count follows each diameter (Eq. 8 coverage kept); \
+                            leave the API count at the parameter set's"
+                    .into());
+            }
+            for i in 0..self.carrier_diameters_m.len() {
+                self.params_at(i).map_err(|e| format!("carrier diameters: {e}"))?;
+            }
         }
         if self.seeds.is_empty() {
             return Err("seeds: give at least one orientation seed".into());
@@ -297,14 +342,14 @@ fn rebound_of(r: &JobResult) -> Option<NodeRebound> {
     Some(NodeRebound { velocity_over_speed: triple("velocity_over_speed")?, spin_rad_s: triple("carrier_spin_rad_s")? })
 }
 
-/// Average the results of a complete sweep per (coverage, speed, angle, spin) point,
+/// Average the results of a complete sweep per (diameter, coverage, speed, angle, spin) point,
 /// row-major: means over the orientation seeds, `detached_spread` = max − min of η over them
 /// (0 for one seed), restitution averaged over the seeds where it is defined, the rebound
 /// (velocity and spin after the impact) averaged when every seed has it.
 /// Errors name the first missing job.
 pub fn aggregate(spec: &SweepSpec, results: &BTreeMap<usize, JobResult>) -> Result<Vec<PointValues>, String> {
     let [ns, na, nw, nk] = spec.grid_shape();
-    let points = ns * na * nw * spec.coverages.len();
+    let points = ns * na * nw * spec.coverages.len() * spec.diameters_m().len();
     let mut out = Vec::with_capacity(points);
     for p in 0..points {
         let mut rs = Vec::with_capacity(nk);
@@ -401,6 +446,7 @@ mod tests {
             dem_settings: serde_json::json!({"settle_s": 2e-6}),
             generator_version: "test".into(),
             coverages: vec![1.0],
+            carrier_diameters_m: vec![],
         }
     }
 
@@ -521,6 +567,49 @@ mod tests {
         let results: BTreeMap<usize, JobResult> =
             (0..c.job_count()).map(|j| (j, formula(&c.job(j)).unwrap())).collect();
         assert_eq!(aggregate(&c, &results).unwrap().len(), 3 * 36);
+    }
+
+    /// The diameter axis is outermost (outside coverage), a one-size spec keeps its
+    /// fingerprint, each job carries its diameter's physics, and sized shards merge to the
+    /// unsharded result.
+    #[test]
+    fn diameter_axis_is_outermost_and_sized_shards_merge() {
+        let s = spec();
+        assert!(!serde_json::to_string(&s).unwrap().contains("carrier_diameters_m"));
+        let mut z = s.clone();
+        z.carrier_diameters_m = vec![60e-6, 100e-6, 140e-6];
+        z.coverages = vec![0.5, 1.0];
+        assert_ne!(z.fingerprint(), s.fingerprint());
+        assert_eq!(z.job_count(), 3 * 2 * s.job_count());
+        for j in 0..s.job_count() {
+            let (a, b) = (s.job(j), z.job(2 * 2 * s.job_count() + s.job_count() + j));
+            assert_eq!((a.at, a.seed), (b.at, b.seed));
+            assert_eq!((b.carrier_diameter_m, b.i_diameter, b.coverage), (140e-6, 2, 1.0));
+        }
+        let cfg = dem_runner::impact_config(&z, &z.job(0)).unwrap();
+        assert_eq!((cfg.params.carrier.diameter_m, cfg.params.api_count), (60e-6, 338));
+        assert_eq!(dem_runner::impact_config(&s, &s.job(0)).unwrap().params, s.params);
+        let mut bad = z.clone();
+        bad.api_count = Some(100);
+        assert!(bad.validate().unwrap_err().contains("API count follows each diameter"));
+        bad.api_count = None;
+        bad.carrier_diameters_m = vec![100e-6, 60e-6];
+        assert!(bad.validate().unwrap_err().contains("strictly increasing"));
+        bad.carrier_diameters_m = vec![4e-6, 60e-6];
+        assert!(bad.validate().unwrap_err().contains("not larger than the API"));
+
+        let d = tmp("sized-shards");
+        let whole = run(&z, &d.join("all.jsonl"), Shard::ALL, formula, false).unwrap();
+        let paths: Vec<_> = (1..=4).map(|k| d.join(format!("s{k}.jsonl"))).collect();
+        for (k, p) in paths.iter().enumerate() {
+            run(&z, p, Shard { k: k + 1, n: 4 }, formula, false).unwrap();
+        }
+        let refs: Vec<&Path> = paths.iter().map(|p| p.as_path()).collect();
+        let (ms, merged) = merge_journals(&refs).unwrap();
+        assert_eq!(ms, z);
+        assert_eq!(merged, whole.results);
+        assert_eq!(aggregate(&z, &merged).unwrap(), aggregate(&z, &whole.results).unwrap());
+        assert_eq!(aggregate(&z, &merged).unwrap().len(), 3 * 2 * 36);
     }
 
     #[test]

@@ -1,5 +1,6 @@
 //! CSV export for spreadsheet users: provenance as `#` comment lines, then one row per node.
 
+use super::format::TableData;
 use super::Table;
 use std::fmt::Write;
 
@@ -7,6 +8,8 @@ pub(crate) const COLUMNS: &str = "speed_m_s,angle_deg,spin_y_rad_s,detached_frac
 deposited_fraction,detached_spread,restitution_normal,restitution_tangential";
 /// Appended on tables with a coverage axis.
 const COVERAGE_COLUMN: &str = ",coverage";
+/// Appended on tables with more than one carrier diameter.
+const DIAMETER_COLUMN: &str = ",carrier_diameter_m";
 /// Appended on tables with rebound grids.
 const REBOUND_COLUMNS: &str = ",velocity_x_over_speed,velocity_y_over_speed,velocity_z_over_speed,\
 spin_x_rad_s,spin_y_after_rad_s,spin_z_rad_s";
@@ -27,7 +30,10 @@ fn one_line(s: &str) -> String {
 }
 
 pub(crate) fn to_csv(t: &Table) -> String {
-    let d = &t.data;
+    to_csv_data(&t.data)
+}
+
+pub(crate) fn to_csv_data(d: &TableData) -> String {
     let mut s = String::new();
     let g = &d.generator;
     let _ =
@@ -42,7 +48,11 @@ pub(crate) fn to_csv(t: &Table) -> String {
     let seeds: Vec<String> = d.orientation_seeds.iter().map(u64::to_string).collect();
     let _ = writeln!(s, "# orientation_seeds: {}", seeds.join(" "));
     let shape: Vec<String> = d.grid_shape.iter().map(u64::to_string).collect();
-    let axes = if d.grid_shape.len() == 4 { "speed x angle x spin x coverage" } else { "speed x angle x spin" };
+    let axes = match d.grid_shape.len() {
+        5 => "speed x angle x spin x coverage x carrier diameter",
+        4 => "speed x angle x spin x coverage",
+        _ => "speed x angle x spin",
+    };
     let _ = writeln!(s, "# grid_shape: {} ({axes})", shape.join(" x "));
     if let Some(n) = &d.notes {
         let _ = writeln!(s, "# notes: {}", one_line(n));
@@ -50,9 +60,20 @@ pub(crate) fn to_csv(t: &Table) -> String {
     let _ = writeln!(s, "# checksum: {}", d.checksum);
     let _ = writeln!(s, "# detached_spread = max - min over orientation seeds; empty restitution = undefined");
     let with_coverage = d.coverage.len() > 1;
+    let with_diameter = d.carrier_diameter_m.len() > 1;
+    if with_diameter {
+        let _ = writeln!(
+            s,
+            "# carrier_diameter_m: slice physics = params.with_carrier_diameter(d) (density, Eq. 8 coverage, \
+             surface energy kept)"
+        );
+    }
     s.push_str(COLUMNS);
     if with_coverage {
         s.push_str(COVERAGE_COLUMN);
+    }
+    if with_diameter {
+        s.push_str(DIAMETER_COLUMN);
     }
     if d.has_rebound() {
         s.push_str(REBOUND_COLUMNS);
@@ -79,6 +100,9 @@ pub(crate) fn to_csv(t: &Table) -> String {
         );
         if with_coverage {
             let _ = write!(s, ",{}", num(p.coverage));
+        }
+        if let (true, Some((_, dia))) = (with_diameter, p.carrier_diameter) {
+            let _ = write!(s, ",{}", num(dia));
         }
         if let Some(r) = v.rebound {
             for x in r.velocity_over_speed.iter().chain(&r.spin_rad_s) {

@@ -13,10 +13,13 @@ use std::fmt;
 /// Value of the `format` field.
 pub const FORMAT_NAME: &str = "wallimpact-table";
 /// The `format_version` the writer writes. Version 2 added the coverage axis and the
-/// rebound grids; the reader reads versions 1 and 2 ([`SUPPORTED_VERSIONS`]).
-pub const FORMAT_VERSION: u32 = 2;
+/// rebound grids, version 3 the carrier-diameter axis; the reader reads versions 1, 2 and 3
+/// ([`SUPPORTED_VERSIONS`]).
+pub const FORMAT_VERSION: u32 = 3;
 /// Every `format_version` this reader reads.
-pub const SUPPORTED_VERSIONS: [u32; 2] = [1, 2];
+pub const SUPPORTED_VERSIONS: [u32; 3] = [1, 2, 3];
+/// How the versions read are named in messages.
+const SUPPORTED_TEXT: &str = "1, 2 and 3";
 /// Sanity bound of a rebound velocity component over the impact speed (not physics: it
 /// refuses garbage; the DEM gives |v'|/V up to ≈ 6 at grazing angles with strong spin).
 pub const REBOUND_VELOCITY_RANGE: f64 = 1e3;
@@ -67,8 +70,8 @@ pub(crate) struct TableData {
     pub dem_settings: serde_json::Value,
     #[serde(deserialize_with = "de_seeds")]
     pub orientation_seeds: Vec<u64>,
-    /// [n_speed, n_angle, n_spin] (version 1) or [n_speed, n_angle, n_spin, n_coverage]
-    /// (version 2), redundant with the axes so that a reader can bound the memory before
+    /// [n_speed, n_angle, n_spin] (version 1), [n_speed, n_angle, n_spin, n_coverage]
+    /// (version 2) or [n_speed, n_angle, n_spin, n_coverage, n_diameter] (version 3), redundant with the axes so that a reader can bound the memory before
     /// parsing any array.
     #[serde(deserialize_with = "de_shape")]
     pub grid_shape: Vec<u64>,
@@ -82,6 +85,12 @@ pub(crate) struct TableData {
     /// strictly increasing in (0, 1], last node 1. Empty in version 1 (full load only).
     #[serde(default, skip_serializing_if = "Vec::is_empty", deserialize_with = "de_f64s")]
     pub coverage: Vec<f64>,
+    /// Version 3: carrier diameters [m], strictly increasing, the outermost axis. Slice `i`
+    /// holds the DEM of `params.with_carrier_diameter(carrier_diameter_m[i])` (docs/design.md
+    /// §8); `params` is the reference set. Empty in versions 1 and 2 (one node: the params'
+    /// carrier).
+    #[serde(default, skip_serializing_if = "Vec::is_empty", deserialize_with = "de_f64s")]
+    pub carrier_diameter_m: Vec<f64>,
     #[serde(deserialize_with = "de_f64s")]
     pub detached_fraction: Vec<f64>,
     #[serde(deserialize_with = "de_f64s")]
@@ -142,7 +151,7 @@ fn de_triples<'de, D: Deserializer<'de>>(d: D) -> Result<Vec<[f64; 3]>, D::Error
     d.deserialize_seq(BoundedVec::<[f64; 3]>(MAX_GRID_POINTS as usize, Default::default()))
 }
 fn de_shape<'de, D: Deserializer<'de>>(d: D) -> Result<Vec<u64>, D::Error> {
-    d.deserialize_seq(BoundedVec::<u64>(4, Default::default()))
+    d.deserialize_seq(BoundedVec::<u64>(5, Default::default()))
 }
 fn de_seeds<'de, D: Deserializer<'de>>(d: D) -> Result<Vec<u64>, D::Error> {
     d.deserialize_seq(BoundedVec::<u64>(MAX_SEEDS, Default::default()))
@@ -237,7 +246,9 @@ pub(crate) fn parse(bytes: &[u8]) -> Result<TableData, Problem> {
     }
     match &probe.format_version {
         Some(v) if v.as_u64().is_some_and(|n| SUPPORTED_VERSIONS.iter().any(|&s| s as u64 == n)) => {}
-        Some(v) => return Err(Problem::UnsupportedVersion { found: excerpt(&v.to_string()), supported: "1 and 2" }),
+        Some(v) => {
+            return Err(Problem::UnsupportedVersion { found: excerpt(&v.to_string()), supported: SUPPORTED_TEXT })
+        }
         None => return Err(Problem::Malformed("missing field `format_version`".into())),
     }
     check_declared_shape(probe.grid_shape.as_ref())?;
@@ -248,13 +259,13 @@ fn check_declared_shape(v: Option<&serde_json::Value>) -> Result<(), Problem> {
     let v = v.ok_or_else(|| Problem::Malformed("missing field `grid_shape`".into()))?;
     let bad = || {
         Problem::Malformed(format!(
-            "`grid_shape` must be [n_speed, n_angle, n_spin] (version 1) or [n_speed, n_angle, n_spin, n_coverage] \
-             (version 2), got {}",
+            "`grid_shape` must be [n_speed, n_angle, n_spin] (version 1), [n_speed, n_angle, n_spin, n_coverage] \
+             (version 2) or [n_speed, n_angle, n_spin, n_coverage, n_diameter] (version 3), got {}",
             excerpt(&v.to_string())
         ))
     };
     let a = v.as_array().ok_or_else(bad)?;
-    if a.len() != 3 && a.len() != 4 {
+    if !(3..=5).contains(&a.len()) {
         return Err(bad());
     }
     let mut n: u64 = 1;
@@ -283,12 +294,30 @@ impl TableData {
             &self.coverage
         }
     }
+    /// Carrier-diameter nodes [m]: the stored axis, or the params' carrier alone (versions
+    /// 1 and 2).
+    pub fn diameter_nodes(&self) -> Vec<f64> {
+        if self.carrier_diameter_m.is_empty() {
+            vec![self.params.carrier.diameter_m]
+        } else {
+            self.carrier_diameter_m.clone()
+        }
+    }
+    /// Number of carrier-diameter nodes.
+    pub fn n_diameter(&self) -> usize {
+        self.carrier_diameter_m.len().max(1)
+    }
     /// Points of one coverage slice (n_speed · n_angle · n_spin).
     pub fn slice_len(&self) -> usize {
         let (ns, na, nw) = self.n();
         ns * na * nw
     }
-    /// Flat index: coverage outermost, then speed, angle, spin (`docs/table-format.md`).
+    /// Points of one diameter slice (every coverage).
+    pub fn diameter_slice_len(&self) -> usize {
+        self.slice_len() * self.coverage_nodes().len()
+    }
+    /// Flat index within one diameter slice: coverage outermost, then speed, angle, spin
+    /// (`docs/table-format.md`); diameter slice `i` starts at `i · diameter_slice_len()`.
     pub fn flat_c(&self, i_c: usize, i_s: usize, i_a: usize, i_w: usize) -> usize {
         let (_, na, nw) = self.n();
         i_c * self.slice_len() + (i_s * na + i_a) * nw + i_w
@@ -296,6 +325,8 @@ impl TableData {
     pub fn point(&self, k: usize) -> GridPoint {
         let (_, na, nw) = self.n();
         let slice = self.slice_len().max(1);
+        let per_d = self.diameter_slice_len().max(1);
+        let (i_d, k) = (k / per_d, k % per_d);
         let (i_c, r) = (k / slice, k % slice);
         let (i_s, i_a, i_w) = (r / (na * nw), (r / nw) % na, r % nw);
         GridPoint {
@@ -307,6 +338,8 @@ impl TableData {
             angle_rad: self.angle_rad[i_a],
             spin_y_rad_s: self.spin_y_rad_s[i_w],
             coverage: self.coverage_nodes()[i_c],
+            carrier_diameter: (self.carrier_diameter_m.len() > 1)
+                .then(|| (i_d as u32, self.carrier_diameter_m[i_d.min(self.carrier_diameter_m.len() - 1)])),
         }
     }
     /// A point on which nothing can detach: speed 0 (no impact) or angle 0 (no normal
@@ -369,7 +402,7 @@ pub(crate) fn validate_header(t: &TableData) -> Result<(), Problem> {
         return Err(Problem::NotATable(format!("field `format` is \"{}\"", excerpt(&t.format))));
     }
     if !SUPPORTED_VERSIONS.contains(&t.format_version) {
-        return Err(Problem::UnsupportedVersion { found: t.format_version.to_string(), supported: "1 and 2" });
+        return Err(Problem::UnsupportedVersion { found: t.format_version.to_string(), supported: SUPPORTED_TEXT });
     }
     t.params.clone().validate().map_err(|e| Problem::Params(e.to_string()))?;
     if t.generator.name.trim().is_empty() {
@@ -400,9 +433,15 @@ pub(crate) fn validate_header(t: &TableData) -> Result<(), Problem> {
     }
     let (ns, na, nw) = t.n();
     let nc = if t.format_version == 1 {
-        if !t.coverage.is_empty() || t.has_rebound() || !t.rebound_spin_rad_s.is_empty() {
+        if !t.coverage.is_empty()
+            || t.has_rebound()
+            || !t.rebound_spin_rad_s.is_empty()
+            || !t.carrier_diameter_m.is_empty()
+        {
             return Err(Problem::Malformed(
-                "`coverage` and the rebound grids need format_version 2 (this file says 1)".into(),
+                "`coverage` and the rebound grids need format_version 2, `carrier_diameter_m` version 3 \
+                 (this file says 1)"
+                    .into(),
             ));
         }
         if t.grid_shape != [ns as u64, na as u64, nw as u64] {
@@ -413,6 +452,9 @@ pub(crate) fn validate_header(t: &TableData) -> Result<(), Problem> {
         }
         1
     } else {
+        if t.format_version == 2 && !t.carrier_diameter_m.is_empty() {
+            return Err(Problem::Malformed("`carrier_diameter_m` needs format_version 3 (this file says 2)".into()));
+        }
         check_axis("coverage", &t.coverage, 1, 0.0, 1.0)?;
         if t.coverage[0] <= 0.0 {
             return Err(Problem::Axis {
@@ -428,7 +470,7 @@ pub(crate) fn validate_header(t: &TableData) -> Result<(), Problem> {
             });
         }
         let nc = t.coverage.len();
-        if t.grid_shape != [ns as u64, na as u64, nw as u64, nc as u64] {
+        if t.format_version == 2 && t.grid_shape != [ns as u64, na as u64, nw as u64, nc as u64] {
             return Err(Problem::ShapeMismatch(format!(
                 "grid_shape {:?} but the axes have {ns}, {na}, {nw}, {nc} nodes (speed, angle, spin, coverage)",
                 t.grid_shape
@@ -436,12 +478,42 @@ pub(crate) fn validate_header(t: &TableData) -> Result<(), Problem> {
         }
         nc
     };
-    let n = (ns as u64).saturating_mul(na as u64).saturating_mul(nw as u64).saturating_mul(nc as u64);
+    let nd = if t.format_version >= 3 { validate_diameter_axis(t)? } else { 1 };
+    if t.format_version >= 3 && t.grid_shape != [ns as u64, na as u64, nw as u64, nc as u64, nd as u64] {
+        return Err(Problem::ShapeMismatch(format!(
+            "grid_shape {:?} but the axes have {ns}, {na}, {nw}, {nc}, {nd} nodes (speed, angle, spin, coverage, \
+             carrier diameter)",
+            t.grid_shape
+        )));
+    }
+    let n = (ns as u64)
+        .saturating_mul(na as u64)
+        .saturating_mul(nw as u64)
+        .saturating_mul(nc as u64)
+        .saturating_mul(nd as u64);
     if n > MAX_GRID_POINTS {
         return Err(Problem::GridTooLarge { declared: format!("{:?}", t.grid_shape), limit: MAX_GRID_POINTS });
     }
     Ok(())
 }
+
+/// The carrier-diameter axis of a version-3 table: present, strictly increasing, each node a
+/// carrier the reference params can be scaled to (`ParamSet::with_carrier_diameter`).
+fn validate_diameter_axis(t: &TableData) -> Result<usize, Problem> {
+    check_axis("carrier_diameter_m", &t.carrier_diameter_m, 1, 0.0, MAX_CARRIER_DIAMETER_M)?;
+    for (i, &d) in t.carrier_diameter_m.iter().enumerate() {
+        if let Err(e) = t.params.with_carrier_diameter(d) {
+            return Err(Problem::Axis {
+                axis: "carrier_diameter_m",
+                detail: format!("node {i} = {d} m: the reference params cannot be scaled to it: {e}"),
+            });
+        }
+    }
+    Ok(t.carrier_diameter_m.len())
+}
+
+/// Largest carrier diameter a table may hold [m] (a sanity bound: carriers are ~50–200 µm).
+pub const MAX_CARRIER_DIAMETER_M: f64 = 0.01;
 
 /// The values at one grid point, as the builder takes them and the reader checks them.
 #[derive(Debug, Clone, Copy, PartialEq, Default)]
@@ -560,7 +632,7 @@ pub(crate) fn check_point(v: &PointValues, at: GridPoint, boundary: bool) -> Res
 /// The value grids: lengths, then every point. Needs a valid header.
 pub(crate) fn validate_values(t: &TableData) -> Result<(), Problem> {
     let (ns, na, nw) = t.n();
-    let nc = t.coverage_nodes().len();
+    let nc = t.coverage_nodes().len() * t.n_diameter();
     let n = ns * na * nw * nc;
     if t.has_rebound() || !t.rebound_spin_rad_s.is_empty() {
         for (name, len) in [
@@ -661,6 +733,7 @@ pub(crate) fn checksum(t: &TableData) -> String {
         &t.angle_rad,
         &t.spin_y_rad_s,
         &t.coverage,
+        &t.carrier_diameter_m,
         &t.detached_fraction,
         &t.north_fraction,
         &t.south_fraction,

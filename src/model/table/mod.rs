@@ -6,6 +6,9 @@
 //! - [`TableBuilder`]: what the sweep fills point by point.
 //! - [`TableModel`]: trilinear interpolation in (speed, angle, w_y), and linear between
 //!   coverage slices, a [`DetachmentModel`].
+//! - [`SizedTable`], [`SizedTableModel`]: a table with a carrier-diameter axis (format 3), one
+//!   `Table` / `TableModel` per diameter node, linear between them.
+//! - [`load_model`]: the right model for any table file.
 //!
 //! [`DetachmentModel`]: crate::model::DetachmentModel
 
@@ -14,16 +17,19 @@ mod csv;
 mod error;
 mod format;
 mod interp;
+mod sized;
 pub mod synthetic;
 
 pub use crate::model::ReboundState;
 pub use builder::{utc_now_iso8601, Axes, TableBuilder, TableMeta};
 pub use error::{GridPoint, Problem, TableError};
+pub use format::MAX_CARRIER_DIAMETER_M;
 pub use format::{
     Generator, NodeRebound, PointValues, FORMAT_NAME, FORMAT_VERSION, FRACTION_SUM_TOL, MAX_FILE_BYTES,
     MAX_GRID_POINTS, SUPPORTED_VERSIONS,
 };
 pub use interp::{Bracketing, Rebound, TableModel};
+pub use sized::{load_model, SizedTable, SizedTableModel};
 
 use format::TableData;
 use std::io::Read;
@@ -47,38 +53,70 @@ impl PartialEq for Table {
 impl Table {
     /// Read and validate a table file. Refuses files over [`MAX_FILE_BYTES`] before reading
     /// them and declared grids over [`MAX_GRID_POINTS`] before parsing their values.
+    /// A file with a carrier-diameter axis of more than one node (or whose one node is not
+    /// its params' carrier) is refused: read it with [`SizedTable::load`] or [`load_model`].
     pub fn load(path: impl AsRef<Path>) -> Result<Table, TableError> {
         let path = path.as_ref();
-        let name = path.display().to_string();
-        let err = |p| TableError::new(name.clone(), p);
-        let io = |e: std::io::Error| match e.kind() {
-            std::io::ErrorKind::NotFound => Problem::NotFound,
-            _ => Problem::Unreadable(e.to_string()),
-        };
-        let file = std::fs::File::open(path).map_err(|e| err(io(e)))?;
-        if let Ok(m) = file.metadata() {
-            if m.is_dir() {
-                return Err(err(Problem::Unreadable("it is a directory".into())));
-            }
-            if m.len() > MAX_FILE_BYTES {
-                return Err(err(Problem::FileTooLarge { bytes: m.len(), limit: MAX_FILE_BYTES }));
-            }
-        }
-        // The size may lie (a pipe, a growing file): never read more than the limit + 1.
-        let mut bytes = Vec::new();
-        file.take(MAX_FILE_BYTES + 1).read_to_end(&mut bytes).map_err(|e| err(io(e)))?;
-        let data = format::parse(&bytes).and_then(|d| format::validate(&d).map(|()| d)).map_err(err)?;
+        let data = load_data(path)?;
+        one_diameter(&data).map_err(|p| TableError::new(path.display().to_string(), p))?;
         Ok(Table { data, source: Some(path.to_path_buf()) })
     }
 
-    /// Parse and validate a table from bytes (errors name the file `<memory>`).
+    /// Parse and validate a table from bytes (errors name the file `<memory>`); refuses a
+    /// diameter axis as [`Table::load`] does.
     pub fn from_slice(bytes: &[u8]) -> Result<Table, TableError> {
-        let data = format::parse(bytes)
-            .and_then(|d| format::validate(&d).map(|()| d))
-            .map_err(|p| TableError::new(MEMORY, p))?;
+        let data = parse_data(bytes)?;
+        one_diameter(&data).map_err(|p| TableError::new(MEMORY, p))?;
         Ok(Table { data, source: None })
     }
+}
 
+/// Read and validate any table file (every format version, any diameter axis).
+pub(crate) fn load_data(path: &Path) -> Result<TableData, TableError> {
+    let name = path.display().to_string();
+    let err = |p| TableError::new(name.clone(), p);
+    let io = |e: std::io::Error| match e.kind() {
+        std::io::ErrorKind::NotFound => Problem::NotFound,
+        _ => Problem::Unreadable(e.to_string()),
+    };
+    let file = std::fs::File::open(path).map_err(|e| err(io(e)))?;
+    if let Ok(m) = file.metadata() {
+        if m.is_dir() {
+            return Err(err(Problem::Unreadable("it is a directory".into())));
+        }
+        if m.len() > MAX_FILE_BYTES {
+            return Err(err(Problem::FileTooLarge { bytes: m.len(), limit: MAX_FILE_BYTES }));
+        }
+    }
+    // The size may lie (a pipe, a growing file): never read more than the limit + 1.
+    let mut bytes = Vec::new();
+    file.take(MAX_FILE_BYTES + 1).read_to_end(&mut bytes).map_err(|e| err(io(e)))?;
+    format::parse(&bytes).and_then(|d| format::validate(&d).map(|()| d)).map_err(err)
+}
+
+/// Parse and validate any table from bytes (errors name the file `<memory>`).
+pub(crate) fn parse_data(bytes: &[u8]) -> Result<TableData, TableError> {
+    format::parse(bytes).and_then(|d| format::validate(&d).map(|()| d)).map_err(|p| TableError::new(MEMORY, p))
+}
+
+/// A [`Table`] is one carrier: no diameter axis, or one node that is its params' carrier.
+fn one_diameter(d: &TableData) -> Result<(), Problem> {
+    let nodes = &d.carrier_diameter_m;
+    if nodes.is_empty() || (nodes.len() == 1 && nodes[0] == d.params.carrier.diameter_m) {
+        return Ok(());
+    }
+    Err(Problem::Axis {
+        axis: "carrier_diameter_m",
+        detail: format!(
+            "{} carrier diameter node(s) beside the reference params' {} m: a sized table (read it with \
+             `SizedTable::load` or `model::table::load_model`)",
+            nodes.len(),
+            d.params.carrier.diameter_m
+        ),
+    })
+}
+
+impl Table {
     /// The table as pretty-printed JSON (floats in shortest round-trip form).
     pub fn to_json_vec(&self) -> Vec<u8> {
         let mut v = serde_json::to_vec_pretty(&self.data).expect("a validated table serializes");
@@ -143,6 +181,10 @@ impl Table {
     /// Remaining-fraction nodes (`[1.0]` for a table of fully loaded carriers only).
     pub fn coverage(&self) -> &[f64] {
         self.data.coverage_nodes()
+    }
+    /// The carrier diameter this table answers for [m] (its params' carrier).
+    pub fn carrier_diameter_m(&self) -> f64 {
+        self.data.params.carrier.diameter_m
     }
     pub fn format_version(&self) -> u32 {
         self.data.format_version

@@ -82,3 +82,59 @@ pub fn synthetic_table(axes: Axes) -> Table {
     }
     b.finish().expect("a synthetic table is complete")
 }
+
+/// A SYNTHETIC table with a carrier-diameter axis: one [`synthetic_table`]-like slice per
+/// diameter (params `table1` scaled by `ParamSet::with_carrier_diameter`), η, north, south,
+/// deposited and spread of each slice multiplied by s(d) = 0.5 + 0.5 · min(d / 200 µm, 1)
+/// (larger carriers lose more, as in the DEM; 0.75 at 100 µm). Reference params: `table1`.
+/// `diameters_m` must be strictly increasing, each above the API's 5 µm.
+pub fn synthetic_sized_table(axes: Axes, diameters_m: &[f64]) -> super::SizedTable {
+    let base = synthetic_table(axes);
+    let slices: Vec<Table> = diameters_m
+        .iter()
+        .map(|&d| {
+            let s = 0.5 + 0.5 * (d / 200e-6).min(1.0);
+            let meta = TableMeta {
+                generator: base.generator().clone(),
+                created_utc: base.created_utc().into(),
+                params: ParamSet::table1().with_carrier_diameter(d).expect("a carrier larger than its APIs"),
+                wall: base.wall().into(),
+                dem_settings: base.dem_settings().clone(),
+                orientation_seeds: base.orientation_seeds().to_vec(),
+                notes: base.notes().map(|n| format!("{n} Sized: eta x (0.5 + 0.5 min(d / 200 um, 1)).")),
+            };
+            let axes = Axes {
+                speed_m_s: base.speed_m_s().to_vec(),
+                angle_rad: base.angle_rad().to_vec(),
+                spin_y_rad_s: base.spin_y_rad_s().to_vec(),
+                coverage: base.coverage().to_vec(),
+            };
+            let mut b = TableBuilder::new(axes, meta).expect("synthetic axes are valid");
+            let [ns, na, nw] = b.shape();
+            let coverage = b.coverage().to_vec();
+            for (c, &cov) in coverage.iter().enumerate() {
+                for i in 0..ns {
+                    for j in 0..na {
+                        for k in 0..nw {
+                            let (v, th, w) = b.coordinates(i, j, k).expect("inside the grid");
+                            let mut p = synthetic_values_at(v, th, w, cov);
+                            for x in [
+                                &mut p.detached_fraction,
+                                &mut p.north_fraction,
+                                &mut p.south_fraction,
+                                &mut p.deposited_fraction,
+                                &mut p.detached_spread,
+                            ] {
+                                *x *= s;
+                            }
+                            p.detached_fraction = p.north_fraction + p.south_fraction;
+                            b.set_at(c, i, j, k, p).expect("synthetic values are valid");
+                        }
+                    }
+                }
+            }
+            b.finish().expect("a synthetic slice is complete")
+        })
+        .collect();
+    super::SizedTable::from_slices(ParamSet::table1(), &slices).expect("synthetic slices join")
+}
