@@ -188,9 +188,15 @@ struct PlotArgs {
 
 #[derive(Args, Debug)]
 struct AccuracyArgs {
-    /// Tables to check (comma list of files).
-    #[arg(long, default_value = "tables/table1-elastic.json,tables/table1-sticky.json,tables/tong2015-elastic.json")]
-    tables: String,
+    /// Tables to check (comma list of files) [default: tables/table1-elastic.json,
+    /// tables/table1-sticky.json,tables/tong2015-elastic.json; with --sized:
+    /// tables/table1-elastic-sizes.json,tables/table1-sticky-sizes.json].
+    #[arg(long)]
+    tables: Option<String>,
+    /// Check tables with a carrier-diameter axis: --random uniformly random (d, v, θ, w_y)
+    /// points per table against fresh DEM at each point's diameter (--midpoints is not used).
+    #[arg(long)]
+    sized: bool,
     /// Cell midpoints per table [count].
     #[arg(long, default_value_t = 60)]
     midpoints: usize,
@@ -536,8 +542,25 @@ fn write_table(
 
 fn accuracy_cmd(a: &AccuracyArgs) -> Result<(), String> {
     use wallimpact::report::accuracy;
+    if a.sized {
+        use wallimpact::report::sized_accuracy;
+        let tables = a.tables.as_deref().unwrap_or("tables/table1-elastic-sizes.json,tables/table1-sticky-sizes.json");
+        let opts = sized_accuracy::SizedAccuracyOptions {
+            tables: comma_list(tables).map(Into::into).collect(),
+            random: a.random,
+            seed: a.seed,
+            cache: a.cache.clone(),
+            progress: !a.quiet,
+        };
+        let rows = sized_accuracy::run(&opts)?;
+        println!("<!-- printed by: {} -->", command_line());
+        print!("{}", accuracy::markdown(&rows));
+        return Ok(());
+    }
+    let tables =
+        a.tables.as_deref().unwrap_or("tables/table1-elastic.json,tables/table1-sticky.json,tables/tong2015-elastic.json");
     let opts = accuracy::AccuracyOptions {
-        tables: comma_list(&a.tables).map(Into::into).collect(),
+        tables: comma_list(tables).map(Into::into).collect(),
         midpoints: a.midpoints,
         random: a.random,
         seed: a.seed,

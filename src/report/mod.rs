@@ -5,4 +5,5 @@ pub mod accuracy;
 pub mod dt_study;
 pub mod figures;
 pub mod rebound;
+pub mod sized_accuracy;
 pub mod repeat;
