@@ -21,6 +21,14 @@ fn fixture_tables(dir: &Path) {
     for name in ["table1-elastic.json", "table1-sticky.json", "tong2015-elastic.json"] {
         std::fs::copy(&src, dir.join(name)).unwrap();
     }
+    // The sized tables of the η-against-diameter figure: synthetic, on the fixture's axes.
+    let t = wallimpact::model::table::Table::load(&src).unwrap();
+    let axes =
+        wallimpact::model::table::Axes::new(t.speed_m_s().to_vec(), t.angle_rad().to_vec(), t.spin_y_rad_s().to_vec());
+    let sized = wallimpact::model::table::synthetic::synthetic_sized_table(axes, &[50e-6, 100e-6, 200e-6]);
+    for name in ["table1-elastic-sizes.json", "table1-sticky-sizes.json"] {
+        sized.write_json(dir.join(name)).unwrap();
+    }
 }
 
 #[test]

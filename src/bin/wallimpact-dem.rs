@@ -557,8 +557,10 @@ fn accuracy_cmd(a: &AccuracyArgs) -> Result<(), String> {
         print!("{}", accuracy::markdown(&rows));
         return Ok(());
     }
-    let tables =
-        a.tables.as_deref().unwrap_or("tables/table1-elastic.json,tables/table1-sticky.json,tables/tong2015-elastic.json");
+    let tables = a
+        .tables
+        .as_deref()
+        .unwrap_or("tables/table1-elastic.json,tables/table1-sticky.json,tables/tong2015-elastic.json");
     let opts = accuracy::AccuracyOptions {
         tables: comma_list(tables).map(Into::into).collect(),
         midpoints: a.midpoints,

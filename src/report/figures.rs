@@ -44,6 +44,7 @@ pub const FIGURE_NAMES: &[&str] = &[
     "fig16-energy-vs-speed",
     "tong2015-eta-vs-angle",
     "restitution-vs-angle",
+    super::figures_sizes::NAME,
 ];
 
 /// Table files read from [`FigureOptions::tables_dir`].
@@ -129,6 +130,7 @@ pub fn make_figures(opts: &FigureOptions, progress: &mut dyn FnMut(&str)) -> Res
                 };
                 plot::write_both(&restitution(&e, s.as_ref())?, &base)?
             }
+            super::figures_sizes::NAME => plot::write_both(&super::figures_sizes::figure(&opts.tables_dir)?, &base)?,
             other => return Err(format!("figure `{other}` has no drawing code")),
         };
         for f in &files {
@@ -145,6 +147,7 @@ fn needs(name: &str) -> &'static [&'static str] {
         "fig02-snapshot" | "fig16-energy-vs-speed" => &[],
         "fig07-elastic-vs-sticky" => &[TABLE1_ELASTIC, TABLE1_STICKY],
         "tong2015-eta-vs-angle" => &[TONG2015_ELASTIC],
+        super::figures_sizes::NAME => &[super::figures_sizes::ELASTIC],
         _ => &[TABLE1_ELASTIC],
     }
 }

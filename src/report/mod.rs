@@ -4,6 +4,7 @@
 pub mod accuracy;
 pub mod dt_study;
 pub mod figures;
+pub mod figures_sizes;
 pub mod rebound;
-pub mod sized_accuracy;
 pub mod repeat;
+pub mod sized_accuracy;

@@ -99,8 +99,10 @@ pub fn sized_references(
     let bar = if progress {
         let b = indicatif::ProgressBar::new((todo.len() * seeds.len()) as u64);
         b.set_style(
-            indicatif::ProgressStyle::with_template("sized accuracy [{elapsed_precise}] {wide_bar} {pos}/{len} DEM impacts  ETA {eta}")
-                .unwrap(),
+            indicatif::ProgressStyle::with_template(
+                "sized accuracy [{elapsed_precise}] {wide_bar} {pos}/{len} DEM impacts  ETA {eta}",
+            )
+            .unwrap(),
         );
         b
     } else {
@@ -207,7 +209,8 @@ pub fn run(opts: &SizedAccuracyOptions) -> Result<Vec<Row>, String> {
                 .iter()
                 .zip(&calls)
                 .map(|(r, (i, d))| {
-                    let eta = if at_ref { model.evaluate_sized(i, 1.0, d_ref).0 } else { model.evaluate_sized(i, 1.0, *d).0 };
+                    let eta =
+                        if at_ref { model.evaluate_sized(i, 1.0, d_ref).0 } else { model.evaluate_sized(i, 1.0, *d).0 };
                     (r.speed_m_s, (eta.detachment.fraction - r.detached_fraction).abs())
                 })
                 .collect();

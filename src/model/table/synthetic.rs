@@ -86,7 +86,7 @@ pub fn synthetic_table(axes: Axes) -> Table {
 /// A SYNTHETIC table with a carrier-diameter axis: one [`synthetic_table`]-like slice per
 /// diameter (params `table1` scaled by `ParamSet::with_carrier_diameter`), η, north, south,
 /// deposited and spread of each slice multiplied by s(d) = 0.5 + 0.5 · min(d / 200 µm, 1)
-/// (larger carriers lose more, as in the DEM; 0.75 at 100 µm). Reference params: `table1`.
+/// (0.75 at 100 µm; a formula, not the DEM trend). Reference params: `table1`.
 /// `diameters_m` must be strictly increasing, each above the API's 5 µm.
 pub fn synthetic_sized_table(axes: Axes, diameters_m: &[f64]) -> super::SizedTable {
     let base = synthetic_table(axes);
