@@ -115,3 +115,47 @@ fn coverage_table_slices_regenerate_to_the_stored_values() {
         }
     }
 }
+
+/// The sized tables (carrier diameters 50–200 µm): every slice is the preset scaled to its
+/// diameter, two nodes per slice re-simulate to the stored values, and `evaluate_sized` reads
+/// them exactly at the nodes.
+#[test]
+fn sized_tables_slices_regenerate_to_the_stored_values() {
+    use wallimpact::model::table::{SizedTable, SizedTableModel};
+    for (k, name) in ["tables/table1-elastic-sizes.json", "tables/table1-sticky-sizes.json"].iter().enumerate() {
+        let path = Path::new(env!("CARGO_MANIFEST_DIR")).join(name);
+        let t = SizedTable::load(&path).unwrap_or_else(|e| panic!("{e}"));
+        assert_eq!(t.carrier_diameter_m(), vec![50e-6, 75e-6, 100e-6, 140e-6, 200e-6], "{name}");
+        assert!(t.generator().command_line.contains("--carrier-diameter-um"), "{name}");
+        let settings: DemSettings = serde_json::from_value(t.dem_settings().clone()).unwrap();
+        let wall: WallKind = t.wall().parse().unwrap();
+        let model = SizedTableModel::new(t.clone());
+        for (i_d, s) in t.slices().iter().enumerate() {
+            assert_eq!(s.params(), &t.params().with_carrier_diameter(s.carrier_diameter_m()).unwrap());
+            assert_eq!((s.speed_m_s().len(), s.angle_rad().len(), s.spin_y_rad_s().len()), (21, 9, 3));
+            for (i_s, i_a, i_w) in [(2 + 3 * i_d + k, 4, (i_d + k) % 3), (18 - i_d, 7 - k, 2 - i_d % 3)] {
+                let stored = s.values_at(i_s, i_a, i_w).unwrap();
+                let (v, th, w) = (s.speed_m_s()[i_s], s.angle_rad()[i_a], s.spin_y_rad_s()[i_w]);
+                let mut sum = 0.0;
+                for &seed in s.orientation_seeds() {
+                    let mut cfg = ImpactConfig::new(s.params().clone(), v, th);
+                    cfg.spin_y_rad_s = w;
+                    cfg.wall = wall;
+                    cfg.seed = seed;
+                    cfg.settings = settings.clone();
+                    sum += dem::simulate(&cfg).unwrap().detached_fraction;
+                }
+                let mean = sum / s.orientation_seeds().len() as f64;
+                let d_um = s.carrier_diameter_m() * 1e6;
+                assert!(
+                    (mean - stored.detached_fraction).abs() < 1e-12,
+                    "{name} {d_um} µm at {v} m/s: {mean} vs {stored:?}"
+                );
+                let imp = Impact { speed_m_s: v, angle_rad: th, spin_y_rad_s: w };
+                let (e, _) = model.evaluate_sized(&imp, 1.0, s.carrier_diameter_m());
+                assert_eq!(e.detachment.fraction, stored.detached_fraction);
+                assert!(!e.clamped);
+            }
+        }
+    }
+}

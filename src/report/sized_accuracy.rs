@@ -248,8 +248,7 @@ mod tests {
             assert!(a >= 5f64.to_radians() - 1e-12 && a <= std::f64::consts::FRAC_PI_2 && w.abs() <= 1e5);
         }
         assert!(p.iter().any(|x| x.0 < 100e-6) && p.iter().any(|x| x.0 > 150e-6));
-        // The physics of a reference point is the reference params scaled to its diameter.
-        let cfg = impact_config(&t, 60e-6, 5.0, 0.5, 0.0, 1).unwrap();
-        assert_eq!(cfg.params.api_count, 338);
+        // A synthetic table has no DEM wall: the reference impacts refuse it, naming the wall.
+        assert!(impact_config(&t, 60e-6, 5.0, 0.5, 0.0, 1).unwrap_err().contains("synthetic"));
     }
 }

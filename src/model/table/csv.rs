@@ -101,8 +101,8 @@ pub(crate) fn to_csv_data(d: &TableData) -> String {
         if with_coverage {
             let _ = write!(s, ",{}", num(p.coverage));
         }
-        if let (true, Some((_, dia))) = (with_diameter, p.carrier_diameter) {
-            let _ = write!(s, ",{}", num(dia));
+        if with_diameter {
+            let _ = write!(s, ",{}", num(d.carrier_diameter_m[k / d.diameter_slice_len()]));
         }
         if let Some(r) = v.rebound {
             for x in r.velocity_over_speed.iter().chain(&r.spin_rad_s) {

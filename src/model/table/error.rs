@@ -16,8 +16,6 @@ pub struct GridPoint {
     pub spin_y_rad_s: f64,
     /// Remaining API fraction of the full load (1 on a table without a coverage axis).
     pub coverage: f64,
-    /// Index and node of the carrier-diameter axis [m] (`None` on a one-diameter table).
-    pub carrier_diameter: Option<(u32, f64)>,
 }
 
 impl fmt::Display for GridPoint {
@@ -34,10 +32,6 @@ impl fmt::Display for GridPoint {
         )?;
         if self.coverage != 1.0 {
             write!(f, " at coverage {} [{}]", self.coverage, self.i_coverage)?;
-        }
-        if let Some((i, d)) = self.carrier_diameter {
-            // Rounded to the nanometre: 200e-6 m prints as 200, not 199.99999999999997.
-            write!(f, " at carrier diameter {} µm [{i}]", (d * 1e9).round() / 1e3)?;
         }
         Ok(())
     }

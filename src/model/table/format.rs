@@ -325,8 +325,8 @@ impl TableData {
     pub fn point(&self, k: usize) -> GridPoint {
         let (_, na, nw) = self.n();
         let slice = self.slice_len().max(1);
-        let per_d = self.diameter_slice_len().max(1);
-        let (i_d, k) = (k / per_d, k % per_d);
+        // Within its diameter slice (the diameter is named by `validate_values`).
+        let k = k % self.diameter_slice_len().max(1);
         let (i_c, r) = (k / slice, k % slice);
         let (i_s, i_a, i_w) = (r / (na * nw), (r / nw) % na, r % nw);
         GridPoint {
@@ -338,8 +338,6 @@ impl TableData {
             angle_rad: self.angle_rad[i_a],
             spin_y_rad_s: self.spin_y_rad_s[i_w],
             coverage: self.coverage_nodes()[i_c],
-            carrier_diameter: (self.carrier_diameter_m.len() > 1)
-                .then(|| (i_d as u32, self.carrier_diameter_m[i_d.min(self.carrier_diameter_m.len() - 1)])),
         }
     }
     /// A point on which nothing can detach: speed 0 (no impact) or angle 0 (no normal
@@ -662,9 +660,18 @@ pub(crate) fn validate_values(t: &TableData) -> Result<(), Problem> {
             )));
         }
     }
+    let per_d = t.diameter_slice_len().max(1);
     for k in 0..n {
         let at = t.point(k);
-        check_point(&t.values(k), at, TableData::is_boundary(&at))?;
+        check_point(&t.values(k), at, TableData::is_boundary(&at)).map_err(|p| {
+            if t.carrier_diameter_m.len() > 1 {
+                // GridPoint has no diameter (it keeps `TableError` small): say it here.
+                let d_um = (t.carrier_diameter_m[k / per_d] * 1e9).round() / 1e3;
+                Problem::Axis { axis: "carrier_diameter_m", detail: format!("in the slice at {d_um} µm: {p}") }
+            } else {
+                p
+            }
+        })?;
     }
     Ok(())
 }
