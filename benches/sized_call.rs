@@ -1,8 +1,8 @@
 //! Cost of one `evaluate_sized` call of a sized table (carrier-diameter axis, docs/design.md
 //! §8; target ≤ 25 ns). Run: `cargo bench --bench sized_call`. The inputs cycle through 1024
 //! pre-generated (v, θ, w_y, d) so that nothing is constant-folded. Beside it, for scale: the
-//! one-size table's `evaluate_rebound` (what each of the two diameter slices costs), and the
-//! sized call at a node diameter (one slice only).
+//! one-size table's `evaluate_rebound` (what each of the two diameter slices costs), its plain
+//! `evaluate`, and the sized call at a node diameter (one slice only).
 
 use criterion::{black_box, criterion_group, criterion_main, Criterion, Throughput};
 use wallimpact::model::table::synthetic::synthetic_sized_table;
@@ -61,6 +61,14 @@ fn bench(c: &mut Criterion) {
             i = (i + 1) & (N - 1);
             let r = one.evaluate_rebound(black_box(&x[i].0), 1.0);
             black_box(r.map(|(e, r)| (e.detachment.fraction, r.velocity_over_speed[2])))
+        })
+    });
+    // The one-size call `docs/performance.md` measures (≈ 27–32 ns on an idle machine): the
+    // scale of this machine's load at the time of the run.
+    g.bench_function("one_size_evaluate", |b| {
+        b.iter(|| {
+            i = (i + 1) & (N - 1);
+            black_box(one.evaluate(black_box(&x[i].0)).detachment.fraction)
         })
     });
     g.finish();
