@@ -6,7 +6,7 @@ use super::panic::{guard, guard_ptr};
 use super::ptr::{try_mut, try_ref, try_slice, try_slice_mut, try_vec3};
 use crate::frame;
 use crate::model::closed_form::ClosedForm;
-use crate::model::table::TableModel;
+use crate::model::table::{SizedTable, SizedTableModel, TableModel};
 use crate::model::weibull::Weibull;
 use crate::model::{validate_remaining, Detachment, DetachmentModel, Evaluation, Impact, ReboundState};
 use crate::params::ParamSet;
@@ -27,6 +27,8 @@ pub struct WiModel {
 pub(super) enum ModelKind {
     ClosedForm(ClosedForm),
     Table(TableModel),
+    /// A table with a carrier-diameter axis (format 3).
+    SizedTable(SizedTableModel),
     Weibull(Weibull),
 }
 
@@ -35,6 +37,7 @@ impl WiModel {
         let (text, api_diameter_m) = match &kind {
             ModelKind::ClosedForm(m) => (m.describe(), m.params().api.diameter_m),
             ModelKind::Table(m) => (m.describe(), m.table().params().api.diameter_m),
+            ModelKind::SizedTable(m) => (m.describe(), m.table().params().api.diameter_m),
             ModelKind::Weibull(m) => (m.describe(), m.params().api.diameter_m),
         };
         WiModel { kind, description: CString::new(text.replace('\0', " ")).unwrap_or_default(), api_diameter_m }
@@ -45,6 +48,7 @@ impl WiModel {
         match &self.kind {
             ModelKind::ClosedForm(m) => m.evaluate(impact),
             ModelKind::Table(m) => m.evaluate(impact),
+            ModelKind::SizedTable(m) => m.evaluate(impact),
             ModelKind::Weibull(m) => m.evaluate(impact),
         }
     }
@@ -54,6 +58,7 @@ impl WiModel {
         match &self.kind {
             ModelKind::ClosedForm(m) => DetachmentModel::fraction(m, impact),
             ModelKind::Table(m) => m.fraction(impact),
+            ModelKind::SizedTable(m) => m.fraction(impact),
             ModelKind::Weibull(m) => DetachmentModel::fraction(m, impact),
         }
     }
@@ -62,6 +67,7 @@ impl WiModel {
         match &self.kind {
             ModelKind::ClosedForm(m) => m,
             ModelKind::Table(m) => m,
+            ModelKind::SizedTable(m) => m,
             ModelKind::Weibull(m) => m,
         }
     }
@@ -69,7 +75,7 @@ impl WiModel {
     pub(super) fn name(&self) -> &'static str {
         match &self.kind {
             ModelKind::ClosedForm(_) => "the closed-form model",
-            ModelKind::Table(_) => "this table",
+            ModelKind::Table(_) | ModelKind::SizedTable(_) => "this table",
             ModelKind::Weibull(_) => "the Weibull model",
         }
     }
@@ -215,7 +221,13 @@ unsafe fn model_from_arg(
 #[no_mangle]
 pub unsafe extern "C" fn wi_model_from_table(path: *const c_char) -> *mut WiModel {
     model_from_arg(path, "path", |p| {
-        TableModel::load(p).map(ModelKind::Table).map_err(|e| (WI_ERR_TABLE, e.to_string()))
+        // Either kind of table file: one carrier (formats 1–3) or a carrier-diameter axis.
+        let t = SizedTable::load(p).map_err(|e| (WI_ERR_TABLE, e.to_string()))?;
+        Ok(if t.is_one_carrier() {
+            ModelKind::Table(TableModel::new(t.slices().remove(0)))
+        } else {
+            ModelKind::SizedTable(SizedTableModel::new(t))
+        })
     })
 }
 
@@ -505,6 +517,7 @@ pub unsafe extern "C" fn wi_detachment_fraction_batch(
         match &m.kind {
             ModelKind::ClosedForm(cf) => batch_closed_form(cf, speed, angle, spin, out),
             ModelKind::Table(t) => batch(t, speed, angle, spin, out),
+            ModelKind::SizedTable(t) => batch(t, speed, angle, spin, out),
             ModelKind::Weibull(w) => batch(w, speed, angle, spin, out),
         }
     })

@@ -226,6 +226,7 @@ pub unsafe extern "C" fn wi_evaluate(model: *const WiModel, query: *const WiQuer
         let r = match &m.kind {
             ModelKind::ClosedForm(cf) => answer(cf, &impact, &q),
             ModelKind::Table(t) => answer(t, &impact, &q),
+            ModelKind::SizedTable(t) => answer(t, &impact, &q),
             ModelKind::Weibull(w) => answer(w, &impact, &q),
         };
         *out = r;
@@ -259,6 +260,7 @@ pub unsafe extern "C" fn wi_evaluate_batch(
         match &m.kind {
             ModelKind::ClosedForm(cf) => batch(cf, m.api_diameter_m, q, out),
             ModelKind::Table(t) => batch(t, m.api_diameter_m, q, out),
+            ModelKind::SizedTable(t) => batch(t, m.api_diameter_m, q, out),
             ModelKind::Weibull(w) => batch(w, m.api_diameter_m, q, out),
         }
     })

@@ -5,6 +5,8 @@ pub mod accuracy;
 pub mod cascade;
 pub mod dt_study;
 pub mod figures;
+pub mod figures_sizes;
 pub mod reading;
 pub mod rebound;
 pub mod repeat;
+pub mod sized_accuracy;
