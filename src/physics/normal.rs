@@ -137,13 +137,14 @@ mod tests {
     fn restitution_follows_the_damping_scaling() {
         assert!((ca_law(0.0).restitution(1.0) - 1.0).abs() < 1e-6);
         let loss = |g: f64, u: f64| 1.0 - ca_law(g).restitution(u);
-        let g = 1e5;
+        // γ_n in Eq. 3's units [1/(m·s)]: 1e12 gives a loss of a few 1e-3 at 1 m/s.
+        let g = 1e12;
         let (l1, l2) = (loss(g, 1.0), loss(2.0 * g, 1.0));
         assert!(l1 > 1e-4 && l1 < 0.05, "{l1}");
         assert!((l2 / l1 - 2.0).abs() < 0.05, "{}", l2 / l1);
         let l32 = loss(g, 32.0);
         assert!((l32 / l1 - 2.0).abs() < 0.05, "{}", l32 / l1);
-        assert!(ca_law(1e9).restitution(1.0) < ca_law(1e8).restitution(1.0));
+        assert!(ca_law(1e14).restitution(1.0) < ca_law(1e13).restitution(1.0));
     }
 
     #[test]
