@@ -9,7 +9,7 @@
 //!
 //! Spin is ignored by this model (as in the paper).
 
-use super::{Detachment, DetachmentModel, Evaluation, Impact, ReboundState, DIAMETER_MATCH};
+use super::{Detachment, DetachmentModel, Evaluation, Impact, ReboundState};
 use crate::params::{ParamError, ParamSet};
 use crate::physics::mixing::{effective_radius, equilibrium_overlap, normal_stiffness};
 use std::f64::consts::PI;
@@ -346,7 +346,7 @@ impl DetachmentModel for ClosedForm {
 
     /// A carrier of another diameter answers with its own R1, R_eff, F_c and Eq. 12 δ
     /// (`ParamSet::with_carrier_diameter`), computed per call without allocating; the own
-    /// diameter (to [`DIAMETER_MATCH`]) takes the precomputed path. No rebound.
+    /// diameter (to [`DIAMETER_MATCH`](super::DIAMETER_MATCH)) takes the precomputed path. No rebound.
     #[inline]
     fn evaluate_sized(
         &self,
@@ -354,14 +354,13 @@ impl DetachmentModel for ClosedForm {
         _remaining: f64,
         carrier_diameter_m: f64,
     ) -> (Evaluation, Option<ReboundState>) {
-        let own = self.sizing.own_diameter_m;
-        if (carrier_diameter_m - own).abs() <= DIAMETER_MATCH * own {
-            return (self.evaluate(impact), None);
+        match super::other_diameter(carrier_diameter_m, self.sizing.own_diameter_m, self.sizing.range_m) {
+            None => (self.evaluate(impact), None),
+            Some((d, clamped)) => (
+                Evaluation { detachment: self.sized_kernel(d).detachment(impact.speed_m_s, impact.angle_rad), clamped },
+                None,
+            ),
         }
-        let (lo, hi) = self.sizing.range_m;
-        let d = carrier_diameter_m.clamp(lo, hi);
-        let detachment = self.sized_kernel(d).detachment(impact.speed_m_s, impact.angle_rad);
-        (Evaluation { detachment, clamped: d != carrier_diameter_m }, None)
     }
 
     fn describe(&self) -> String {

@@ -208,9 +208,7 @@ pub trait DetachmentModel: Send + Sync {
         remaining: f64,
         carrier_diameter_m: f64,
     ) -> (Evaluation, Option<ReboundState>) {
-        let (lo, hi) = self.carrier_diameter_range_m();
-        let outside =
-            carrier_diameter_m < lo * (1.0 - DIAMETER_MATCH) || carrier_diameter_m > hi * (1.0 + DIAMETER_MATCH);
+        let outside = outside_diameter_range(carrier_diameter_m, self.carrier_diameter_range_m());
         let (mut e, mut r) = match self.evaluate_rebound(impact, remaining) {
             Some((e, r)) => (e, Some(r)),
             None => (self.evaluate_remaining(impact, remaining), None),
@@ -228,6 +226,25 @@ pub trait DetachmentModel: Send + Sync {
 /// Relative tolerance within which a queried carrier diameter is the model's own (a tracker's
 /// diameter has been through single precision or a unit conversion).
 pub const DIAMETER_MATCH: f64 = 1e-6;
+
+/// Whether a queried carrier diameter lies outside a model's diameter range by more than
+/// [`DIAMETER_MATCH`] (then it is answered at the range's end, flagged clamped).
+#[inline]
+pub fn outside_diameter_range(carrier_diameter_m: f64, (lo, hi): (f64, f64)) -> bool {
+    carrier_diameter_m < lo * (1.0 - DIAMETER_MATCH) || carrier_diameter_m > hi * (1.0 + DIAMETER_MATCH)
+}
+
+/// For a model with a precomputed own carrier and a formula in the diameter (closed form,
+/// Weibull): `None` when the queried diameter is its own (within [`DIAMETER_MATCH`]: take the
+/// precomputed path), else the diameter clamped into `range_m` and whether clamping moved it.
+#[inline]
+pub(crate) fn other_diameter(carrier_diameter_m: f64, own_m: f64, (lo, hi): (f64, f64)) -> Option<(f64, bool)> {
+    if (carrier_diameter_m - own_m).abs() <= DIAMETER_MATCH * own_m {
+        return None;
+    }
+    let d = carrier_diameter_m.clamp(lo, hi);
+    Some((d, d != carrier_diameter_m))
+}
 
 #[cfg(test)]
 mod sized_default_tests {

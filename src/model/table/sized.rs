@@ -313,7 +313,7 @@ impl SizedTableModel {
     #[inline(always)]
     fn locate(&self, d: f64) -> (usize, f64, bool) {
         let (lo, hi) = (self.nodes[0], self.nodes[self.nodes.len() - 1]);
-        let outside = d < lo * (1.0 - DIAMETER_MATCH) || d > hi * (1.0 + DIAMETER_MATCH);
+        let outside = crate::model::outside_diameter_range(d, (lo, hi));
         let x = d.max(lo).min(hi);
         let last = self.cells.len() - 1;
         let mut i = 0;

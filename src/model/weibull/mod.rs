@@ -39,7 +39,7 @@ pub use file::{FitSummary, FittedTo, WeibullFile, ENERGY_DEFINITION, FORMAT_NAME
 pub use fit::{fit, fit_table, FitOutcome, TableFit, FIT_METHOD};
 
 use super::closed_form::sin_0_to_half_pi;
-use super::{Detachment, DetachmentModel, Evaluation, Impact, ReboundState, DIAMETER_MATCH};
+use super::{Detachment, DetachmentModel, Evaluation, Impact, ReboundState};
 use crate::params::ParamSet;
 use crate::physics::adhesion::Bradley;
 use crate::physics::mixing::{effective_mass, effective_radius, equilibrium_overlap, normal_stiffness};
@@ -396,7 +396,7 @@ impl DetachmentModel for Weibull {
     }
 
     /// E* of the sized carrier (mass ∝ d³, Eq. 8 count, W_adh from its F_c and δ), same λ, k;
-    /// the own diameter (to [`DIAMETER_MATCH`]) takes the precomputed path. No rebound.
+    /// the own diameter (to [`DIAMETER_MATCH`](crate::model::DIAMETER_MATCH)) takes the precomputed path. No rebound.
     #[inline]
     fn evaluate_sized(
         &self,
@@ -404,14 +404,12 @@ impl DetachmentModel for Weibull {
         _remaining: f64,
         carrier_diameter_m: f64,
     ) -> (Evaluation, Option<ReboundState>) {
-        let own = self.sizing.own_diameter_m;
-        if (carrier_diameter_m - own).abs() <= DIAMETER_MATCH * own {
-            return (self.evaluate(impact), None);
+        match crate::model::other_diameter(carrier_diameter_m, self.sizing.own_diameter_m, self.sizing.range_m) {
+            None => (self.evaluate(impact), None),
+            Some((d, clamped)) => {
+                (Evaluation { detachment: self.sized_detachment(d, impact.speed_m_s, impact.angle_rad), clamped }, None)
+            }
         }
-        let (lo, hi) = self.sizing.range_m;
-        let d = carrier_diameter_m.clamp(lo, hi);
-        let detachment = self.sized_detachment(d, impact.speed_m_s, impact.angle_rad);
-        (Evaluation { detachment, clamped: d != carrier_diameter_m }, None)
     }
 
     fn describe(&self) -> String {
