@@ -656,15 +656,29 @@ pub unsafe extern "C" fn wi_rebound_to_world(
             (Ok(f), Ok(r)) => (f, r),
             (Err(s), _) | (_, Err(s)) => return s,
         };
-        let (vo, wo) = match (
-            try_slice_mut(velocity_out, 3, "velocity_out"),
-            try_slice_mut(angular_velocity_out, 3, "angular_velocity_out"),
-        ) {
-            (Ok(v), Ok(w)) => (v, w),
-            (Err(s), _) | (_, Err(s)) => return s,
+        let (vo, wo) = match world_outputs(velocity_out, angular_velocity_out) {
+            Ok(o) => o,
+            Err(s) => return s,
         };
         to_world(f, &r.velocity_m_s, &r.spin_rad_s, vo, wo, "wi_rebound_to_world")
     })
+}
+
+/// The two 3-vector outputs of the `*_to_world` calls, checked (NULL → its status and message).
+///
+/// # Safety
+/// Each pointer NULL or writable for 3 doubles.
+pub(super) unsafe fn world_outputs<'a>(
+    velocity_out: *mut f64,
+    angular_velocity_out: *mut f64,
+) -> Result<(&'a mut [f64], &'a mut [f64]), i32> {
+    match (
+        try_slice_mut(velocity_out, 3, "velocity_out"),
+        try_slice_mut(angular_velocity_out, 3, "angular_velocity_out"),
+    ) {
+        (Ok(v), Ok(w)) => Ok((v, w)),
+        (Err(s), _) | (_, Err(s)) => Err(s),
+    }
 }
 
 /// The carrier's velocity [m/s] and spin [rad/s] after an impact, from the impact frame to

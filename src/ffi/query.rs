@@ -3,7 +3,7 @@
 //! in a [`WiResult`]. The older calls are shorthands of it: `wi_detachment_fraction(m, v, a, w)`
 //! is `wi_evaluate` with remaining = 1, carrier_diameter_m = 0 and history = 0.
 
-use super::calls::{to_world, ModelKind, WiImpact, WiModel};
+use super::calls::{to_world, world_outputs, ModelKind, WiImpact, WiModel};
 use super::error::*;
 use super::panic::guard;
 use super::ptr::{try_mut, try_ref, try_slice, try_slice_mut};
@@ -312,12 +312,9 @@ pub unsafe extern "C" fn wi_result_to_world(
             (Ok(f), Ok(r)) => (f, r),
             (Err(s), _) | (_, Err(s)) => return s,
         };
-        let (vo, wo) = match (
-            try_slice_mut(velocity_out, 3, "velocity_out"),
-            try_slice_mut(angular_velocity_out, 3, "angular_velocity_out"),
-        ) {
-            (Ok(v), Ok(w)) => (v, w),
-            (Err(s), _) | (_, Err(s)) => return s,
+        let (vo, wo) = match world_outputs(velocity_out, angular_velocity_out) {
+            Ok(o) => o,
+            Err(s) => return s,
         };
         if r.flags & WI_RESULT_REBOUND == 0 {
             return fail(
