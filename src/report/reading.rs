@@ -197,15 +197,15 @@ fn gap_of(values: impl Iterator<Item = (f64, f64)>, reading_s: f64) -> Gap {
     Gap { reading_s, mean_abs: sum / n_f, bias: bias / n_f, max_abs: max, nodes: n }
 }
 
+/// The gap to the closed form at reading index `r` (after t_off).
+pub fn gap_at(s: &ReadingSweep, cf: &ClosedForm, n: Nodes, r: usize) -> Gap {
+    let it = node_set(s, n).into_iter().map(|(i, j, k)| (s.eta(i, j, k, r), closed(cf, s.speeds()[i], s.angles()[j])));
+    gap_of(it, s.readings_s[r])
+}
+
 /// The gap to the closed form at every recorded reading (after t_off).
 pub fn gaps(s: &ReadingSweep, cf: &ClosedForm, n: Nodes) -> Vec<Gap> {
-    let nodes = node_set(s, n);
-    (0..s.readings_s.len())
-        .map(|r| {
-            let it = nodes.iter().map(|&(i, j, k)| (s.eta(i, j, k, r), closed(cf, s.speeds()[i], s.angles()[j])));
-            gap_of(it, s.readings_s[r])
-        })
-        .collect()
+    (0..s.readings_s.len()).map(|r| gap_at(s, cf, n, r)).collect()
 }
 
 /// The gap at times after FIRST CONTACT (t_off varies with the impact; this reading does not).
@@ -395,8 +395,8 @@ fn paper_checks(m: &mut String, e: &ReadingSweep, sticky: Option<&ReadingSweep>,
             let _ = writeln!(m, "- η at 1 m/s, 5° … 90° (the paper's Fig. 3 reaches ≈ 0.5): {}.", row.join(", "));
         }
         // Fig. 13: the closed form.
-        let g7 = gaps(e, cf, Nodes::PAPER)[rr];
-        let gs = gaps(e, cf, Nodes::SLOW)[rr];
+        let g7 = gap_at(e, cf, Nodes::PAPER, rr);
+        let gs = gap_at(e, cf, Nodes::SLOW, rr);
         let _ = writeln!(
             m,
             "- **Fig. 13** \"the simple model is more accurate above 7 m/s\": mean abs(DEM − closed form) {:.3} at v ≥ 7 m/s (bias {:+.3}, max {:.3}) against {:.3} at v ≤ 6 m/s.",
