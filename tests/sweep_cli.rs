@@ -150,3 +150,33 @@ fn bad_arguments_say_what_is_wrong() {
     let o = bin().args(["sweep", "--shard", "4/3", "--out"]).arg(d.join("x.json")).output().unwrap();
     assert!(!o.status.success() && String::from_utf8_lossy(&o.stderr).contains("K <= N"));
 }
+
+/// `--rolling-resistance` reaches the sweep's impacts: the table records μ_r in its DEM
+/// settings (so its checksum differs) and η changes (5 m/s, 45°, 120 APIs, read at t_off + 15 µs:
+/// 0.67 free, 0.34 with μ_r = 0.1); a negative μ_r is refused.
+#[test]
+fn rolling_resistance_is_a_sweep_setting() {
+    let d = tmpdir("rolling");
+    let grid = ["--speeds", "5", "--angles-deg", "45", "--spins-y", "0", "--apis", "120", "--seeds", "1"];
+    let run = |out: &Path, extra: &[&str]| {
+        let o = bin()
+            .arg("sweep")
+            .args(grid)
+            .args(["--quiet", "--settle-us", "15", "--out"])
+            .arg(out)
+            .args(extra)
+            .output()
+            .unwrap();
+        assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+        Table::load(out).unwrap()
+    };
+    let free = run(&d.join("free.json"), &[]);
+    let damped = run(&d.join("damped.json"), &["--rolling-resistance", "0.1"]);
+    assert_eq!(free.dem_settings()["rolling_resistance"], 0.0);
+    assert_eq!(damped.dem_settings()["rolling_resistance"], 0.1);
+    assert_ne!(free.checksum(), damped.checksum());
+    let eta = |t: &Table| t.values_at(1, 1, 0).unwrap().detached_fraction;
+    assert_ne!(eta(&free), eta(&damped), "μ_r = 0.1 left η unchanged");
+    let o = bin().args(["sweep", "--rolling-resistance=-0.1", "--out"]).arg(d.join("x.json")).output().unwrap();
+    assert!(!o.status.success() && String::from_utf8_lossy(&o.stderr).contains("--rolling-resistance"));
+}

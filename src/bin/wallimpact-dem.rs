@@ -368,11 +368,24 @@ struct DemArgs {
     /// Time-step safety factor: dt = dt_safety × τ_min of the stiffest contact [-].
     #[arg(long, default_value_t = 0.5)]
     dt_safety: f64,
+    /// Rolling-resistance coefficient μ_r [-] (0 = off, as in the paper; 0.1 stops the
+    /// post-impact cascade, docs/physics.md). A table records it in its DEM settings.
+    #[arg(long, default_value_t = 0.0)]
+    rolling_resistance: f64,
 }
 
 impl DemArgs {
-    fn settings(&self) -> DemSettings {
-        DemSettings { settle_s: self.settle_us * 1e-6, dt_safety: self.dt_safety, ..DemSettings::default() }
+    fn settings(&self) -> Result<DemSettings, String> {
+        let mu = self.rolling_resistance;
+        if !(mu.is_finite() && mu >= 0.0) {
+            return Err(format!("--rolling-resistance must be a finite number >= 0, got {mu}"));
+        }
+        Ok(DemSettings {
+            settle_s: self.settle_us * 1e-6,
+            dt_safety: self.dt_safety,
+            rolling_resistance: mu,
+            ..DemSettings::default()
+        })
     }
 }
 
@@ -484,7 +497,7 @@ fn sweep_cmd(a: &SweepArgs) -> Result<(), String> {
     }
     let params = params.validate().map_err(|e| e.to_string())?;
     let seeds = parse_seeds(&a.seeds)?;
-    let settings = DemSettings { readings_after_off_s: parse_readings_us(&a.readings_us)?, ..a.dem.settings() };
+    let settings = DemSettings { readings_after_off_s: parse_readings_us(&a.readings_us)?, ..a.dem.settings()? };
     let (speeds_m_s, angles_rad, spins_y_rad_s) = a.grid.axes()?;
     let spec = SweepSpec {
         params,
@@ -784,9 +797,6 @@ struct RunArgs {
     /// Hard cap on simulated time, a safeguard [µs].
     #[arg(long, default_value_t = 100.0)]
     max_time_us: f64,
-    /// Rolling-resistance coefficient μ_r [-] (0 = off, as in the paper).
-    #[arg(long, default_value_t = 0.0)]
-    rolling_resistance: f64,
     /// Write snapshots (positions, velocities, radii) as JSON lines to FILE.
     #[arg(long, value_name = "FILE")]
     dump: Option<std::path::PathBuf>,
@@ -831,11 +841,10 @@ fn build_config(a: &RunArgs) -> Result<ImpactConfig, String> {
     let readings_after_off_s = parse_readings_us(&a.readings_us)?;
     let settings = DemSettings {
         max_time_s: a.max_time_us * 1e-6,
-        rolling_resistance: a.rolling_resistance,
         readings_after_off_s,
         // Developer switches for measuring the skips (docs/dem-performance.md).
         dev: dem::DevFlags::from_env()?,
-        ..a.dem.settings()
+        ..a.dem.settings()?
     };
     Ok(ImpactConfig {
         params,
@@ -1084,7 +1093,7 @@ fn repeat_cmd(a: &RepeatArgs) -> Result<(), String> {
         // Only the main reading: each impact stops at t_off + settle.
         readings_after_off_s: vec![],
         dev: dem::DevFlags::from_env()?,
-        ..a.dem.settings()
+        ..a.dem.settings()?
     };
     let mut cfg = ImpactConfig::new(params, a.speed, a.angle_deg.to_radians());
     cfg.spin_y_rad_s = a.spin_y;
