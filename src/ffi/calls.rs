@@ -63,6 +63,17 @@ impl WiModel {
         }
     }
 
+    #[inline]
+    fn fraction_remaining(&self, impact: &Impact, remaining: f64) -> (f64, bool) {
+        match &self.kind {
+            // Each API detaches alone in these two: the answer is the full load's.
+            ModelKind::ClosedForm(m) => DetachmentModel::fraction(m, impact),
+            ModelKind::Table(m) => m.fraction_remaining(impact, remaining),
+            ModelKind::SizedTable(m) => m.fraction_remaining(impact, remaining),
+            ModelKind::Weibull(m) => DetachmentModel::fraction(m, impact),
+        }
+    }
+
     fn model(&self) -> &dyn DetachmentModel {
         match &self.kind {
             ModelKind::ClosedForm(m) => m,
@@ -420,9 +431,13 @@ pub unsafe extern "C" fn wi_detachment_fraction_remaining(
             *out = 0.0;
             return WI_OK;
         }
-        let e = m.model().evaluate_remaining(&impact, remaining);
-        *out = e.detachment.fraction;
-        status_of(&e)
+        let (fraction, clamped) = m.fraction_remaining(&impact, remaining);
+        *out = fraction;
+        if clamped {
+            WI_CLAMPED
+        } else {
+            WI_OK
+        }
     })
 }
 
@@ -523,23 +538,27 @@ pub unsafe extern "C" fn wi_detachment_fraction_batch(
     })
 }
 
-/// Closed-form batch: validate everything in one cheap pass, then evaluate in a
-/// straight-line loop the compiler vectorises; fall back to the checked loop on any error.
-fn batch_closed_form(cf: &ClosedForm, speed: &[f64], angle: &[f64], spin: Option<&[f64]>, out: &mut [f64]) -> i32 {
-    // Pass 1 on the bit patterns: a vectorised float compare on a NaN may use a signalling
-    // predicate and raise FE_INVALID (a SIGFPE under OpenFOAM's traps); integer tests never do.
+/// Every element valid, checked in one cheap pass per array: finiteness on the bit patterns
+/// first (a vectorised float compare on a NaN may use a signalling predicate and raise
+/// FE_INVALID, a SIGFPE under OpenFOAM's traps; integer tests never do), then the ranges,
+/// only on finite values.
+fn all_valid(speed: &[f64], angle: &[f64], spin: Option<&[f64]>) -> bool {
     const EXP: u64 = 0x7ff0_0000_0000_0000;
     let finite = |x: f64| (x.to_bits() & EXP) != EXP;
     let mut all_finite = speed.iter().chain(angle).all(|&x| finite(x));
     if let Some(s) = spin {
         all_finite &= s.iter().all(|&x| finite(x));
     }
-    // Pass 2, ranges, only on finite values.
-    let all_valid = all_finite
+    all_finite
         && speed.iter().all(|&v| (0.0..=crate::model::MAX_SPEED_M_S).contains(&v))
         && angle.iter().all(|&a| (0.0..=std::f64::consts::FRAC_PI_2).contains(&a))
-        && spin.map_or(true, |s| s.iter().all(|w| w.abs() <= crate::model::MAX_SPIN_RAD_S));
-    if !all_valid {
+        && spin.map_or(true, |s| s.iter().all(|w| w.abs() <= crate::model::MAX_SPIN_RAD_S))
+}
+
+/// Closed-form batch: validate everything in one cheap pass, then evaluate in a
+/// straight-line loop the compiler vectorises; fall back to the checked loop on any error.
+fn batch_closed_form(cf: &ClosedForm, speed: &[f64], angle: &[f64], spin: Option<&[f64]>, out: &mut [f64]) -> i32 {
+    if !all_valid(speed, angle, spin) {
         return batch(cf, speed, angle, spin, out);
     }
     cf.fractions(speed, angle, out);

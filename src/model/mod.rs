@@ -177,6 +177,13 @@ pub trait DetachmentModel: Send + Sync {
         let _ = remaining;
         self.evaluate(impact)
     }
+    /// η alone for a carrier holding `remaining`; models override it with a leaner path that
+    /// must give exactly `evaluate_remaining(impact, remaining)`'s fraction and flag.
+    #[inline]
+    fn fraction_remaining(&self, impact: &Impact, remaining: f64) -> (f64, bool) {
+        let e = self.evaluate_remaining(impact, remaining);
+        (e.detachment.fraction, e.clamped)
+    }
     /// The carrier's velocity and spin after the impact, `None` for a model without them.
     #[inline]
     fn rebound_state(&self, impact: &Impact, remaining: f64) -> Option<ReboundState> {

@@ -11,8 +11,11 @@
 //! blend), so random impacts cost no mispredicted branch — that, not arithmetic, was most of
 //! a call (docs/performance.md).
 
+use super::format::TableData;
 use super::{Table, TableError};
-use crate::model::{Detachment, DetachmentModel, Evaluation, Impact, ReboundState};
+use crate::model::{
+    outside_diameter_range, Detachment, DetachmentModel, Evaluation, Impact, ReboundState, DIAMETER_MATCH,
+};
 
 #[cfg(test)]
 mod legacy;
@@ -250,6 +253,12 @@ fn detachment_of(r: [f64; 4]) -> Detachment {
     }
 }
 
+/// A rebound from its 6 interpolated quantities [v'/V (x, y, z), ω' (x, y, z)].
+#[inline(always)]
+fn state_of(r: [f64; 6], clamped: bool) -> ReboundState {
+    ReboundState { velocity_over_speed: [r[0], r[1], r[2]], spin_rad_s: [r[3], r[4], r[5]], clamped }
+}
+
 /// Call the AVX2 compilation of a method when the CPU has AVX2 (detected once, when the
 /// model is built), the portable one otherwise.
 macro_rules! wide {
@@ -276,8 +285,16 @@ pub struct TableModel {
     angle: Axis,
     spin: Axis,
     coverage: Axis,
-    /// Flat offset of the full-load slice (the last coverage node).
+    /// Carrier-diameter slices (one node for a one-carrier table), each a block of coverage
+    /// slices; see [`TableModel::over_diameters`].
+    diameter: Axis,
+    /// Flat offset of the diameter block the one-diameter calls answer in (0 for a
+    /// one-carrier table).
+    block: usize,
+    /// Flat offset of that block's full-load slice (its last coverage node).
     top: usize,
+    /// One coverage node: the coverage lerp is skipped (it would be a + 0·(a − a) = a).
+    one_coverage: bool,
     /// Per node [v'/V (x, y, z), ω' (x, y, z)]; empty when the table has no rebound.
     state: Box<[[f64; 6]]>,
     /// Per node, interleaved for one load per corner: [detached, north, south, deposited].
@@ -312,14 +329,31 @@ impl TableModel {
     }
 
     pub fn with_bracketing(table: Table, bracketing: Bracketing) -> TableModel {
-        let [_, na, nw] = table.shape();
-        let d = &table.data;
+        let data = table.data.clone();
+        Self::build(&data, 0, table, bracketing)
+    }
+
+    /// One model over every diameter slice of a sized table's `data` (format 3), for
+    /// `evaluate_sized`: the impact is bracketed once and the two diameter slices around the
+    /// queried carrier are read from one flat grid. The one-diameter calls answer in slice
+    /// `reference`, whose own one-carrier table `table` is (what `table()` and `describe`
+    /// show).
+    pub(super) fn over_diameters(data: &TableData, reference: usize, table: Table) -> TableModel {
+        Self::build(data, reference, table, Bracketing::IndexMap)
+    }
+
+    fn build(d: &TableData, reference: usize, table: Table, bracketing: Bracketing) -> TableModel {
+        let (_, na, nw) = d.n();
         let speed = Axis::new(&d.speed_m_s, na * nw, bracketing);
         let angle = Axis::new(&d.angle_rad, nw, bracketing);
         let spin = Axis::new(&d.spin_y_rad_s, 1, bracketing);
         let slice = d.slice_len();
         let coverage = Axis::new(d.coverage_nodes(), slice, bracketing);
-        let top = (d.coverage_nodes().len() - 1) * slice;
+        // A handful of nodes, bracketed by a scan (`locate_diameter`): no index map.
+        let diameter = Axis::new(&d.diameter_nodes(), d.diameter_slice_len(), Bracketing::BinarySearch);
+        let block = reference * d.diameter_slice_len();
+        let top = block + (d.coverage_nodes().len() - 1) * slice;
+        let one_coverage = d.coverage_nodes().len() == 1;
         let n = d.detached_fraction.len();
         let state = if d.has_rebound() {
             (0..n)
@@ -345,7 +379,10 @@ impl TableModel {
             angle,
             spin,
             coverage,
+            diameter,
+            block,
             top,
+            one_coverage,
             state,
             values,
             fraction,
@@ -401,9 +438,15 @@ impl TableModel {
         (s.offset + a.offset + w.offset, [s.t, a.t, w.t], [s.step, a.step, w.step], s.clamped | a.clamped | w.clamped)
     }
 
-    /// Corners of both coverage slices around `remaining`.
+    /// Corners of both coverage slices around `remaining`, in the one-diameter block.
     #[inline(always)]
     fn corners_at(&self, impact: &Impact, remaining: f64) -> SliceCorners {
+        self.corners_in_block(impact, remaining, self.block)
+    }
+
+    /// Corners of both coverage slices around `remaining` in the diameter block at `block`.
+    #[inline(always)]
+    fn corners_in_block(&self, impact: &Impact, remaining: f64, block: usize) -> SliceCorners {
         let (b, t, d, c, k) = if self.mapped {
             let (b, t, d, c) = self.corners_by(impact, Axis::locate_mapped);
             (b, t, d, c, self.coverage.locate_mapped(remaining))
@@ -411,22 +454,99 @@ impl TableModel {
             let (b, t, d, c) = self.corners_by(impact, Axis::locate);
             (b, t, d, c, self.coverage.locate(remaining))
         };
-        SliceCorners { base: b + k.offset, dc: k.step, tc: k.t, t, d, clamped: c | k.clamped }
+        SliceCorners { base: block + b + k.offset, dc: k.step, tc: k.t, t, d, clamped: c | k.clamped }
+    }
+
+    /// Where a carrier diameter lies on the diameter axis: the lower slice's block, the step to
+    /// the upper one and its weight, and whether `d` lay outside the axis by more than
+    /// [`DIAMETER_MATCH`]. Within that tolerance of a node is the node (t = 0 of its own
+    /// block): a diameter that went through single precision or a unit change reads the node's
+    /// slice exactly. A handful of nodes: a scan is cheapest.
+    #[inline(always)]
+    fn locate_diameter(&self, d: f64) -> Located {
+        let ax = &self.diameter;
+        let clamped = outside_diameter_range(d, (ax.lo, ax.hi));
+        let x = clamp_to(d, ax.lo, ax.hi);
+        let n = ax.nodes.len();
+        let mut i = 0;
+        while i + 1 < n && x >= ax.nodes[i + 1] {
+            i += 1;
+        }
+        let c = ax.cells[i];
+        let mut t = clamp_to((x - c.x0) * c.inv_dx, 0.0, 1.0);
+        if i + 1 < n {
+            let (x0, x1) = (ax.nodes[i], ax.nodes[i + 1]);
+            if t * (x1 - x0) <= DIAMETER_MATCH * x0 {
+                t = 0.0;
+            } else if (1.0 - t) * (x1 - x0) <= DIAMETER_MATCH * x1 {
+                let up = ax.cells[i + 1];
+                return Located { offset: up.offset, step: up.step, t: 0.0, clamped };
+            }
+        }
+        Located { offset: c.offset, step: c.step, t, clamped }
+    }
+
+    /// N interleaved quantities between the two coverage slices of `k`, from `base` (k.base
+    /// or the same corners one diameter slice up).
+    #[inline(always)]
+    fn between<const N: usize>(&self, v: &[[f64; N]], k: &SliceCorners, base: usize) -> [f64; N] {
+        if self.one_coverage {
+            tri(v, base, k.t, k.d)
+        } else {
+            lerp_n(tri(v, base, k.t, k.d), tri(v, base + k.dc, k.t, k.d), k.tc)
+        }
     }
 
     /// [detached, north, south, deposited] between two coverage slices.
     #[inline(always)]
     fn detachment_between(&self, k: &SliceCorners) -> Detachment {
-        let v = &self.values;
-        detachment_of(lerp4(tri(v, k.base, k.t, k.d), tri(v, k.base + k.dc, k.t, k.d), k.tc))
+        detachment_of(self.between(&self.values, k, k.base))
     }
 
     /// The rebound between two coverage slices (the table must have rebound grids).
     #[inline(always)]
     fn state_between(&self, k: &SliceCorners) -> ReboundState {
-        let v = &self.state;
-        let r = lerp_n(tri(v, k.base, k.t, k.d), tri(v, k.base + k.dc, k.t, k.d), k.tc);
-        ReboundState { velocity_over_speed: [r[0], r[1], r[2]], spin_rad_s: [r[3], r[4], r[5]], clamped: k.clamped }
+        state_of(self.between(&self.state, k, k.base), k.clamped)
+    }
+
+    /// η alone between two coverage slices (the same lerps as the first quantity of
+    /// `detachment_between`, so the same bits).
+    #[inline(always)]
+    fn fraction_between(&self, k: &SliceCorners) -> f64 {
+        let v = &self.fraction;
+        let one = |b: usize| {
+            let [ts, ta, tw] = k.t;
+            let [ds, da, dw] = k.d;
+            let a0 = lerp(lerp(v[b], v[b + dw], tw), lerp(v[b + da], v[b + da + dw], tw), ta);
+            let a1 = lerp(lerp(v[b + ds], v[b + ds + dw], tw), lerp(v[b + ds + da], v[b + ds + da + dw], tw), ta);
+            lerp(a0, a1, ts)
+        };
+        let f = if self.one_coverage { one(k.base) } else { lerp(one(k.base), one(k.base + k.dc), k.tc) };
+        clamp_to(f, 0.0, 1.0)
+    }
+
+    /// Detachment and rebound of a carrier of diameter `d`: the coverage-slice answers of
+    /// the two diameter slices around it, linear between them (one bracketing of the impact).
+    #[inline(always)]
+    fn evaluate_sized_portable(&self, impact: &Impact, remaining: f64, d: f64) -> (Evaluation, Option<ReboundState>) {
+        let g = self.locate_diameter(d);
+        let k = self.corners_in_block(impact, remaining, g.offset);
+        let clamped = k.clamped | g.clamped;
+        let sized = |v: &[[f64; 4]]| {
+            let lo = self.between(v, &k, k.base);
+            if g.t == 0.0 {
+                lo
+            } else {
+                lerp4(lo, self.between(v, &k, k.base + g.step), g.t)
+            }
+        };
+        let e = Evaluation { detachment: detachment_of(sized(&self.values)), clamped };
+        if self.state.is_empty() {
+            return (e, None);
+        }
+        let lo = self.between(&self.state, &k, k.base);
+        let r = if g.t == 0.0 { lo } else { lerp_n(lo, self.between(&self.state, &k, k.base + g.step), g.t) };
+        (e, Some(state_of(r, clamped)))
     }
 
     #[inline(always)]
@@ -477,6 +597,12 @@ impl TableModel {
     #[target_feature(enable = "avx2")]
     fn rebound_state_avx2(&self, impact: &Impact, remaining: f64) -> ReboundState {
         self.rebound_state_portable(impact, remaining)
+    }
+
+    #[cfg(target_arch = "x86_64")]
+    #[target_feature(enable = "avx2")]
+    fn evaluate_sized_avx2(&self, impact: &Impact, remaining: f64, d: f64) -> (Evaluation, Option<ReboundState>) {
+        self.evaluate_sized_portable(impact, remaining, d)
     }
 
     #[cfg(target_arch = "x86_64")]
@@ -577,9 +703,30 @@ impl DetachmentModel for TableModel {
         Some(wide!(self, evaluate_rebound_portable, evaluate_rebound_avx2(impact, remaining)))
     }
 
+    /// η alone for a carrier holding `remaining`, bit-identical to
+    /// `evaluate_remaining(..).detachment.fraction` (8 or 16 corners of η, not of 4 quantities).
+    #[inline]
+    fn fraction_remaining(&self, impact: &Impact, remaining: f64) -> (f64, bool) {
+        let k = self.corners_at(impact, remaining);
+        (self.fraction_between(&k), k.clamped)
+    }
+
+    /// A one-carrier table's own diameter twice; a model over diameter slices
+    /// ([`TableModel::over_diameters`]) its axis.
     fn carrier_diameter_range_m(&self) -> (f64, f64) {
-        let d = self.table().params().carrier.diameter_m;
-        (d, d)
+        (self.diameter.lo, self.diameter.hi)
+    }
+
+    /// One bracketing of the impact for both diameter slices around `carrier_diameter_m`
+    /// (a one-carrier table: its own slice, flagged for any other diameter).
+    #[inline]
+    fn evaluate_sized(
+        &self,
+        impact: &Impact,
+        remaining: f64,
+        carrier_diameter_m: f64,
+    ) -> (Evaluation, Option<ReboundState>) {
+        wide!(self, evaluate_sized_portable, evaluate_sized_avx2(impact, remaining, carrier_diameter_m))
     }
 
     fn describe(&self) -> String {
@@ -878,5 +1025,34 @@ pub(crate) fn reading_of(dem_settings: &serde_json::Value) -> String {
         Some(s) if (s - 25e-6).abs() < 1e-12 => "η read at t_off + 25 µs (the paper-consistent reading T*)".to_string(),
         Some(s) => format!("η read at t_off + {:.3} µs", s * 1e6),
         None => "η reading not stated (settle_s missing)".to_string(),
+    }
+}
+
+#[cfg(test)]
+mod lean_path_tests {
+    use super::*;
+    use crate::model::table::{synthetic::synthetic_table, Axes};
+
+    /// `fraction_remaining` is `evaluate_remaining`'s fraction and flag, bit for bit, on a
+    /// table with and without a coverage axis, remaining fractions on and between the nodes
+    /// and below the lowest.
+    #[test]
+    fn fraction_remaining_is_bit_identical_to_evaluate_remaining() {
+        let mut cov = Axes::paper_default();
+        cov.coverage = vec![0.1, 0.25, 0.5, 0.75, 1.0];
+        for m in [TableModel::new(synthetic_table(Axes::paper_default())), TableModel::new(synthetic_table(cov))] {
+            for i in 0..20_000 {
+                let x = i as f64;
+                let imp = Impact {
+                    speed_m_s: (x * 0.37) % 25.0,
+                    angle_rad: (x * 0.0123) % std::f64::consts::FRAC_PI_2,
+                    spin_y_rad_s: ((x * 977.0) % 3e5) - 1.5e5,
+                };
+                let rem = [1.0, 0.75, 0.05, (x * 0.013) % 1.0][i % 4];
+                let e = m.evaluate_remaining(&imp, rem);
+                let (f, c) = m.fraction_remaining(&imp, rem);
+                assert_eq!((f.to_bits(), c), (e.detachment.fraction.to_bits(), e.clamped), "{imp:?} {rem}");
+            }
+        }
     }
 }

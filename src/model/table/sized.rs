@@ -8,7 +8,7 @@
 
 use super::format::{self, TableData, FORMAT_VERSION};
 use super::{csv, load_data, parse_data, write_atomic, Problem, Table, TableError, TableModel, MEMORY};
-use crate::model::{Detachment, DetachmentModel, Evaluation, Impact, ReboundState, DIAMETER_MATCH};
+use crate::model::{DetachmentModel, Evaluation, Impact, ReboundState, DIAMETER_MATCH};
 use crate::params::ParamSet;
 use std::path::{Path, PathBuf};
 
@@ -227,21 +227,15 @@ pub fn load_model(path: impl AsRef<Path>) -> Result<Box<dyn DetachmentModel>, Ta
     })
 }
 
-/// One interval of the diameter axis: its ends and 1/(d1 − d0).
-#[derive(Debug, Clone, Copy)]
-struct Cell {
-    d0: f64,
-    d1: f64,
-    inv_dd: f64,
-}
-
-/// Linear interpolation between diameter slices of per-slice [`TableModel`]s.
+/// Linear interpolation between diameter slices: the one-diameter calls go to the reference
+/// slice's own [`TableModel`], `evaluate_sized` to one model over every slice (the impact
+/// bracketed once for both slices around the diameter).
 #[derive(Debug, Clone)]
 pub struct SizedTableModel {
     models: Box<[TableModel]>,
+    /// Every diameter slice in one grid (`TableModel::over_diameters`).
+    grid: TableModel,
     nodes: Box<[f64]>,
-    /// n − 1 cells (one degenerate cell for one node).
-    cells: Box<[Cell]>,
     /// The node the one-diameter methods answer at: the reference diameter's, or the nearest.
     reference: usize,
     /// Whether the reference diameter is that node (within [`DIAMETER_MATCH`]).
@@ -250,46 +244,17 @@ pub struct SizedTableModel {
     table: SizedTable,
 }
 
-#[inline(always)]
-fn lerp(a: f64, b: f64, t: f64) -> f64 {
-    a + t * (b - a)
-}
-
-#[inline(always)]
-fn lerp_detachment(a: &Detachment, b: &Detachment, t: f64) -> Detachment {
-    Detachment {
-        fraction: lerp(a.fraction, b.fraction, t),
-        north: lerp(a.north, b.north, t),
-        south: lerp(a.south, b.south, t),
-        deposited: lerp(a.deposited, b.deposited, t),
-    }
-}
-
-#[inline(always)]
-fn lerp_rebound(a: &ReboundState, b: &ReboundState, t: f64) -> ReboundState {
-    ReboundState {
-        velocity_over_speed: std::array::from_fn(|i| lerp(a.velocity_over_speed[i], b.velocity_over_speed[i], t)),
-        spin_rad_s: std::array::from_fn(|i| lerp(a.spin_rad_s[i], b.spin_rad_s[i], t)),
-        clamped: a.clamped | b.clamped,
-    }
-}
-
 impl SizedTableModel {
     pub fn new(table: SizedTable) -> SizedTableModel {
         let nodes: Box<[f64]> = table.carrier_diameter_m().into();
         let models: Box<[TableModel]> = table.slices().into_iter().map(TableModel::new).collect();
-        let cells: Box<[Cell]> = if nodes.len() == 1 {
-            Box::new([Cell { d0: nodes[0], d1: nodes[0], inv_dd: 0.0 }])
-        } else {
-            // Validation keeps neighbouring nodes apart: the inverse is finite.
-            nodes.windows(2).map(|w| Cell { d0: w[0], d1: w[1], inv_dd: 1.0 / (w[1] - w[0]) }).collect()
-        };
         let d_ref = table.params().carrier.diameter_m;
         let reference = (0..nodes.len())
             .min_by(|&a, &b| (nodes[a] / d_ref).ln().abs().total_cmp(&(nodes[b] / d_ref).ln().abs()))
             .expect("at least one node");
         let reference_is_node = ((nodes[reference] - d_ref) / d_ref).abs() <= DIAMETER_MATCH;
-        SizedTableModel { models, nodes, cells, reference, reference_is_node, name: table.display_name(), table }
+        let grid = TableModel::over_diameters(&table.data, reference, models[reference].table().clone());
+        SizedTableModel { models, grid, nodes, reference, reference_is_node, name: table.display_name(), table }
     }
 
     /// Load a table file (any version, with or without a diameter axis).
@@ -306,41 +271,6 @@ impl SizedTableModel {
     }
     pub fn carrier_diameter_nodes_m(&self) -> &[f64] {
         &self.nodes
-    }
-
-    /// Lower node index, weight of the upper node in [0, 1], and whether `d` lay outside the
-    /// axis (beyond [`DIAMETER_MATCH`]). A handful of nodes: a linear scan is cheapest.
-    #[inline(always)]
-    fn locate(&self, d: f64) -> (usize, f64, bool) {
-        let (lo, hi) = (self.nodes[0], self.nodes[self.nodes.len() - 1]);
-        let outside = crate::model::outside_diameter_range(d, (lo, hi));
-        let x = d.max(lo).min(hi);
-        let last = self.cells.len() - 1;
-        let mut i = 0;
-        while i < last && x >= self.cells[i].d1 {
-            i += 1;
-        }
-        let c = self.cells[i];
-        let t = if x >= c.d1 { 1.0 } else { ((x - c.d0) * c.inv_dd).clamp(0.0, 1.0) };
-        // Within DIAMETER_MATCH of a node is that node (a diameter through f32 or a unit change).
-        let t = if t * (c.d1 - c.d0) <= DIAMETER_MATCH * c.d0 {
-            0.0
-        } else if (1.0 - t) * (c.d1 - c.d0) <= DIAMETER_MATCH * c.d1 {
-            1.0
-        } else {
-            t
-        };
-        (i, t, outside)
-    }
-
-    /// One slice's detachment and rebound.
-    #[inline(always)]
-    fn slice_answer(&self, k: usize, impact: &Impact, remaining: f64) -> (Evaluation, Option<ReboundState>) {
-        let m = &self.models[k];
-        match m.evaluate_rebound(impact, remaining) {
-            Some((e, r)) => (e, Some(r)),
-            None => (m.evaluate_remaining(impact, remaining), None),
-        }
     }
 
     /// `flag` set on a one-diameter answer when the reference diameter is not a node.
@@ -389,29 +319,12 @@ impl DetachmentModel for SizedTableModel {
         remaining: f64,
         carrier_diameter_m: f64,
     ) -> (Evaluation, Option<ReboundState>) {
-        let (i, t, outside) = self.locate(carrier_diameter_m);
-        let (mut e, mut r) = if t == 0.0 {
-            self.slice_answer(i, impact, remaining)
-        } else if t == 1.0 {
-            self.slice_answer(i + 1, impact, remaining)
-        } else {
-            let (e0, r0) = self.slice_answer(i, impact, remaining);
-            let (e1, r1) = self.slice_answer(i + 1, impact, remaining);
-            let e = Evaluation {
-                detachment: lerp_detachment(&e0.detachment, &e1.detachment, t),
-                clamped: e0.clamped | e1.clamped,
-            };
-            let r = match (r0, r1) {
-                (Some(a), Some(b)) => Some(lerp_rebound(&a, &b, t)),
-                _ => None,
-            };
-            (e, r)
-        };
-        e.clamped |= outside;
-        if let Some(r) = r.as_mut() {
-            r.clamped |= outside;
-        }
-        (e, r)
+        self.grid.evaluate_sized(impact, remaining, carrier_diameter_m)
+    }
+    #[inline]
+    fn fraction_remaining(&self, impact: &Impact, remaining: f64) -> (f64, bool) {
+        let (f, c) = self.models[self.reference].fraction_remaining(impact, remaining);
+        (f, c | !self.reference_is_node)
     }
     fn describe(&self) -> String {
         let t = &self.table;
