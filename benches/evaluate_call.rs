@@ -1,7 +1,8 @@
 //! Per-call cost of the query call `wi_evaluate` beside the older call it stands for
 //! (docs/design.md §6, §8): the closed form at its own carrier (the precomputed path) and at
 //! other diameters (R1, R_eff, F_c and Eq. 12 δ computed per call), Weibull likewise, the
-//! coverage table with its rebound, and the batch. Run: `cargo bench --bench evaluate_call`.
+//! coverage table with its rebound, the shipped sized table (carrier-diameter axis, 50–200 µm,
+//! with its rebound; docs/design.md §7 target ≤ 25 ns) and the batch. Run: `cargo bench --bench evaluate_call`.
 //! The inputs cycle through 1024 pre-generated impacts so that nothing is constant-folded.
 
 use criterion::{black_box, criterion_group, criterion_main, Criterion, Throughput};
@@ -80,10 +81,15 @@ fn bench(c: &mut Criterion) {
     let t = unsafe { ffi::wi_model_from_table(cov.as_ptr()) };
     assert!(!t.is_null());
     one_model(c, "evaluate_coverage_table", t);
+    let sz = CString::new(format!("{root}/tables/table1-elastic-sizes.json")).unwrap();
+    let s = unsafe { ffi::wi_model_from_table(sz.as_ptr()) };
+    assert!(!s.is_null());
+    one_model(c, "evaluate_sized_table", s);
     unsafe {
         ffi::wi_model_free(cf);
         ffi::wi_model_free(w);
         ffi::wi_model_free(t);
+        ffi::wi_model_free(s);
     }
 }
 
