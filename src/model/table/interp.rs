@@ -769,16 +769,38 @@ mod fraction_tests {
     use super::*;
     use crate::model::table::{synthetic::synthetic_table, Axes};
 
+    /// Point i of a deterministic spread over and beyond the paper grid.
+    fn point(i: usize) -> Impact {
+        let x = i as f64;
+        Impact {
+            speed_m_s: (x * 0.37) % 25.0,
+            angle_rad: (x * 0.0123) % std::f64::consts::FRAC_PI_2,
+            spin_y_rad_s: ((x * 977.0) % 3e5) - 1.5e5,
+        }
+    }
+
+    /// `fraction_remaining` is `evaluate_remaining`'s fraction and flag, bit for bit, on a
+    /// table with and without a coverage axis, remaining fractions on and between the nodes
+    /// and below the lowest.
+    #[test]
+    fn fraction_remaining_is_bit_identical_to_evaluate_remaining() {
+        let mut cov = Axes::paper_default();
+        cov.coverage = vec![0.1, 0.25, 0.5, 0.75, 1.0];
+        for m in [TableModel::new(synthetic_table(Axes::paper_default())), TableModel::new(synthetic_table(cov))] {
+            for i in 0..20_000 {
+                let (imp, rem) = (point(i), [1.0, 0.75, 0.05, (i as f64 * 0.013) % 1.0][i % 4]);
+                let e = m.evaluate_remaining(&imp, rem);
+                let (f, c) = m.fraction_remaining(&imp, rem);
+                assert_eq!((f.to_bits(), c), (e.detachment.fraction.to_bits(), e.clamped), "{imp:?} {rem}");
+            }
+        }
+    }
+
     #[test]
     fn fraction_path_is_bit_identical_to_evaluate() {
         let m = TableModel::new(synthetic_table(Axes::paper_default()));
         for i in 0..20_000 {
-            let x = i as f64;
-            let imp = Impact {
-                speed_m_s: (x * 0.37) % 25.0,
-                angle_rad: (x * 0.0123) % std::f64::consts::FRAC_PI_2,
-                spin_y_rad_s: ((x * 977.0) % 3e5) - 1.5e5,
-            };
+            let imp = point(i);
             let e = m.evaluate(&imp);
             let (f, c) = m.fraction(&imp);
             assert_eq!(f.to_bits(), e.detachment.fraction.to_bits());
@@ -1019,40 +1041,18 @@ mod fast_path_tests {
 }
 
 /// When the table's η was read, from its DEM settings (docs/physics.md, "What η means").
+/// A rolling resistance the DEM ran with (none in the paper) is named too: it changes what
+/// the reading means (it stops the post-impact cascade).
 pub(crate) fn reading_of(dem_settings: &serde_json::Value) -> String {
-    match dem_settings.get("settle_s").and_then(|v| v.as_f64()) {
+    let reading = match dem_settings.get("settle_s").and_then(|v| v.as_f64()) {
         Some(s) if (s - 2e-6).abs() < 1e-12 => "η read at t_off + 2 µs (the impact-only reading)".to_string(),
         Some(s) if (s - 25e-6).abs() < 1e-12 => "η read at t_off + 25 µs (the paper-consistent reading T*)".to_string(),
         Some(s) => format!("η read at t_off + {:.3} µs", s * 1e6),
         None => "η reading not stated (settle_s missing)".to_string(),
+    };
+    match dem_settings.get("rolling_resistance").and_then(|v| v.as_f64()) {
+        Some(mu) if mu > 0.0 => format!("{reading}, with rolling resistance μ_r = {mu} (not in the paper)"),
+        _ => reading,
     }
 }
 
-#[cfg(test)]
-mod lean_path_tests {
-    use super::*;
-    use crate::model::table::{synthetic::synthetic_table, Axes};
-
-    /// `fraction_remaining` is `evaluate_remaining`'s fraction and flag, bit for bit, on a
-    /// table with and without a coverage axis, remaining fractions on and between the nodes
-    /// and below the lowest.
-    #[test]
-    fn fraction_remaining_is_bit_identical_to_evaluate_remaining() {
-        let mut cov = Axes::paper_default();
-        cov.coverage = vec![0.1, 0.25, 0.5, 0.75, 1.0];
-        for m in [TableModel::new(synthetic_table(Axes::paper_default())), TableModel::new(synthetic_table(cov))] {
-            for i in 0..20_000 {
-                let x = i as f64;
-                let imp = Impact {
-                    speed_m_s: (x * 0.37) % 25.0,
-                    angle_rad: (x * 0.0123) % std::f64::consts::FRAC_PI_2,
-                    spin_y_rad_s: ((x * 977.0) % 3e5) - 1.5e5,
-                };
-                let rem = [1.0, 0.75, 0.05, (x * 0.013) % 1.0][i % 4];
-                let e = m.evaluate_remaining(&imp, rem);
-                let (f, c) = m.fraction_remaining(&imp, rem);
-                assert_eq!((f.to_bits(), c), (e.detachment.fraction.to_bits(), e.clamped), "{imp:?} {rem}");
-            }
-        }
-    }
-}
