@@ -17,7 +17,12 @@ API load on the parcels gives:
   serial and continued on 2 ranks after decomposePar -latestTime; the first
   leg's output is kept, the totals count from t = 0;
 - nParticle 2: every total is twice the nParticle 1 run's, the per-carrier
-  loads are the same.
+  loads are the same;
+- hits with no normal velocity into the wall are no impacts: every logged
+  impact moves into the wall, and a run that has such hits (4 um carriers,
+  whose step drag can turn them before the face) counts them apart;
+- collisionModel pairCollision: refused without pairCollisionWalls (the
+  FatalError names it), runs with 'pairCollisionWalls faceHits;'.
 
 Python 3 standard library only. Exit status 0 = pass.
 usage: check.py [--no-build] [--runs DIR]
@@ -46,6 +51,27 @@ TOL_SELF = 1e-9
 TOL_RUNS = 1e-6
 
 failures = []
+
+# the cloud's pair collision (soft-sphere carrier-carrier and wall contacts)
+PAIR_COLLISION = """    collisionModel  pairCollision;
+    pairCollisionCoeffs
+    {
+        maxInteractionDistance  100e-6;     // the carriers' diameter
+        writeReferredParticleCloud no;
+        pairModel       pairSpringSliderDashpot;
+        pairSpringSliderDashpotCoeffs
+        {
+            useEquivalentSize no; alpha 0.12; b 1.5; mu 0.52;
+            cohesionEnergyDensity 0; collisionResolutionSteps 12;
+        }
+        wallModel       wallSpringSliderDashpot;
+        wallSpringSliderDashpotCoeffs
+        {
+            useEquivalentSize no; collisionResolutionSteps 12;
+            youngsModulus 1e10; poissonsRatio 0.23; alpha 0.12; b 1.5; mu 0.43;
+            cohesionEnergyDensity 0;
+        }
+    }"""
 
 
 def check(ok, what):
@@ -85,6 +111,15 @@ def allrun(d, args):
         if line.startswith(("tables:", "note:", "weibull:")):
             print("  " + line)
     return dt
+
+
+def allrun_fails(d, args):
+    """Allrun must fail; returns its exit status and the solver log."""
+    env = dict(os.environ, WALLIMPACT_SKIP_BUILD="1", WALLIMPACT_EXAMPLE=HERE, WALLIMPACT_ROOT=REPO)
+    r = subprocess.run([os.path.join(d, "Allrun")] + args, env=env, stdout=subprocess.PIPE,
+                       stderr=subprocess.STDOUT, universal_newlines=True)
+    log = os.path.join(d, "log." + APP)
+    return r.returncode, open(log).read() if os.path.exists(log) else r.stdout
 
 
 def new_case(runs, name, controls=None, cloud_subs=None):
@@ -179,7 +214,7 @@ def summary(d):
 
 
 LINE = re.compile(r"wallImpactDetachment: impacts (\d+), injected (\S+) kg, released (\S+) kg, "
-                  r"deposited (\S+) kg, on carriers (\S+) kg \(in domain (\S+), escaped (\S+)\), residual (\S+) kg")
+                  r"deposited (\S+) kg, on carriers (\S+) kg \(in domain (\S+), escaped (\S+)\), residual (\S+) kg, non-approaching hits (\d+)")
 
 
 def log_line(d):
@@ -259,7 +294,7 @@ def check_run(name, d, nparticle=1, impact_log=True):
     check(m is not None, "solver log's last model line: %s" % line)
     if m:
         vals = [float(x) for x in m.groups()]
-        ok = int(vals[0]) == tot["impacts"] and all(
+        ok = int(vals[0]) == tot["impacts"] and int(vals[-1]) == tot["nonApproaching"] and all(
             abs(a - b) <= 1e-10 * inj for a, b in
             zip(vals[1:5], (inj, tot["released_kg"], tot["deposited_kg"], tot["onCarriers_kg"])))
         check(ok, "the log line's totals = summary.json's (cumulative since t = 0)")
@@ -267,6 +302,11 @@ def check_run(name, d, nparticle=1, impact_log=True):
     if impact_log:
         imp = read_impacts(d)
         check(len(imp) == tot["impacts"] > 0, "impact log: %d rows = %d impacts" % (len(imp), tot["impacts"]))
+        vn_min = min(r["speed"] * math.sin(r["angle"]) for r in imp)
+        check(vn_min > 0, "every logged impact moves into the wall (min normal speed %.3g m/s; %d "
+              "non-approaching hits counted apart)" % (vn_min, tot["nonApproaching"]))
+        check(sum(p["nonApproaching"] for p in s["patches"].values()) == tot["nonApproaching"],
+              "non-approaching hits: the patches' sum = the total")
         # each carrier's load chain: the load before an impact is the load after
         # the previous one (whichever rank or run leg booked it)
         last = {}
@@ -411,6 +451,32 @@ def main():
     _, _, l2 = on_carriers(d, "0.01")
     check(l1.keys() == l2.keys() and all(l1[k] == l2[k] for k in l1),
           "dem-nParticle2: the %d parcels at 0.01 s carry the same apiLoad per carrier as dem-np1's" % len(l1))
+
+    # 4 um carriers: the drag of the step before the face can turn a carrier
+    # (KinematicParcel::move calls calc before hitFace): no impact, counted apart
+    d = new_case(args.runs, "closedForm-4um", cloud_subs=[(r"value\s+100e-6;", "value   4e-6;")])
+    allrun(d, [])
+    s4 = check_run("closedForm-4um", d)
+    check(s4["total"]["nonApproaching"] > 0,
+          "closedForm-4um: %d hits with no normal velocity into the wall, not booked (%d impacts)"
+          % (s4["total"]["nonApproaching"], s4["total"]["impacts"]))
+
+    # pairCollision: the second wall treatment must be configured
+    pair = [(r"^\s*collisionModel\s+none;", PAIR_COLLISION)]
+    d = new_case(args.runs, "pairCollision-refused", dict(endTime="0.015"), pair)
+    rc, log = allrun_fails(d, [])
+    check(rc != 0 and "FOAM FATAL" in log and "pairCollisionWalls" in log,
+          "pairCollision without pairCollisionWalls: refused at start-up (exit %d), the FatalError names "
+          "the entry" % rc)
+    # with the entry it runs (1 ms only: pairCollision costs ~0.8 s a step here)
+    d = new_case(args.runs, "pairCollision-faceHits", dict(endTime="0.001"),
+                 pair + [(r"^(\s*impactLog\s+true;.*)$", "\\1\n        pairCollisionWalls faceHits;")])
+    allrun(d, [])
+    log = open(os.path.join(d, "log." + APP)).read()
+    m = LINE.search(log[log.rfind("wallImpactDetachment: impacts"):])
+    check("pairCollisionWalls faceHits" in log and "End" in log[-200:] and m is not None,
+          "pairCollision with 'pairCollisionWalls faceHits;': starts and runs to the end (%s impacts at 1 ms)"
+          % (m.group(1) if m else "?"))
 
     print("all runs and checks: %.1f s wall" % (time.monotonic() - t_all))
     if failures:

@@ -81,6 +81,39 @@ void Foam::WallImpactDetachment<CloudType>::readSettings()
     }
     parcelDiameter_ = (carrierDiameter == "parcel");
 
+    // pairCollision's wall model also acts on the carriers near a wall;
+    // without being told how the two treatments share the walls the model
+    // would silently miss the contacts it resolves
+    const word collision
+    (
+        this->owner().subModelProperties().template
+            lookupOrDefault<word>("collisionModel", "none")
+    );
+    pairCollision_ = (collision == "pairCollision");
+    if (pairCollision_)
+    {
+        if (!dict.found("pairCollisionWalls"))
+        {
+            FatalIOErrorInFunction(dict)
+                << "collisionModel pairCollision is active: its wall model "
+                << "(soft-sphere contacts before the face) and "
+                << "wallImpactDetachment (face hits) both treat walls. Say "
+                << "how they share the work with 'pairCollisionWalls "
+                << "faceHits;' in wallImpactDetachmentCoeffs (this model "
+                << "books and rebounds the hits that reach a wall face; the "
+                << "contacts the wall model resolves before the face detach "
+                << "nothing), or use collisionModel none."
+                << exit(FatalIOError);
+        }
+        const word share(dict.get<word>("pairCollisionWalls"));
+        if (share != "faceHits")
+        {
+            FatalIOErrorInFunction(dict)
+                << "'pairCollisionWalls " << share << ";' is not valid; "
+                << "use 'pairCollisionWalls faceHits;'." << exit(FatalIOError);
+        }
+    }
+
     auto checkRebound = [](const dictionary& d, const word& r)
     {
         if (r != "constant" && r != "dem")
@@ -232,6 +265,12 @@ void Foam::WallImpactDetachment<CloudType>::readSettings()
         << ", spinFromFriction " << spinFromFriction_
         << ", carrierDiameter " << (parcelDiameter_ ? "parcel" : "model")
         << nl;
+    if (pairCollision_)
+    {
+        Info<< "    wallImpactDetachment: with pairCollision, pairCollisionWalls "
+            << "faceHits: only the hits that reach a wall face are impacts"
+            << nl;
+    }
     for (label k = 0; k < 2; ++k)
     {
         if (models_[k] && (k == 0 || models_[1] != models_[0]))
@@ -271,7 +310,7 @@ void Foam::WallImpactDetachment<CloudType>::readTotals()
     // Absent at a start from t = 0: the lists stay empty, the totals zero
     const char* patchNames[nPatchEntries] =
         {"released", "deposited", "impacts", "clamped", "escapedParcels",
-         "escapedCarriers", "escapedLoad"};
+         "escapedCarriers", "escapedLoad", "nonApproaching"};
     for (label e = 0; e < nPatchEntries; ++e)
     {
         scalarList v;
@@ -314,7 +353,7 @@ void Foam::WallImpactDetachment<CloudType>::writeTotals(const scalarList& total)
     const label nP = nPatches();
     const char* patchNames[nPatchEntries] =
         {"released", "deposited", "impacts", "clamped", "escapedParcels",
-         "escapedCarriers", "escapedLoad"};
+         "escapedCarriers", "escapedLoad", "nonApproaching"};
     for (label e = 0; e < nPatchEntries; ++e)
     {
         scalarList v(nP);
@@ -364,6 +403,7 @@ void Foam::WallImpactDetachment<CloudType>::writeFileHeader(Ostream& os)
             this->writeTabbed(os, name + ":impacts");
             this->writeTabbed(os, name + ":released_kg");
             this->writeTabbed(os, name + ":deposited_kg");
+            this->writeTabbed(os, name + ":nonApproaching");
         }
     }
 }
@@ -412,7 +452,7 @@ void Foam::WallImpactDetachment<CloudType>::writeSummary
     };
 
     scalar released = 0, deposited = 0, escapedLoad = 0, escapedCarriers = 0,
-        impacts = 0;
+        impacts = 0, nonApproaching = 0;
 
     std::ostringstream js;
     js << std::setprecision(17);
@@ -434,12 +474,14 @@ void Foam::WallImpactDetachment<CloudType>::writeSummary
         escapedLoad += pe(patchi, peEscapedLoad);
         escapedCarriers += pe(patchi, peEscapedCarriers);
         impacts += pe(patchi, peImpacts);
+        nonApproaching += pe(patchi, peNonApproaching);
         js << (first ? "" : ",") << "\n    \""
            << mesh_.boundaryMesh()[patchi].name().c_str() << "\": {"
            << "\"kind\": \""
            << (patches_[patchi].configured
                ? (patches_[patchi].sticky ? "sticky" : "elastic") : "outlet")
            << "\", \"impacts\": " << label(pe(patchi, peImpacts))
+           << ", \"nonApproaching\": " << label(pe(patchi, peNonApproaching))
            << ", \"clamped\": " << label(pe(patchi, peClamped))
            << ", \"released_kg\": " << pe(patchi, peReleased)
            << ", \"deposited_kg\": " << pe(patchi, peDeposited)
@@ -456,6 +498,7 @@ void Foam::WallImpactDetachment<CloudType>::writeSummary
        << ",\n    \"parcelsInDomain\": " << nParcels
        << ",\n    \"escapedCarriers\": " << escapedCarriers
        << ",\n    \"impacts\": " << label(impacts)
+       << ",\n    \"nonApproaching\": " << label(nonApproaching)
        << ",\n    \"reflectedRebounds\": " << label(g(geReflected))
        << ",\n    \"injected_kg\": " << injected
        << ",\n    \"released_kg\": " << released
@@ -490,6 +533,7 @@ Foam::WallImpactDetachment<CloudType>::WallImpactDetachment
     spinFromFriction_(true),
     reboundName_("constant"),
     impactLog_(false),
+    pairCollision_(false),
     parcelDiameter_(false),
     patches_(),
     local_(nPatches()*nPatchEntries + nGlobalEntries, Zero),
@@ -526,6 +570,7 @@ Foam::WallImpactDetachment<CloudType>::WallImpactDetachment
     spinFromFriction_(pim.spinFromFriction_),
     reboundName_(pim.reboundName_),
     impactLog_(false),          // a copy (cloud copy) does not write
+    pairCollision_(pim.pairCollision_),
     parcelDiameter_(pim.parcelDiameter_),
     patches_(pim.patches_),
     local_(pim.local_),
@@ -581,6 +626,14 @@ bool Foam::WallImpactDetachment<CloudType>::correct
     this->owner().patchData(p, pp, nw, Up);
 
     vector U = p.U() - Up;
+
+    // No normal velocity into the wall (the step's drag or a moving wall
+    // turned it): no impact, nothing to detach, nothing to rebound
+    if ((U & nw) <= 0)
+    {
+        local(patchi, peNonApproaching) += 1;
+        return true;
+    }
 
     // The carrier's remaining fraction of its full load
     const scalar load0 = wallCloud().apiLoad0();
@@ -711,7 +764,7 @@ void Foam::WallImpactDetachment<CloudType>::info(Ostream& os)
 
     auto g = [&](const globalEntry e) { return total[nP*nPatchEntries + e]; };
     scalar released = 0, deposited = 0, escapedLoad = 0, escapedCarriers = 0,
-        impacts = 0;
+        impacts = 0, nonApproaching = 0;
     for (label patchi = 0; patchi < nP; ++patchi)
     {
         const scalar* t = &total[patchi*nPatchEntries];
@@ -720,6 +773,7 @@ void Foam::WallImpactDetachment<CloudType>::info(Ostream& os)
         escapedLoad += t[peEscapedLoad];
         escapedCarriers += t[peEscapedCarriers];
         impacts += t[peImpacts];
+        nonApproaching += t[peNonApproaching];
     }
     const scalar injected = g(geInjected);
     const scalar residual =
@@ -730,7 +784,7 @@ void Foam::WallImpactDetachment<CloudType>::info(Ostream& os)
         << " kg, deposited " << deposited << " kg, on carriers "
         << onCarriers + escapedLoad << " kg (in domain " << onCarriers
         << ", escaped " << escapedLoad << "), residual " << residual
-        << " kg" << nl;
+        << " kg, non-approaching hits " << label(nonApproaching) << nl;
 
     // Continues the line of PatchInteractionModel::info
     OFstream& f = this->file();
@@ -746,7 +800,8 @@ void Foam::WallImpactDetachment<CloudType>::info(Ostream& os)
             {
                 const scalar* t = &total[patchi*nPatchEntries];
                 f   << tab << label(t[peImpacts]) << tab << t[peReleased]
-                    << tab << t[peDeposited];
+                    << tab << t[peDeposited] << tab
+                    << label(t[peNonApproaching]);
             }
         }
         f   << endl;

@@ -30,6 +30,9 @@ Description
             spinFromFriction true;      // optional (default true)
             apiLoad     1e-12;          // API per carrier at injection [kg]
             impactLog   false;          // optional (default false)
+            pairCollisionWalls faceHits;    // required with collisionModel
+                                            // pairCollision (faceHits: the
+                                            // only sharing implemented)
             writeToFile true;           // optional (default true)
             writePrecision 17;          // optional
             patches                     // every wall patch, by name or regex
@@ -66,6 +69,18 @@ Description
     fraction goes to the wall patch's 'deposited' account as far as the
     library says it deposits (a sticky-wall table has it, the closed form
     and elastic tables give 0) and to 'released' (air) for the rest.
+
+    A wall hit whose velocity relative to the wall has no component into the
+    wall (U.nw <= 0: moving away or parallel, e.g. after the drag of the
+    step turned it) is no impact: it is counted per patch as nonApproaching,
+    the library is not called, nothing is booked, velocity and spin stay.
+
+    With collisionModel pairCollision the cloud has a second wall treatment
+    (the pair collision's wall model: soft-sphere contact forces before the
+    face).  The model refuses to start unless pairCollisionWalls says how
+    the two share the work; 'faceHits': this model books and rebounds the
+    hits that reach a wall face, and the contacts the wall model resolves
+    before the face detach nothing (they are not counted).
 
     Non-wall, non-constraint patches (outlets) remove the carrier: it escapes
     with the API still on it.
@@ -110,11 +125,12 @@ public:
     };
 
     //- Accumulated quantities; per patch: released, deposited [kg],
-    //  impacts, clamped, escaped parcels, escaped carriers, API on them [kg]
+    //  impacts, clamped, escaped parcels, escaped carriers, API on them [kg],
+    //  wall hits with no normal velocity into the wall (not impacts)
     enum patchEntry
     {
         peReleased, peDeposited, peImpacts, peClamped, peEscapedParcels,
-        peEscapedCarriers, peEscapedLoad, nPatchEntries
+        peEscapedCarriers, peEscapedLoad, peNonApproaching, nPatchEntries
     };
 
     //- ... and for the whole cloud: injected API [kg], injected carriers,
@@ -133,6 +149,9 @@ private:
     bool spinFromFriction_;
     word reboundName_;
     bool impactLog_;
+
+    //- collisionModel pairCollision with pairCollisionWalls faceHits
+    bool pairCollision_;
 
     //- carrierDiameter parcel: each parcel's d() goes to the library as the
     //  carrier diameter; model (the default): the model's own carrier
