@@ -22,7 +22,10 @@ API load on the parcels gives:
   impact moves into the wall, and a run that has such hits (4 um carriers,
   whose step drag can turn them before the face) counts them apart;
 - collisionModel pairCollision: refused without pairCollisionWalls (the
-  FatalError names it), runs with 'pairCollisionWalls faceHits;'.
+  FatalError names it), runs with 'pairCollisionWalls faceHits;';
+- output under postProcessing/lagrangian/<cloud>/wallImpactDetachment/
+  <startTime>/; no impact log unless impactLog is on; an unknown word in the
+  dictionary stops the run with the valid words listed.
 
 Python 3 standard library only. Exit status 0 = pass.
 usage: check.py [--no-build] [--runs DIR]
@@ -44,7 +47,9 @@ REPO = os.path.dirname(HERE)
 CASE = os.path.join(HERE, "case")
 APP = "icoUncoupledWallImpactParcelFoam"
 CLOUD = "kinematicCloud"
-PP = os.path.join("postProcessing", "lagrangian", CLOUD, "patchInteractionModel")
+PP = os.path.join("postProcessing", "lagrangian", CLOUD, "wallImpactDetachment")
+# where PatchInteractionModel's own output would go: the model writes nothing there
+PP_BASE = os.path.join("postProcessing", "lagrangian", CLOUD, "patchInteractionModel")
 # one run's books against themselves (ascii fields carry 12 digits) ...
 TOL_SELF = 1e-9
 # ... and two runs (rank splits, restart) against each other: the bound
@@ -264,6 +269,8 @@ def check_run(name, d, nparticle=1, impact_log=True):
     api = s["apiLoad_kg_per_carrier"]
     inj = tot["injected_kg"]
     rows, legs = read_dat(d)
+    check(not os.path.exists(os.path.join(d, PP_BASE)),
+          "output in %s/<startTime>/, nothing in %s" % (PP, PP_BASE))
 
     # the injected load is what the injectors added, times the coefficient
     nof = injector_carriers(d, nparticle)
@@ -477,6 +484,23 @@ def main():
     check("pairCollisionWalls faceHits" in log and "End" in log[-200:] and m is not None,
           "pairCollision with 'pairCollisionWalls faceHits;': starts and runs to the end (%s impacts at 1 ms)"
           % (m.group(1) if m else "?"))
+
+    # the impact log is off by default: without the switch no impacts*.dat
+    d = new_case(args.runs, "impactLog-default", dict(endTime="0.005"),
+                 [(r"^\s*impactLog\s+true;.*$", "")])
+    allrun(d, [])
+    check(glob.glob(os.path.join(d, PP, "*", "wallImpactDetachment.dat")) != []
+          and glob.glob(os.path.join(d, PP, "*", "impacts*")) == [],
+          "impactLog-default: no impactLog entry: the totals file, no impact log")
+
+    # dictionary words are read with OpenFOAM's Enum: a bad word lists the valid ones
+    for key, bad, valid in (("rebound", "bouncy", ("constant", "dem")),
+                            ("model", "closedFrom", ("closedForm", "table", "weibull"))):
+        d = new_case(args.runs, "bad-" + key, dict(endTime="0.005"),
+                     [(r"^(\s*%s\s+)\w+;" % key, "\\g<1>%s;" % bad)])
+        rc, log = allrun_fails(d, [])
+        check(rc != 0 and "FOAM FATAL IO ERROR" in log and bad in log and all(v in log for v in valid),
+              "'%s %s;': refused at start-up, the error lists %s" % (key, bad, " ".join(valid)))
 
     print("all runs and checks: %.1f s wall" % (time.monotonic() - t_all))
     if failures:

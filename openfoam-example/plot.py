@@ -12,7 +12,7 @@ import matplotlib.pyplot as plt
 
 case = sys.argv[1] if len(sys.argv) > 1 else os.path.join(os.path.dirname(os.path.abspath(__file__)), "case")
 out = sys.argv[2] if len(sys.argv) > 2 else os.path.join(case, "wallimpact-bend.png")
-pp = os.path.join(case, "postProcessing", "lagrangian", "kinematicCloud", "patchInteractionModel")
+pp = os.path.join(case, "postProcessing", "lagrangian", "kinematicCloud", "wallImpactDetachment")
 legs = sorted(os.listdir(pp), key=float)     # one folder per run start (restarts)
 
 rows = []

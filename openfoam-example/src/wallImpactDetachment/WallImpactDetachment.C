@@ -2,6 +2,7 @@
 #include "wallPolyPatch.H"
 #include "Pstream.H"
 #include "OSspecific.H"
+#include "cloud.H"
 
 #include <cstdint>
 #include <cstdio>
@@ -36,7 +37,76 @@ double fromHexBits(const Foam::word& w)
 
 } // End anonymous namespace
 
+// * * * * * * * * * * * * * * Static Data Members * * * * * * * * * * * * * //
+
+template<class CloudType>
+const Foam::Enum
+<
+    typename Foam::WallImpactDetachment<CloudType>::modelType
+>
+Foam::WallImpactDetachment<CloudType>::modelTypeNames
+({
+    { modelType::closedForm, "closedForm" },
+    { modelType::table, "table" },
+    { modelType::weibull, "weibull" },
+});
+
+template<class CloudType>
+const Foam::Enum
+<
+    typename Foam::WallImpactDetachment<CloudType>::reboundType
+>
+Foam::WallImpactDetachment<CloudType>::reboundTypeNames
+({
+    { reboundType::constant, "constant" },
+    { reboundType::dem, "dem" },
+});
+
+template<class CloudType>
+const Foam::Enum
+<
+    typename Foam::WallImpactDetachment<CloudType>::wallKind
+>
+Foam::WallImpactDetachment<CloudType>::wallKindNames
+({
+    { wallKind::elastic, "elastic" },
+    { wallKind::sticky, "sticky" },
+});
+
+template<class CloudType>
+const Foam::Enum
+<
+    typename Foam::WallImpactDetachment<CloudType>::carrierDiameterType
+>
+Foam::WallImpactDetachment<CloudType>::carrierDiameterNames
+({
+    { carrierDiameterType::model, "model" },
+    { carrierDiameterType::parcel, "parcel" },
+});
+
+template<class CloudType>
+const Foam::Enum
+<
+    typename Foam::WallImpactDetachment<CloudType>::pairCollisionWallsType
+>
+Foam::WallImpactDetachment<CloudType>::pairCollisionWallsNames
+({
+    { pairCollisionWallsType::faceHits, "faceHits" },
+});
+
+
 // * * * * * * * * * * * * * Private Member Functions  * * * * * * * * * * * //
+
+template<class CloudType>
+Foam::fileName Foam::WallImpactDetachment<CloudType>::outputDir() const
+{
+    // OpenFOAM's place for a cloud's model output, named after the model
+    // (PatchInteractionModel's own prefix is .../patchInteractionModel)
+    return
+        this->baseFileDir()/cloud::prefix/this->owner().name()/typeName
+       /Time::timeName(this->startTime_);
+}
+
 
 template<class CloudType>
 Foam::wallImpactCloud& Foam::WallImpactDetachment<CloudType>::wallCloud()
@@ -61,25 +131,23 @@ void Foam::WallImpactDetachment<CloudType>::readSettings()
 {
     const dictionary& dict = this->coeffDict();
 
-    modelName_ = dict.get<word>("model");
+    const modelType model = modelTypeNames.get("model", dict);
+    modelName_ = modelTypeNames.get(model);
     const scalar e = dict.lookupOrDefault<scalar>("e", 1.0);
     const scalar mu = dict.lookupOrDefault<scalar>("mu", 0.0);
     spinFromFriction_ = dict.lookupOrDefault<bool>("spinFromFriction", true);
-    reboundName_ = dict.lookupOrDefault<word>("rebound", "constant");
+    const reboundType rebound =
+        reboundTypeNames.getOrDefault("rebound", dict, reboundType::constant);
+    reboundName_ = reboundTypeNames.get(rebound);
     impactLog_ = dict.lookupOrDefault<bool>("impactLog", false);
-    const word carrierDiameter
+    parcelDiameter_ =
     (
-        dict.lookupOrDefault<word>("carrierDiameter", "model")
+        carrierDiameterNames.getOrDefault
+        (
+            "carrierDiameter", dict, carrierDiameterType::model
+        )
+     == carrierDiameterType::parcel
     );
-    if (carrierDiameter != "model" && carrierDiameter != "parcel")
-    {
-        FatalIOErrorInFunction(dict)
-            << "'carrierDiameter " << carrierDiameter << ";' is not valid; "
-            << "use 'carrierDiameter model;' (the model's own carrier, the "
-            << "default) or 'carrierDiameter parcel;' (each parcel's d)."
-            << exit(FatalIOError);
-    }
-    parcelDiameter_ = (carrierDiameter == "parcel");
 
     // pairCollision's wall model also acts on the carriers near a wall;
     // without being told how the two treatments share the walls the model
@@ -105,27 +173,8 @@ void Foam::WallImpactDetachment<CloudType>::readSettings()
                 << "nothing), or use collisionModel none."
                 << exit(FatalIOError);
         }
-        const word share(dict.get<word>("pairCollisionWalls"));
-        if (share != "faceHits")
-        {
-            FatalIOErrorInFunction(dict)
-                << "'pairCollisionWalls " << share << ";' is not valid; "
-                << "use 'pairCollisionWalls faceHits;'." << exit(FatalIOError);
-        }
+        pairCollisionWallsNames.get("pairCollisionWalls", dict);
     }
-
-    auto checkRebound = [](const dictionary& d, const word& r)
-    {
-        if (r != "constant" && r != "dem")
-        {
-            FatalIOErrorInFunction(d)
-                << "'rebound " << r << ";' is not valid; use 'rebound "
-                << "constant;' (e, mu, spinFromFriction) or 'rebound dem;' "
-                << "(the table's DEM rebound, needs 'model table;')."
-                << exit(FatalIOError);
-        }
-    };
-    checkRebound(dict, reboundName_);
 
     const polyBoundaryMesh& bm = mesh_.boundaryMesh();
     patches_.setSize(bm.size());
@@ -145,15 +194,7 @@ void Foam::WallImpactDetachment<CloudType>::readSettings()
                 << "patches: '" << ent.keyword() << "' matches no patch. "
                 << "Patches are " << bm.names() << exit(FatalIOError);
         }
-        const word kind(sd.get<word>("wall"));
-        if (kind != "elastic" && kind != "sticky")
-        {
-            FatalIOErrorInFunction(sd)
-                << "patches: " << ent.keyword() << ": 'wall " << kind
-                << ";' is not valid; use 'wall elastic;' (selects the "
-                << "elastic-wall table) or 'wall sticky;' (sticky-wall table)."
-                << exit(FatalIOError);
-        }
+        const wallKind kind = wallKindNames.get("wall", sd);
         for (const label patchi : ids)
         {
             if (!isA<wallPolyPatch>(bm[patchi]))
@@ -166,12 +207,14 @@ void Foam::WallImpactDetachment<CloudType>::readSettings()
             }
             patchSettings& ps = patches_[patchi];
             ps.configured = true;
-            ps.sticky = (kind == "sticky");
+            ps.sticky = (kind == wallKind::sticky);
             ps.e = sd.lookupOrDefault<scalar>("e", e);
             ps.mu = sd.lookupOrDefault<scalar>("mu", mu);
-            const word rb(sd.lookupOrDefault<word>("rebound", reboundName_));
-            checkRebound(sd, rb);
-            ps.dem = (rb == "dem");
+            ps.dem =
+            (
+                reboundTypeNames.getOrDefault("rebound", sd, rebound)
+             == reboundType::dem
+            );
         }
     }
 
@@ -200,7 +243,7 @@ void Foam::WallImpactDetachment<CloudType>::readSettings()
         }
     }
 
-    if (modelName_ == "closedForm")
+    if (model == modelType::closedForm)
     {
         models_[0] = wallImpact::closedForm();
         models_[1] = models_[0];
@@ -211,10 +254,10 @@ void Foam::WallImpactDetachment<CloudType>::readSettings()
                 << nl;
         }
     }
-    else if (modelName_ == "table" || modelName_ == "weibull")
+    else
     {
         // One file per wall kind in use: tables { ... } or weibull { ... }
-        const bool table = modelName_ == "table";
+        const bool table = (model == modelType::table);
         const dictionary& files = dict.subDict(table ? "tables" : "weibull");
         const word kinds[2] = {"elastic", "sticky"};
         for (label k = 0; k < 2; ++k)
@@ -228,14 +271,6 @@ void Foam::WallImpactDetachment<CloudType>::readSettings()
                     : wallImpact::weibull(path, kinds[k]);
             }
         }
-    }
-    else
-    {
-        FatalIOErrorInFunction(dict)
-            << "model " << modelName_ << " is not valid; use 'model closedForm;',"
-            << " 'model table;' with 'tables { elastic \"<path>\"; }' or"
-            << " 'model weibull;' with 'weibull { elastic \"<path>\"; }'."
-            << exit(FatalIOError);
     }
 
     for (label k = 0; k < 2; ++k)
@@ -412,8 +447,7 @@ void Foam::WallImpactDetachment<CloudType>::writeFileHeader(Ostream& os)
 template<class CloudType>
 void Foam::WallImpactDetachment<CloudType>::openImpactLog()
 {
-    const fileName dir(this->baseFileDir()/this->prefix_/
-        Time::timeName(this->startTime_));
+    const fileName dir(outputDir());
     mkDir(dir);
     const word name
     (
@@ -510,8 +544,7 @@ void Foam::WallImpactDetachment<CloudType>::writeSummary
        << (injected - released - deposited - onCarriers - escapedLoad)
        << "\n  }\n}\n";
 
-    const fileName dir(this->baseFileDir()/this->prefix_/
-        Time::timeName(this->startTime_));
+    const fileName dir(outputDir());
     mkDir(dir);
     OFstream os(dir/"summary.json");
     os << js.str().c_str();
@@ -547,9 +580,42 @@ Foam::WallImpactDetachment<CloudType>::WallImpactDetachment
     this->writeToFile_ =
         Pstream::master()
      && this->coeffDict().lookupOrDefault("writeToFile", true);
-    if (this->writeToFile_ && !this->filePtr_.valid())
+    if (this->filePtr_.valid())
     {
-        this->filePtr_ = this->createFile(this->fileName_);
+        // writeFile (PatchInteractionModel's base) has already opened its
+        // file in .../patchInteractionModel/<startTime>/ because the
+        // dictionary says writeToFile: remove it, and the folders it made
+        // when nothing else is in them
+        const fileName base(this->filePtr_().name());
+        this->filePtr_.clear();
+        rm(base);
+        for (fileName dir = base.path(); ; dir = dir.path())
+        {
+            if
+            (
+                dir.name() == cloud::prefix
+             || !readDir(dir, fileName::FILE).empty()
+             || !readDir(dir, fileName::DIRECTORY).empty()
+            )
+            {
+                break;
+            }
+            rmDir(dir);
+        }
+    }
+    if (this->writeToFile_)
+    {
+        // As writeFile::createFile, in outputDir(): a file already there
+        // (a restart at the same time) is kept, the new one gets _<time>
+        const fileName dir(outputDir());
+        mkDir(dir);
+        word name(this->fileName_);
+        if (isFile(dir/(name + ".dat")))
+        {
+            name += "_" + Time::timeName(this->startTime_);
+        }
+        this->filePtr_.reset(new OFstream(dir/(name + ".dat")));
+        this->initStream(this->filePtr_());
     }
     if (impactLog_)
     {

@@ -90,7 +90,7 @@ Description
     the cloud's model properties at every write time (as
     StandardWallInteraction keeps its counters), so a restart counts from
     t = 0.  The master writes one line per step to
-    postProcessing/lagrangian/<cloud>/patchInteractionModel/<startTime>/
+    postProcessing/lagrangian/<cloud>/wallImpactDetachment/<startTime>/
     wallImpactDetachment.dat (a restart opens a new <startTime> folder) and,
     at write times, summary.json beside it.  With 'impactLog true' every rank
     also writes its impacts there (impacts.dat, impacts.processorN.dat).
@@ -103,6 +103,7 @@ Description
 #include "wallImpactLibrary.H"
 #include "wallImpactCloud.H"
 #include "OFstream.H"
+#include "Enum.H"
 
 namespace Foam
 {
@@ -123,6 +124,19 @@ public:
         scalar e = 1;
         scalar mu = 0;
     };
+
+    //- The dictionary words, read with Enum (an unknown word lists these)
+    enum class modelType { closedForm, table, weibull };
+    enum class reboundType { constant, dem };
+    enum class wallKind { elastic, sticky };
+    enum class carrierDiameterType { model, parcel };
+    enum class pairCollisionWallsType { faceHits };
+
+    static const Enum<modelType> modelTypeNames;
+    static const Enum<reboundType> reboundTypeNames;
+    static const Enum<wallKind> wallKindNames;
+    static const Enum<carrierDiameterType> carrierDiameterNames;
+    static const Enum<pairCollisionWallsType> pairCollisionWallsNames;
 
     //- Accumulated quantities; per patch: released, deposited [kg],
     //  impacts, clamped, escaped parcels, escaped carriers, API on them [kg],
@@ -199,6 +213,9 @@ private:
     }
 
     wallImpactCloud& wallCloud();
+
+    //- postProcessing/lagrangian/<cloud>/wallImpactDetachment/<startTime>
+    fileName outputDir() const;
 
     //- Read the coefficients, load the library models
     void readSettings();
