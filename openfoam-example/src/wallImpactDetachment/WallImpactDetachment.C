@@ -2,6 +2,7 @@
 #include "wallPolyPatch.H"
 #include "Pstream.H"
 #include "OSspecific.H"
+#include "cloud.H"
 
 #include <cstdint>
 #include <cstdio>
@@ -36,7 +37,76 @@ double fromHexBits(const Foam::word& w)
 
 } // End anonymous namespace
 
+// * * * * * * * * * * * * * * Static Data Members * * * * * * * * * * * * * //
+
+template<class CloudType>
+const Foam::Enum
+<
+    typename Foam::WallImpactDetachment<CloudType>::modelType
+>
+Foam::WallImpactDetachment<CloudType>::modelTypeNames
+({
+    { modelType::closedForm, "closedForm" },
+    { modelType::table, "table" },
+    { modelType::weibull, "weibull" },
+});
+
+template<class CloudType>
+const Foam::Enum
+<
+    typename Foam::WallImpactDetachment<CloudType>::reboundType
+>
+Foam::WallImpactDetachment<CloudType>::reboundTypeNames
+({
+    { reboundType::constant, "constant" },
+    { reboundType::dem, "dem" },
+});
+
+template<class CloudType>
+const Foam::Enum
+<
+    typename Foam::WallImpactDetachment<CloudType>::wallKind
+>
+Foam::WallImpactDetachment<CloudType>::wallKindNames
+({
+    { wallKind::elastic, "elastic" },
+    { wallKind::sticky, "sticky" },
+});
+
+template<class CloudType>
+const Foam::Enum
+<
+    typename Foam::WallImpactDetachment<CloudType>::carrierDiameterType
+>
+Foam::WallImpactDetachment<CloudType>::carrierDiameterNames
+({
+    { carrierDiameterType::model, "model" },
+    { carrierDiameterType::parcel, "parcel" },
+});
+
+template<class CloudType>
+const Foam::Enum
+<
+    typename Foam::WallImpactDetachment<CloudType>::pairCollisionWallsType
+>
+Foam::WallImpactDetachment<CloudType>::pairCollisionWallsNames
+({
+    { pairCollisionWallsType::faceHits, "faceHits" },
+});
+
+
 // * * * * * * * * * * * * * Private Member Functions  * * * * * * * * * * * //
+
+template<class CloudType>
+Foam::fileName Foam::WallImpactDetachment<CloudType>::outputDir() const
+{
+    // OpenFOAM's place for a cloud's model output, named after the model
+    // (PatchInteractionModel's own prefix is .../patchInteractionModel)
+    return
+        this->baseFileDir()/cloud::prefix/this->owner().name()/typeName
+       /Time::timeName(this->startTime_);
+}
+
 
 template<class CloudType>
 Foam::wallImpactCloud& Foam::WallImpactDetachment<CloudType>::wallCloud()
@@ -61,38 +131,50 @@ void Foam::WallImpactDetachment<CloudType>::readSettings()
 {
     const dictionary& dict = this->coeffDict();
 
-    modelName_ = dict.get<word>("model");
+    const modelType model = modelTypeNames.get("model", dict);
+    modelName_ = modelTypeNames.get(model);
     const scalar e = dict.lookupOrDefault<scalar>("e", 1.0);
     const scalar mu = dict.lookupOrDefault<scalar>("mu", 0.0);
     spinFromFriction_ = dict.lookupOrDefault<bool>("spinFromFriction", true);
-    reboundName_ = dict.lookupOrDefault<word>("rebound", "constant");
+    const reboundType rebound =
+        reboundTypeNames.getOrDefault("rebound", dict, reboundType::constant);
+    reboundName_ = reboundTypeNames.get(rebound);
     impactLog_ = dict.lookupOrDefault<bool>("impactLog", false);
-    const word carrierDiameter
+    parcelDiameter_ =
     (
-        dict.lookupOrDefault<word>("carrierDiameter", "model")
+        carrierDiameterNames.getOrDefault
+        (
+            "carrierDiameter", dict, carrierDiameterType::model
+        )
+     == carrierDiameterType::parcel
     );
-    if (carrierDiameter != "model" && carrierDiameter != "parcel")
-    {
-        FatalIOErrorInFunction(dict)
-            << "'carrierDiameter " << carrierDiameter << ";' is not valid; "
-            << "use 'carrierDiameter model;' (the model's own carrier, the "
-            << "default) or 'carrierDiameter parcel;' (each parcel's d)."
-            << exit(FatalIOError);
-    }
-    parcelDiameter_ = (carrierDiameter == "parcel");
 
-    auto checkRebound = [](const dictionary& d, const word& r)
+    // pairCollision's wall model also acts on the carriers near a wall;
+    // without being told how the two treatments share the walls the model
+    // would silently miss the contacts it resolves
+    const word collision
+    (
+        this->owner().subModelProperties().template
+            lookupOrDefault<word>("collisionModel", "none")
+    );
+    pairCollision_ = (collision == "pairCollision");
+    if (pairCollision_)
     {
-        if (r != "constant" && r != "dem")
+        if (!dict.found("pairCollisionWalls"))
         {
-            FatalIOErrorInFunction(d)
-                << "'rebound " << r << ";' is not valid; use 'rebound "
-                << "constant;' (e, mu, spinFromFriction) or 'rebound dem;' "
-                << "(the table's DEM rebound, needs 'model table;')."
+            FatalIOErrorInFunction(dict)
+                << "collisionModel pairCollision is active: its wall model "
+                << "(soft-sphere contacts before the face) and "
+                << "wallImpactDetachment (face hits) both treat walls. Say "
+                << "how they share the work with 'pairCollisionWalls "
+                << "faceHits;' in wallImpactDetachmentCoeffs (this model "
+                << "books and rebounds the hits that reach a wall face; the "
+                << "contacts the wall model resolves before the face detach "
+                << "nothing), or use collisionModel none."
                 << exit(FatalIOError);
         }
-    };
-    checkRebound(dict, reboundName_);
+        pairCollisionWallsNames.get("pairCollisionWalls", dict);
+    }
 
     const polyBoundaryMesh& bm = mesh_.boundaryMesh();
     patches_.setSize(bm.size());
@@ -112,15 +194,7 @@ void Foam::WallImpactDetachment<CloudType>::readSettings()
                 << "patches: '" << ent.keyword() << "' matches no patch. "
                 << "Patches are " << bm.names() << exit(FatalIOError);
         }
-        const word kind(sd.get<word>("wall"));
-        if (kind != "elastic" && kind != "sticky")
-        {
-            FatalIOErrorInFunction(sd)
-                << "patches: " << ent.keyword() << ": 'wall " << kind
-                << ";' is not valid; use 'wall elastic;' (selects the "
-                << "elastic-wall table) or 'wall sticky;' (sticky-wall table)."
-                << exit(FatalIOError);
-        }
+        const wallKind kind = wallKindNames.get("wall", sd);
         for (const label patchi : ids)
         {
             if (!isA<wallPolyPatch>(bm[patchi]))
@@ -133,12 +207,14 @@ void Foam::WallImpactDetachment<CloudType>::readSettings()
             }
             patchSettings& ps = patches_[patchi];
             ps.configured = true;
-            ps.sticky = (kind == "sticky");
+            ps.sticky = (kind == wallKind::sticky);
             ps.e = sd.lookupOrDefault<scalar>("e", e);
             ps.mu = sd.lookupOrDefault<scalar>("mu", mu);
-            const word rb(sd.lookupOrDefault<word>("rebound", reboundName_));
-            checkRebound(sd, rb);
-            ps.dem = (rb == "dem");
+            ps.dem =
+            (
+                reboundTypeNames.getOrDefault("rebound", sd, rebound)
+             == reboundType::dem
+            );
         }
     }
 
@@ -167,7 +243,7 @@ void Foam::WallImpactDetachment<CloudType>::readSettings()
         }
     }
 
-    if (modelName_ == "closedForm")
+    if (model == modelType::closedForm)
     {
         models_[0] = wallImpact::closedForm();
         models_[1] = models_[0];
@@ -178,10 +254,10 @@ void Foam::WallImpactDetachment<CloudType>::readSettings()
                 << nl;
         }
     }
-    else if (modelName_ == "table" || modelName_ == "weibull")
+    else
     {
         // One file per wall kind in use: tables { ... } or weibull { ... }
-        const bool table = modelName_ == "table";
+        const bool table = (model == modelType::table);
         const dictionary& files = dict.subDict(table ? "tables" : "weibull");
         const word kinds[2] = {"elastic", "sticky"};
         for (label k = 0; k < 2; ++k)
@@ -195,14 +271,6 @@ void Foam::WallImpactDetachment<CloudType>::readSettings()
                     : wallImpact::weibull(path, kinds[k]);
             }
         }
-    }
-    else
-    {
-        FatalIOErrorInFunction(dict)
-            << "model " << modelName_ << " is not valid; use 'model closedForm;',"
-            << " 'model table;' with 'tables { elastic \"<path>\"; }' or"
-            << " 'model weibull;' with 'weibull { elastic \"<path>\"; }'."
-            << exit(FatalIOError);
     }
 
     for (label k = 0; k < 2; ++k)
@@ -232,6 +300,12 @@ void Foam::WallImpactDetachment<CloudType>::readSettings()
         << ", spinFromFriction " << spinFromFriction_
         << ", carrierDiameter " << (parcelDiameter_ ? "parcel" : "model")
         << nl;
+    if (pairCollision_)
+    {
+        Info<< "    wallImpactDetachment: with pairCollision, pairCollisionWalls "
+            << "faceHits: only the hits that reach a wall face are impacts"
+            << nl;
+    }
     for (label k = 0; k < 2; ++k)
     {
         if (models_[k] && (k == 0 || models_[1] != models_[0]))
@@ -271,7 +345,7 @@ void Foam::WallImpactDetachment<CloudType>::readTotals()
     // Absent at a start from t = 0: the lists stay empty, the totals zero
     const char* patchNames[nPatchEntries] =
         {"released", "deposited", "impacts", "clamped", "escapedParcels",
-         "escapedCarriers", "escapedLoad"};
+         "escapedCarriers", "escapedLoad", "nonApproaching"};
     for (label e = 0; e < nPatchEntries; ++e)
     {
         scalarList v;
@@ -314,7 +388,7 @@ void Foam::WallImpactDetachment<CloudType>::writeTotals(const scalarList& total)
     const label nP = nPatches();
     const char* patchNames[nPatchEntries] =
         {"released", "deposited", "impacts", "clamped", "escapedParcels",
-         "escapedCarriers", "escapedLoad"};
+         "escapedCarriers", "escapedLoad", "nonApproaching"};
     for (label e = 0; e < nPatchEntries; ++e)
     {
         scalarList v(nP);
@@ -364,6 +438,7 @@ void Foam::WallImpactDetachment<CloudType>::writeFileHeader(Ostream& os)
             this->writeTabbed(os, name + ":impacts");
             this->writeTabbed(os, name + ":released_kg");
             this->writeTabbed(os, name + ":deposited_kg");
+            this->writeTabbed(os, name + ":nonApproaching");
         }
     }
 }
@@ -372,8 +447,7 @@ void Foam::WallImpactDetachment<CloudType>::writeFileHeader(Ostream& os)
 template<class CloudType>
 void Foam::WallImpactDetachment<CloudType>::openImpactLog()
 {
-    const fileName dir(this->baseFileDir()/this->prefix_/
-        Time::timeName(this->startTime_));
+    const fileName dir(outputDir());
     mkDir(dir);
     const word name
     (
@@ -412,7 +486,7 @@ void Foam::WallImpactDetachment<CloudType>::writeSummary
     };
 
     scalar released = 0, deposited = 0, escapedLoad = 0, escapedCarriers = 0,
-        impacts = 0;
+        impacts = 0, nonApproaching = 0;
 
     std::ostringstream js;
     js << std::setprecision(17);
@@ -434,12 +508,14 @@ void Foam::WallImpactDetachment<CloudType>::writeSummary
         escapedLoad += pe(patchi, peEscapedLoad);
         escapedCarriers += pe(patchi, peEscapedCarriers);
         impacts += pe(patchi, peImpacts);
+        nonApproaching += pe(patchi, peNonApproaching);
         js << (first ? "" : ",") << "\n    \""
            << mesh_.boundaryMesh()[patchi].name().c_str() << "\": {"
            << "\"kind\": \""
            << (patches_[patchi].configured
                ? (patches_[patchi].sticky ? "sticky" : "elastic") : "outlet")
            << "\", \"impacts\": " << label(pe(patchi, peImpacts))
+           << ", \"nonApproaching\": " << label(pe(patchi, peNonApproaching))
            << ", \"clamped\": " << label(pe(patchi, peClamped))
            << ", \"released_kg\": " << pe(patchi, peReleased)
            << ", \"deposited_kg\": " << pe(patchi, peDeposited)
@@ -456,6 +532,7 @@ void Foam::WallImpactDetachment<CloudType>::writeSummary
        << ",\n    \"parcelsInDomain\": " << nParcels
        << ",\n    \"escapedCarriers\": " << escapedCarriers
        << ",\n    \"impacts\": " << label(impacts)
+       << ",\n    \"nonApproaching\": " << label(nonApproaching)
        << ",\n    \"reflectedRebounds\": " << label(g(geReflected))
        << ",\n    \"injected_kg\": " << injected
        << ",\n    \"released_kg\": " << released
@@ -467,8 +544,7 @@ void Foam::WallImpactDetachment<CloudType>::writeSummary
        << (injected - released - deposited - onCarriers - escapedLoad)
        << "\n  }\n}\n";
 
-    const fileName dir(this->baseFileDir()/this->prefix_/
-        Time::timeName(this->startTime_));
+    const fileName dir(outputDir());
     mkDir(dir);
     OFstream os(dir/"summary.json");
     os << js.str().c_str();
@@ -490,6 +566,7 @@ Foam::WallImpactDetachment<CloudType>::WallImpactDetachment
     spinFromFriction_(true),
     reboundName_("constant"),
     impactLog_(false),
+    pairCollision_(false),
     parcelDiameter_(false),
     patches_(),
     local_(nPatches()*nPatchEntries + nGlobalEntries, Zero),
@@ -503,9 +580,42 @@ Foam::WallImpactDetachment<CloudType>::WallImpactDetachment
     this->writeToFile_ =
         Pstream::master()
      && this->coeffDict().lookupOrDefault("writeToFile", true);
-    if (this->writeToFile_ && !this->filePtr_.valid())
+    if (this->filePtr_.valid())
     {
-        this->filePtr_ = this->createFile(this->fileName_);
+        // writeFile (PatchInteractionModel's base) has already opened its
+        // file in .../patchInteractionModel/<startTime>/ because the
+        // dictionary says writeToFile: remove it, and the folders it made
+        // when nothing else is in them
+        const fileName base(this->filePtr_().name());
+        this->filePtr_.clear();
+        rm(base);
+        for (fileName dir = base.path(); ; dir = dir.path())
+        {
+            if
+            (
+                dir.name() == cloud::prefix
+             || !readDir(dir, fileName::FILE).empty()
+             || !readDir(dir, fileName::DIRECTORY).empty()
+            )
+            {
+                break;
+            }
+            rmDir(dir);
+        }
+    }
+    if (this->writeToFile_)
+    {
+        // As writeFile::createFile, in outputDir(): a file already there
+        // (a restart at the same time) is kept, the new one gets _<time>
+        const fileName dir(outputDir());
+        mkDir(dir);
+        word name(this->fileName_);
+        if (isFile(dir/(name + ".dat")))
+        {
+            name += "_" + Time::timeName(this->startTime_);
+        }
+        this->filePtr_.reset(new OFstream(dir/(name + ".dat")));
+        this->initStream(this->filePtr_());
     }
     if (impactLog_)
     {
@@ -526,6 +636,7 @@ Foam::WallImpactDetachment<CloudType>::WallImpactDetachment
     spinFromFriction_(pim.spinFromFriction_),
     reboundName_(pim.reboundName_),
     impactLog_(false),          // a copy (cloud copy) does not write
+    pairCollision_(pim.pairCollision_),
     parcelDiameter_(pim.parcelDiameter_),
     patches_(pim.patches_),
     local_(pim.local_),
@@ -581,6 +692,14 @@ bool Foam::WallImpactDetachment<CloudType>::correct
     this->owner().patchData(p, pp, nw, Up);
 
     vector U = p.U() - Up;
+
+    // No normal velocity into the wall (the step's drag or a moving wall
+    // turned it): no impact, nothing to detach, nothing to rebound
+    if ((U & nw) <= 0)
+    {
+        local(patchi, peNonApproaching) += 1;
+        return true;
+    }
 
     // The carrier's remaining fraction of its full load
     const scalar load0 = wallCloud().apiLoad0();
@@ -711,7 +830,7 @@ void Foam::WallImpactDetachment<CloudType>::info(Ostream& os)
 
     auto g = [&](const globalEntry e) { return total[nP*nPatchEntries + e]; };
     scalar released = 0, deposited = 0, escapedLoad = 0, escapedCarriers = 0,
-        impacts = 0;
+        impacts = 0, nonApproaching = 0;
     for (label patchi = 0; patchi < nP; ++patchi)
     {
         const scalar* t = &total[patchi*nPatchEntries];
@@ -720,6 +839,7 @@ void Foam::WallImpactDetachment<CloudType>::info(Ostream& os)
         escapedLoad += t[peEscapedLoad];
         escapedCarriers += t[peEscapedCarriers];
         impacts += t[peImpacts];
+        nonApproaching += t[peNonApproaching];
     }
     const scalar injected = g(geInjected);
     const scalar residual =
@@ -730,7 +850,7 @@ void Foam::WallImpactDetachment<CloudType>::info(Ostream& os)
         << " kg, deposited " << deposited << " kg, on carriers "
         << onCarriers + escapedLoad << " kg (in domain " << onCarriers
         << ", escaped " << escapedLoad << "), residual " << residual
-        << " kg" << nl;
+        << " kg, non-approaching hits " << label(nonApproaching) << nl;
 
     // Continues the line of PatchInteractionModel::info
     OFstream& f = this->file();
@@ -746,7 +866,8 @@ void Foam::WallImpactDetachment<CloudType>::info(Ostream& os)
             {
                 const scalar* t = &total[patchi*nPatchEntries];
                 f   << tab << label(t[peImpacts]) << tab << t[peReleased]
-                    << tab << t[peDeposited];
+                    << tab << t[peDeposited] << tab
+                    << label(t[peNonApproaching]);
             }
         }
         f   << endl;

@@ -30,6 +30,9 @@ Description
             spinFromFriction true;      // optional (default true)
             apiLoad     1e-12;          // API per carrier at injection [kg]
             impactLog   false;          // optional (default false)
+            pairCollisionWalls faceHits;    // required with collisionModel
+                                            // pairCollision (faceHits: the
+                                            // only sharing implemented)
             writeToFile true;           // optional (default true)
             writePrecision 17;          // optional
             patches                     // every wall patch, by name or regex
@@ -67,6 +70,18 @@ Description
     library says it deposits (a sticky-wall table has it, the closed form
     and elastic tables give 0) and to 'released' (air) for the rest.
 
+    A wall hit whose velocity relative to the wall has no component into the
+    wall (U.nw <= 0: moving away or parallel, e.g. after the drag of the
+    step turned it) is no impact: it is counted per patch as nonApproaching,
+    the library is not called, nothing is booked, velocity and spin stay.
+
+    With collisionModel pairCollision the cloud has a second wall treatment
+    (the pair collision's wall model: soft-sphere contact forces before the
+    face).  The model refuses to start unless pairCollisionWalls says how
+    the two share the work; 'faceHits': this model books and rebounds the
+    hits that reach a wall face, and the contacts the wall model resolves
+    before the face detach nothing (they are not counted).
+
     Non-wall, non-constraint patches (outlets) remove the carrier: it escapes
     with the API still on it.
 
@@ -75,7 +90,7 @@ Description
     the cloud's model properties at every write time (as
     StandardWallInteraction keeps its counters), so a restart counts from
     t = 0.  The master writes one line per step to
-    postProcessing/lagrangian/<cloud>/patchInteractionModel/<startTime>/
+    postProcessing/lagrangian/<cloud>/wallImpactDetachment/<startTime>/
     wallImpactDetachment.dat (a restart opens a new <startTime> folder) and,
     at write times, summary.json beside it.  With 'impactLog true' every rank
     also writes its impacts there (impacts.dat, impacts.processorN.dat).
@@ -88,6 +103,7 @@ Description
 #include "wallImpactLibrary.H"
 #include "wallImpactCloud.H"
 #include "OFstream.H"
+#include "Enum.H"
 
 namespace Foam
 {
@@ -109,12 +125,26 @@ public:
         scalar mu = 0;
     };
 
+    //- The dictionary words, read with Enum (an unknown word lists these)
+    enum class modelType { closedForm, table, weibull };
+    enum class reboundType { constant, dem };
+    enum class wallKind { elastic, sticky };
+    enum class carrierDiameterType { model, parcel };
+    enum class pairCollisionWallsType { faceHits };
+
+    static const Enum<modelType> modelTypeNames;
+    static const Enum<reboundType> reboundTypeNames;
+    static const Enum<wallKind> wallKindNames;
+    static const Enum<carrierDiameterType> carrierDiameterNames;
+    static const Enum<pairCollisionWallsType> pairCollisionWallsNames;
+
     //- Accumulated quantities; per patch: released, deposited [kg],
-    //  impacts, clamped, escaped parcels, escaped carriers, API on them [kg]
+    //  impacts, clamped, escaped parcels, escaped carriers, API on them [kg],
+    //  wall hits with no normal velocity into the wall (not impacts)
     enum patchEntry
     {
         peReleased, peDeposited, peImpacts, peClamped, peEscapedParcels,
-        peEscapedCarriers, peEscapedLoad, nPatchEntries
+        peEscapedCarriers, peEscapedLoad, peNonApproaching, nPatchEntries
     };
 
     //- ... and for the whole cloud: injected API [kg], injected carriers,
@@ -133,6 +163,9 @@ private:
     bool spinFromFriction_;
     word reboundName_;
     bool impactLog_;
+
+    //- collisionModel pairCollision with pairCollisionWalls faceHits
+    bool pairCollision_;
 
     //- carrierDiameter parcel: each parcel's d() goes to the library as the
     //  carrier diameter; model (the default): the model's own carrier
@@ -180,6 +213,9 @@ private:
     }
 
     wallImpactCloud& wallCloud();
+
+    //- postProcessing/lagrangian/<cloud>/wallImpactDetachment/<startTime>
+    fileName outputDir() const;
 
     //- Read the coefficients, load the library models
     void readSettings();
