@@ -18,8 +18,10 @@ fn lib_dir() -> PathBuf {
     if release {
         c.arg("--release");
     }
-    // WALLIMPACT_LEAN_LIB=1: test the library-only build the README gives to C users.
-    if std::env::var_os("WALLIMPACT_LEAN_LIB").is_some() {
+    // WALLIMPACT_LEAN_LIB=1: test the library-only build the README gives to C users. A test
+    // run without the generator (`--no-default-features`) builds that one too: the full
+    // cdylib would need what the lean run must not (fontconfig headers) and minutes to build.
+    if std::env::var_os("WALLIMPACT_LEAN_LIB").is_some() || cfg!(not(feature = "generator")) {
         c.arg("--no-default-features");
     }
     assert!(c.status().unwrap().success(), "cargo build --lib failed");

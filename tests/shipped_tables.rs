@@ -3,6 +3,7 @@
 //! DEM settings and orientation seeds and must match the stored mean.
 
 use std::path::Path;
+#[cfg(feature = "generator")]
 use wallimpact::dem::{self, DemSettings, ImpactConfig, WallKind};
 use wallimpact::model::table::{Table, TableModel};
 use wallimpact::model::{DetachmentModel, Impact};
@@ -67,6 +68,7 @@ fn shipped_tables_load_through_the_c_abi_with_their_reading() {
     }
 }
 
+#[cfg(feature = "generator")] // re-simulates with the DEM
 #[test]
 fn grid_points_regenerate_to_the_stored_values() {
     for (k, name) in TABLES.iter().enumerate() {
@@ -127,6 +129,7 @@ fn grid_points_regenerate_to_the_stored_values() {
 /// The coverage-aware table: its thinned slices are what the engine's thinning gives now
 /// (two nodes per slice below full load, every orientation/thinning seed), and a call with a
 /// remaining fraction reads them exactly at the nodes.
+#[cfg(feature = "generator")] // re-simulates with the DEM
 #[test]
 fn coverage_table_slices_regenerate_to_the_stored_values() {
     let t = load("tables/table1-elastic-coverage.json");
@@ -159,6 +162,7 @@ fn coverage_table_slices_regenerate_to_the_stored_values() {
 /// The sized tables (carrier diameters 50–200 µm): every slice is the preset scaled to its
 /// diameter, two nodes per slice re-simulate to the stored values, and `evaluate_sized` reads
 /// them exactly at the nodes.
+#[cfg(feature = "generator")] // re-simulates with the DEM
 #[test]
 fn sized_tables_slices_regenerate_to_the_stored_values() {
     use wallimpact::model::table::{SizedTable, SizedTableModel};

@@ -391,6 +391,7 @@ fn no_floating_point_exception_flags() {
     }
 }
 
+#[cfg(feature = "cli")] // runs the wallimpact-dem binary
 #[test]
 fn fit_command_writes_what_load_reads_and_eval_uses_it() {
     use std::process::Command;
