@@ -3,7 +3,6 @@
 //! further subcommands (sweep, merge, plot) are added beside `run` without touching it.
 
 use clap::{Args, Parser, Subcommand};
-use std::io::Write;
 use std::path::PathBuf;
 use std::process::ExitCode;
 
@@ -375,16 +374,30 @@ struct DemArgs {
 }
 
 impl DemArgs {
-    fn settings(&self) -> Result<DemSettings, String> {
+    /// The DEM settings of every subcommand, built here only: the shared options, the
+    /// subcommand's readings after t_off [s] and time cap [µs] (default: the engine's), and the
+    /// developer switches of `WALLIMPACT_DEM_DEV` where the subcommand honours them (`run`,
+    /// `repeat`; a sweep records its settings in the table and takes none).
+    fn settings(
+        &self,
+        readings_after_off_s: Vec<f64>,
+        max_time_us: Option<f64>,
+        dev_from_env: bool,
+    ) -> Result<DemSettings, String> {
         let mu = self.rolling_resistance;
         if !(mu.is_finite() && mu >= 0.0) {
             return Err(format!("--rolling-resistance must be a finite number >= 0, got {mu}"));
         }
+        let defaults = DemSettings::default();
         Ok(DemSettings {
             settle_s: self.settle_us * 1e-6,
             dt_safety: self.dt_safety,
             rolling_resistance: mu,
-            ..DemSettings::default()
+            readings_after_off_s,
+            max_time_s: max_time_us.map_or(defaults.max_time_s, |t| t * 1e-6),
+            // Developer switches for measuring the skips (docs/dem-performance.md).
+            dev: if dev_from_env { dem::DevFlags::from_env()? } else { defaults.dev },
+            ..defaults
         })
     }
 }
@@ -436,60 +449,21 @@ fn command_line() -> String {
         .join(" ")
 }
 
-fn load_model(name: &str, preset: &str) -> Result<Box<dyn wallimpact::model::DetachmentModel>, String> {
-    use wallimpact::model::{closed_form::ClosedForm, table::TableModel};
-    Ok(if name == "closed-form" {
-        Box::new(ClosedForm::new(ParamSet::preset(preset).map_err(|e| e.to_string())?).map_err(|e| e.to_string())?)
-    } else if name.ends_with(".weibull.json") {
-        Box::new(wallimpact::model::weibull::Weibull::load(name).map_err(|e| e.to_string())?)
-    } else {
-        Box::new(TableModel::load(name).map_err(|e| e.to_string())?)
-    })
-}
-
 fn eval_cmd(a: &EvalArgs) -> Result<(), String> {
-    use wallimpact::model::Impact;
+    use wallimpact::report::eval;
     use wallimpact::sweep::axis::parse_axis;
-    let model = load_model(&a.model, &a.preset)?;
-    let other = a.compare.as_deref().map(|m| load_model(m, &a.preset)).transpose()?;
+    let model = eval::load_model(&a.model, &a.preset).map_err(|e| e.to_string())?;
+    let other = a.compare.as_deref().map(|m| eval::load_model(m, &a.preset)).transpose().map_err(|e| e.to_string())?;
     let speeds = parse_axis(&a.speeds).map_err(|e| format!("--speeds: {e}"))?;
     let angles = parse_axis(&a.angles_deg).map_err(|e| format!("--angles-deg: {e}"))?;
-    println!("{}", model.describe());
-    if let Some(o) = &other {
-        println!("against {}\n", o.describe());
-        println!("detached fraction η at w_y = {} rad/s, each cell: first / second (second − first)", a.spin_y);
-        println!("(* = clamped to the table's axes)\n");
-    } else {
-        println!("\ndetached fraction η at w_y = {} rad/s (* = clamped to the table's axes)\n", a.spin_y);
-    }
-    print!("| v [m/s] \\ θ |");
-    for th in &angles {
-        print!(" {th}° |");
-    }
-    println!("\n|---|{}", "---|".repeat(angles.len()));
-    let star = |c: bool| if c { "*" } else { "" };
-    for &v in &speeds {
-        print!("| {v} |");
-        for &th in &angles {
-            let imp = Impact { speed_m_s: v, angle_rad: th.to_radians(), spin_y_rad_s: a.spin_y };
-            imp.validate().map_err(|e| format!("speed {v} m/s, angle {th}°: {e}"))?;
-            let e = model.evaluate(&imp);
-            let (f, c) = (e.detachment.fraction, star(e.clamped));
-            match &other {
-                None => print!(" {f:.3}{c} |"),
-                Some(o) => {
-                    let g = o.evaluate(&imp);
-                    let d = g.detachment.fraction - f;
-                    print!(" {f:.3}{c} / {:.3}{} ({d:+.3}) |", g.detachment.fraction, star(g.clamped));
-                }
-            }
-        }
-        println!();
-    }
+    let text =
+        eval::markdown(model.as_ref(), other.as_deref(), &speeds, &angles, a.spin_y).map_err(|e| e.to_string())?;
+    print!("{text}");
     Ok(())
 }
 
 fn sweep_cmd(a: &SweepArgs) -> Result<(), String> {
+    use wallimpact::report::sweep_summary;
     use wallimpact::sweep::{self, axis::parse_axis, Shard, SweepSpec};
     let mut params = a.params.load()?;
     if let Some(mu) = a.friction {
@@ -497,7 +471,7 @@ fn sweep_cmd(a: &SweepArgs) -> Result<(), String> {
     }
     let params = params.validate().map_err(|e| e.to_string())?;
     let seeds = parse_seeds(&a.seeds)?;
-    let settings = DemSettings { readings_after_off_s: parse_readings_us(&a.readings_us)?, ..a.dem.settings()? };
+    let settings = a.dem.settings(parse_readings_us(&a.readings_us)?, None, false)?;
     let (speeds_m_s, angles_rad, spins_y_rad_s) = a.grid.axes()?;
     let spec = SweepSpec {
         params,
@@ -524,36 +498,15 @@ fn sweep_cmd(a: &SweepArgs) -> Result<(), String> {
         Some(s) => Shard::parse(s)?,
         None => Shard::ALL,
     };
-    let journal = a.journal.clone().unwrap_or_else(|| {
-        let mut p = a.out.clone().into_os_string();
-        if shard == Shard::ALL {
-            p.push(".journal.jsonl");
-        } else {
-            p.push(format!(".shard-{}-of-{}.journal.jsonl", shard.k, shard.n));
-        }
-        p.into()
-    });
+    let journal = a.journal.clone().unwrap_or_else(|| sweep_summary::default_journal(&a.out, shard));
     if let Some(t) = a.threads {
         rayon::ThreadPoolBuilder::new().num_threads(t).build_global().map_err(|e| e.to_string())?;
     }
     let runner = sweep::dem_runner(&spec);
     let report = sweep::run(&spec, &journal, shard, runner, !a.quiet).map_err(|e| e.to_string())?;
-    eprintln!(
-        "wallimpact-dem sweep: {} impacts ({} resumed from {}, {} run now) in {:.1} s",
-        report.results.len(),
-        report.resumed,
-        journal.display(),
-        report.ran,
-        report.wall_time_s
-    );
+    eprintln!("{}", sweep_summary::summary(&report, &journal));
     if shard != Shard::ALL {
-        eprintln!(
-            "shard {}/{} done; when all shards are done: wallimpact-dem merge --out {} <the {} journals>",
-            shard.k,
-            shard.n,
-            a.out.display(),
-            shard.n
-        );
+        eprintln!("{}", sweep_summary::shard_done(shard, &a.out));
         return Ok(());
     }
     let table = sweep::to_sized_table(&spec, &report.results, &command_line(), None)?;
@@ -626,14 +579,7 @@ fn cost_vs_error_cmd(a: &CostVsErrorArgs) -> Result<(), String> {
         Vec::new()
     } else if a.weibull.is_empty() {
         // Default: the fit beside each reference table, where there is one.
-        tables
-            .iter()
-            .filter_map(|t| {
-                let s = t.to_string_lossy();
-                let f = std::path::PathBuf::from(format!("{}.weibull.json", s.strip_suffix(".json").unwrap_or(&s)));
-                f.is_file().then(|| (t.clone(), f))
-            })
-            .collect()
+        accuracy::default_weibull_fits(&tables)
     } else {
         pairs(&a.weibull, "weibull")?
     };
@@ -661,50 +607,18 @@ fn cost_vs_error_cmd(a: &CostVsErrorArgs) -> Result<(), String> {
 fn fit_cmd(a: &FitArgs) -> Result<(), String> {
     use wallimpact::model::table::{Generator, Table};
     use wallimpact::model::weibull::fit_table;
+    use wallimpact::report::fit;
     let table = Table::load(&a.table).map_err(|e| e.to_string())?;
-    let fit = fit_table(&table).map_err(|e| e.to_string())?;
-    let out = match &a.out {
-        Some(p) => p.clone(),
-        None => {
-            let s = a.table.to_string_lossy();
-            std::path::PathBuf::from(format!("{}.weibull.json", s.strip_suffix(".json").unwrap_or(&s)))
-        }
-    };
+    let table_fit = fit_table(&table).map_err(|e| e.to_string())?;
+    let out = a.out.clone().unwrap_or_else(|| fit::fit_path_beside(&a.table));
     let generator = Generator {
         name: "wallimpact-dem".into(),
         version: wallimpact::sweep::dem_runner::generator_version(),
         command_line: command_line(),
     };
-    let file = fit.to_file(&table, &a.table.to_string_lossy(), generator);
+    let file = table_fit.to_file(&table, &a.table.to_string_lossy(), generator);
     file.write(&out).map_err(|e| e.to_string())?;
-    let o = &fit.outcome;
-    println!(
-        "{}: lambda = {:.6e}, k = {:.6}, rmse = {:.4}, max |error| = {:.4} over {} nodes at w_y = 0 ({} LM iterations)",
-        a.table.display(),
-        o.scale_lambda,
-        o.shape_k,
-        o.rmse,
-        o.max_abs_error,
-        o.points,
-        o.iterations
-    );
-    println!(
-        "  E* = E_imp / E_adh, E_adh = {} APIs x W_adh {:.4e} J = {:.4e} J",
-        fit.model.params().api_count,
-        fit.model.separation_work_j(),
-        fit.model.adhesion_energy_j()
-    );
-    if a.residuals {
-        println!("\n| v [m/s] | angle [deg] | E* | eta table | eta fit | fit - table |\n|---|---|---|---|---|---|");
-        for &(v, th, eta, f) in &fit.nodes {
-            println!(
-                "| {v} | {:.0} | {:.4e} | {eta:.4} | {f:.4} | {:+.4} |",
-                th.to_degrees(),
-                fit.model.energy_ratio(v, th),
-                f - eta
-            );
-        }
-    }
+    print!("{}", fit::summary(&a.table, &table_fit, a.residuals));
     eprintln!("wrote {}", out.display());
     Ok(())
 }
@@ -838,14 +752,7 @@ fn build_config(a: &RunArgs) -> Result<ImpactConfig, String> {
         Some(c) => Some(params.api_count_for_coverage(c)),
         None => a.apis,
     };
-    let readings_after_off_s = parse_readings_us(&a.readings_us)?;
-    let settings = DemSettings {
-        max_time_s: a.max_time_us * 1e-6,
-        readings_after_off_s,
-        // Developer switches for measuring the skips (docs/dem-performance.md).
-        dev: dem::DevFlags::from_env()?,
-        ..a.dem.settings()?
-    };
+    let settings = a.dem.settings(parse_readings_us(&a.readings_us)?, Some(a.max_time_us), true)?;
     Ok(ImpactConfig {
         params,
         speed_m_s: a.speed,
@@ -862,100 +769,18 @@ fn build_config(a: &RunArgs) -> Result<ImpactConfig, String> {
 }
 
 fn run(a: &RunArgs) -> Result<(), String> {
+    use wallimpact::report::impact;
     let cfg = build_config(a)?;
     let out = match &a.dump {
-        Some(path) => {
-            let f = std::fs::File::create(path).map_err(|e| format!("cannot create {}: {e}", path.display()))?;
-            let mut w = std::io::BufWriter::new(f);
-            let mut err: Option<String> = None;
-            let mut sink = |s: &dem::Snapshot| {
-                if err.is_none() {
-                    if let Err(e) = serde_json::to_writer(&mut w, s)
-                        .map_err(|e| e.to_string())
-                        .and_then(|_| writeln!(w).map_err(|e| e.to_string()))
-                    {
-                        err = Some(e);
-                    }
-                }
-            };
-            let out = dem::simulate_with_dump(&cfg, a.dump_every_ns * 1e-9, &mut sink).map_err(|e| e.to_string())?;
-            if let Some(e) = err {
-                return Err(format!("writing {}: {e}", path.display()));
-            }
-            w.flush().map_err(|e| e.to_string())?;
-            out
-        }
+        Some(path) => impact::simulate_to_dump_file(&cfg, path, a.dump_every_ns * 1e-9).map_err(|e| e.to_string())?,
         None => dem::simulate(&cfg).map_err(|e| e.to_string())?,
     };
     if a.json {
         println!("{}", serde_json::to_string(&out).map_err(|e| e.to_string())?);
     } else {
-        let opt = |x: Option<f64>| x.map_or("n/a".to_string(), |v| format!("{v:.4}"));
-        println!(
-            "{} {} m/s {}° wall {}: η = {:.4} (north {:.4}, south {:.4}), deposited {:.4}",
-            cfg.params.name,
-            cfg.speed_m_s,
-            a.angle_deg,
-            cfg.wall,
-            out.detached_fraction,
-            out.north_fraction,
-            out.south_fraction,
-            out.deposited_fraction
-        );
-        for r in &out.readings {
-            println!("  η at t_off + {:.1} µs: {:.4}", r.after_off_s * 1e6, r.detached_fraction);
-        }
-        println!(
-            "  e_n {}  e_t {}  contact {:.4} µs  max overlap/radius {:.3}",
-            opt(out.restitution_normal),
-            opt(out.restitution_tangential),
-            out.contact_duration_s * 1e6,
-            out.max_overlap_over_radius
-        );
-        println!(
-            "  dt {:.3e} s ({}), {} steps, {:.3} µs simulated, {:.3} s wall{}",
-            out.dt_s,
-            out.step_rule.limiting,
-            out.steps,
-            out.simulated_time_s * 1e6,
-            out.wall_time_s,
-            if out.hit_time_cap { "  [HIT TIME CAP]" } else { "" }
-        );
-        print_cost(&out);
+        print!("{}", impact::summary(&cfg, a.angle_deg, &out));
     }
     Ok(())
-}
-
-/// Where the run's time went (stage timers) beside what it did (work counters), per step.
-fn print_cost(out: &dem::Outcome) {
-    let (t, c) = (&out.timers, &out.counters);
-    let steps = c.steps.max(1) as f64;
-    let us = |s: f64| s * 1e6 / steps;
-    println!(
-        "  per step [µs]: neighbours {:.2}, forces {:.2} (carrier-API {:.2}, API-API {:.2}, wall {:.2}), \
-         integration {:.2}, outcome {:.2}; setup {:.2} ms",
-        us(t.neighbor_s),
-        us(t.forces_s),
-        us(t.carrier_api_s),
-        us(t.api_api_s),
-        us(t.wall_s),
-        us(t.integration_s),
-        us(t.outcome_s),
-        t.setup_s * 1e3
-    );
-    println!(
-        "  per step [count]: carrier-API in range {:.0} of {:.0} (kernel lanes {:.0}), API-API pairs {:.0} \
-         (in range {:.1}), wall tests {:.1}, live contacts {:.0}; list rebuilds {} + wall {}",
-        c.carrier_api_interactions as f64 / steps,
-        c.carrier_api_tests as f64 / steps,
-        c.carrier_api_evaluated as f64 / steps,
-        c.api_api_pair_tests as f64 / steps,
-        c.api_api_interactions as f64 / steps,
-        c.wall_tests as f64 / steps,
-        c.contact_steps as f64 / steps,
-        c.neighbor_rebuilds,
-        c.wall_list_rebuilds
-    );
 }
 
 #[derive(Args, Debug)]
@@ -1083,18 +908,14 @@ struct RepeatArgs {
 }
 
 fn repeat_cmd(a: &RepeatArgs) -> Result<(), String> {
-    use serde_json::json;
+    use wallimpact::report::repeat_series;
     let params = a.params.load()?;
     let seeds = parse_seeds(&a.seeds)?;
     if seeds.is_empty() {
         return Err("--seeds: give at least one seed".into());
     }
-    let settings = DemSettings {
-        // Only the main reading: each impact stops at t_off + settle.
-        readings_after_off_s: vec![],
-        dev: dem::DevFlags::from_env()?,
-        ..a.dem.settings()?
-    };
+    // Only the main reading: each impact stops at t_off + settle.
+    let settings = a.dem.settings(vec![], None, true)?;
     let mut cfg = ImpactConfig::new(params, a.speed, a.angle_deg.to_radians());
     cfg.spin_y_rad_s = a.spin_y;
     cfg.wall = a.wall;
@@ -1102,96 +923,20 @@ fn repeat_cmd(a: &RepeatArgs) -> Result<(), String> {
     cfg.coverage = a.coverage;
     cfg.settings = settings;
     let opts = dem::RepeatOptions { impacts: a.impacts, reorient: !a.no_reorient };
-    let full = cfg.api_count.unwrap_or(cfg.params.api_count);
-
-    let mut runs = Vec::with_capacity(seeds.len());
-    for &seed in &seeds {
-        cfg.seed = seed;
-        let mut progress = |r: &dem::RepeatImpact| {
-            if !a.quiet {
-                eprintln!(
-                    "repeat: seed {seed} impact {}/{}: {} APIs on, η {:.4}, {} left ({:.3} s)",
-                    r.impact, opts.impacts, r.apis_before, r.detached_fraction, r.apis_after, r.outcome.wall_time_s
-                );
-            }
-        };
-        let series = dem::repeat_impacts(&cfg, &opts, &mut progress).map_err(|e| format!("seed {seed}: {e}"))?;
-        runs.push((seed, series));
-    }
-
-    // Mean over the seeds where `f` is defined (η is no datum for a bare carrier: its 0 is a
-    // convention, left out of the mean and shown as "bare").
-    let mean = |f: &dyn Fn(&dem::RepeatImpact) -> Option<f64>, k: usize| -> Option<f64> {
-        let v: Vec<f64> = runs.iter().filter_map(|(_, s)| f(&s[k])).collect();
-        (!v.is_empty()).then(|| v.iter().sum::<f64>() / v.len() as f64)
+    let mut progress = |seed: u64, r: &dem::RepeatImpact| {
+        if !a.quiet {
+            eprintln!(
+                "repeat: seed {seed} impact {}/{}: {} APIs on, η {:.4}, {} left ({:.3} s)",
+                r.impact, opts.impacts, r.apis_before, r.detached_fraction, r.apis_after, r.outcome.wall_time_s
+            );
+        }
     };
-    let per_seed = |f: &dyn Fn(&dem::RepeatImpact) -> Option<f64>, k: usize| -> String {
-        runs.iter()
-            .map(|(_, s)| f(&s[k]).map_or("bare".to_string(), |v| format!("{v:.4}")))
-            .collect::<Vec<_>>()
-            .join(" / ")
-    };
-    let fmt = |x: Option<f64>| x.map_or("n/a".to_string(), |v| format!("{v:.4}"));
-    let remaining = |r: &dem::RepeatImpact| r.remaining_fraction;
-    let eta = |r: &dem::RepeatImpact| (r.apis_before > 0).then_some(r.detached_fraction);
-    let coverage = |r: &dem::RepeatImpact| Some(r.coverage);
-
+    let series = repeat_series::run(&cfg, opts, a.angle_deg, &seeds, &mut progress).map_err(|e| e.to_string())?;
     println!("<!-- printed by: {} -->", command_line());
-    println!(
-        "{} {} m/s {}° w_y {} rad/s, {} wall, full lattice {} APIs, coverage at impact 1 {}, {} between impacts; seeds {}\n",
-        cfg.params.name,
-        a.speed,
-        a.angle_deg,
-        a.spin_y,
-        cfg.wall,
-        full,
-        a.coverage,
-        if opts.reorient { "random reorientation" } else { "no reorientation" },
-        seeds.iter().map(u64::to_string).collect::<Vec<_>>().join(", ")
-    );
-    println!(
-        "| k | remaining after k (mean) | per seed | η of impact k (mean over loaded carriers) | per seed | coverage at k (mean) | per seed |"
-    );
-    println!("|---|---|---|---|---|---|---|");
-    let mut mean_rows = Vec::new();
-    for k in 0..opts.impacts as usize {
-        println!(
-            "| {} | {} | {} | {} | {} | {} | {} |",
-            k + 1,
-            fmt(mean(&remaining, k)),
-            per_seed(&remaining, k),
-            fmt(mean(&eta, k)),
-            per_seed(&eta, k),
-            fmt(mean(&coverage, k)),
-            per_seed(&coverage, k)
-        );
-        mean_rows.push(json!({
-            "impact": k + 1,
-            "remaining_fraction": mean(&remaining, k),
-            "detached_fraction": mean(&eta, k),
-            "seeds_with_apis": runs.iter().filter(|(_, s)| s[k].apis_before > 0).count(),
-            "coverage": mean(&coverage, k),
-        }));
-    }
+    print!("{}", series.markdown());
     if let Some(path) = &a.json {
-        let doc = json!({
-            "command_line": command_line(),
-            "params": cfg.params,
-            "speed_m_s": a.speed,
-            "angle_rad": cfg.angle_rad,
-            "spin_y_rad_s": a.spin_y,
-            "wall": cfg.wall,
-            "full_api_count": full,
-            "initial_coverage": a.coverage,
-            "reorient": opts.reorient,
-            "impacts": opts.impacts,
-            "seeds": seeds,
-            "dem_settings": cfg.settings,
-            "mean": mean_rows,
-            "runs": runs.iter().map(|(seed, s)| json!({ "seed": seed, "impacts": s })).collect::<Vec<_>>(),
-        });
-        let text = serde_json::to_string_pretty(&doc).map_err(|e| e.to_string())?;
-        std::fs::write(path, text + "\n").map_err(|e| format!("cannot write {}: {e}", path.display()))?;
+        let text = serde_json::to_string_pretty(&series.json(&command_line())).map_err(|e| e.to_string())?;
+        wallimpact::report::write_text(path, &(text + "\n")).map_err(|e| e.to_string())?;
         eprintln!("wrote {}", path.display());
     }
     Ok(())
@@ -1279,11 +1024,11 @@ fn dt_study_cmd(a: &DtStudyArgs) -> Result<(), String> {
     print!("{}", dt_study::markdown(&report));
     if let Some(path) = &a.json {
         let text = serde_json::to_string(&report).map_err(|e| e.to_string())?;
-        std::fs::write(path, text + "\n").map_err(|e| format!("cannot write {}: {e}", path.display()))?;
+        wallimpact::report::write_text(path, &(text + "\n")).map_err(|e| e.to_string())?;
         eprintln!("wrote {}", path.display());
     }
     if let Some(path) = &a.csv {
-        std::fs::write(path, dt_study::csv(&report)).map_err(|e| format!("cannot write {}: {e}", path.display()))?;
+        wallimpact::report::write_text(path, &dt_study::csv(&report)).map_err(|e| e.to_string())?;
         eprintln!("wrote {}", path.display());
     }
     Ok(())
@@ -1314,25 +1059,8 @@ fn reading_study_cmd(a: &ReadingStudyArgs) -> Result<(), String> {
     println!("<!-- printed by: {} -->", command_line());
     print!("{}", reading::markdown(&e, s.as_ref(), &cf, t_star));
     if let Some(base) = &a.figures {
-        let best = reading::best(&reading::gaps(&e, &cf, reading::Nodes::PAPER));
-        let t = t_star.or(best.map(|g| g.reading_s)).unwrap_or(2e-6);
-        let with = |suffix: &str| {
-            let mut p = base.clone().into_os_string();
-            p.push(suffix);
-            PathBuf::from(p)
-        };
-        let points = [(1.0, 90.0), (5.0, 45.0), (7.0, 45.0), (10.0, 45.0), (20.0, 10.0), (20.0, 90.0)];
-        let figs = [
-            (reading::figure_eta_vs_time(&e, &cf, &points, t), with("-vs-time")),
-            (
-                reading::figure_eta_vs_angle(&e, &cf, &[1.0, 5.0, 10.0, 20.0], &[2e-6, 10e-6, t, 50e-6]),
-                with("-vs-angle"),
-            ),
-        ];
-        for (fig, path) in figs {
-            for f in wallimpact::report::figures::write_line_figure(&fig, &path)? {
-                eprintln!("wrote {}", f.display());
-            }
+        for f in reading::write_figures(&e, &cf, t_star, base).map_err(|e| e.to_string())? {
+            eprintln!("wrote {}", f.display());
         }
     }
     Ok(())
@@ -1393,13 +1121,8 @@ fn cascade_cmd(a: &CascadeArgs) -> Result<(), String> {
     println!("<!-- printed by: {} -->", command_line());
     print!("{}", cascade::markdown(&params, &rows, &at));
     if let Some(base) = &a.figure {
-        for &(v, ang) in &points {
-            let mut p = base.clone().into_os_string();
-            p.push(format!("-{v}-{:.0}", ang.to_degrees()));
-            for f in wallimpact::report::figures::write_line_figure(&cascade::figure(&rows, v, ang), &PathBuf::from(p))?
-            {
-                eprintln!("wrote {}", f.display());
-            }
+        for f in cascade::write_figures(&rows, &points, base).map_err(|e| e.to_string())? {
+            eprintln!("wrote {}", f.display());
         }
     }
     Ok(())

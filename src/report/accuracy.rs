@@ -337,6 +337,18 @@ pub fn cost_vs_error(opts: &CostVsErrorOptions) -> Result<Vec<Row>, String> {
     Ok(rows)
 }
 
+/// The Weibull fit beside each reference table (`T.json` → `T.weibull.json`), where there is
+/// one: the fits `cost-vs-error` evaluates by default.
+pub fn default_weibull_fits(tables: &[PathBuf]) -> Vec<(PathBuf, PathBuf)> {
+    tables
+        .iter()
+        .filter_map(|t| {
+            let f = super::fit::fit_path_beside(t);
+            f.is_file().then(|| (t.clone(), f))
+        })
+        .collect()
+}
+
 /// The files of (reference, file) pairs whose reference is `table`.
 fn for_table<'a>(pairs: &'a [(PathBuf, PathBuf)], table: &Path) -> Vec<&'a Path> {
     pairs.iter().filter(|(r, _)| r == table).map(|(_, f)| f.as_path()).collect()

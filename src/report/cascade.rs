@@ -353,3 +353,19 @@ pub fn figure(rows: &[CascadeRow], speed_m_s: f64, angle_rad: f64) -> LineFigure
         legend_notes: vec![],
     }
 }
+
+/// One figure per impact point (speed [m/s], angle [rad]), to BASE-<speed>-<angle in degrees>
+/// (PNG and SVG). Returns the files written.
+pub fn write_figures(
+    rows: &[CascadeRow],
+    points: &[(f64, f64)],
+    base: &std::path::Path,
+) -> Result<Vec<std::path::PathBuf>, super::ReportError> {
+    use super::figures::{with_suffix, write_line_figure};
+    let mut written = Vec::new();
+    for &(v, ang) in points {
+        let path = with_suffix(base, &format!("-{v}-{:.0}", ang.to_degrees()));
+        written.extend(write_line_figure(&figure(rows, v, ang), &path)?);
+    }
+    Ok(written)
+}

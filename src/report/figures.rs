@@ -72,6 +72,13 @@ const SNAP_ANGLE_DEG: f64 = 45.0;
 /// Snapshot interval of the dump [s].
 const SNAP_EVERY_S: f64 = 20e-9;
 
+/// `base` with `suffix` appended to its last component (`docs/figures/reading` + `-vs-time`).
+pub fn with_suffix(base: &std::path::Path, suffix: &str) -> PathBuf {
+    let mut p = base.as_os_str().to_os_string();
+    p.push(suffix);
+    PathBuf::from(p)
+}
+
 /// Write a line figure made elsewhere in `report` to BASE.png and BASE.svg.
 pub fn write_line_figure(fig: &LineFigure, base: &std::path::Path) -> Result<Vec<PathBuf>, String> {
     plot::write_both(fig, base)

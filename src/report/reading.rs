@@ -599,3 +599,23 @@ fn palette(n: usize) -> RGBColor {
     ];
     P[n % P.len()]
 }
+
+/// The study's two figures, BASE-vs-time (η against the reading time at a few impacts) and
+/// BASE-vs-angle (η against the angle at four readings), drawn at `t_star_s` or, by default,
+/// at the best reading above 7 m/s. Returns the files written (PNG and SVG of each).
+pub fn write_figures(
+    e: &ReadingSweep,
+    cf: &ClosedForm,
+    t_star_s: Option<f64>,
+    base: &Path,
+) -> Result<Vec<std::path::PathBuf>, super::ReportError> {
+    use super::figures::{with_suffix, write_line_figure};
+    let t = t_star_s.or(best(&gaps(e, cf, Nodes::PAPER)).map(|g| g.reading_s)).unwrap_or(2e-6);
+    let points = [(1.0, 90.0), (5.0, 45.0), (7.0, 45.0), (10.0, 45.0), (20.0, 10.0), (20.0, 90.0)];
+    let mut written = write_line_figure(&figure_eta_vs_time(e, cf, &points, t), &with_suffix(base, "-vs-time"))?;
+    written.extend(write_line_figure(
+        &figure_eta_vs_angle(e, cf, &[1.0, 5.0, 10.0, 20.0], &[2e-6, 10e-6, t, 50e-6]),
+        &with_suffix(base, "-vs-angle"),
+    )?);
+    Ok(written)
+}

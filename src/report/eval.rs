@@ -1,0 +1,75 @@
+//! `wallimpact-dem eval`: a detachment model (closed form, table or Weibull fit) on a small
+//! speed × angle grid as a markdown table, optionally beside a second model.
+
+use std::fmt::Write;
+
+use super::error::ReportError;
+use crate::model::closed_form::ClosedForm;
+use crate::model::table::TableModel;
+use crate::model::weibull::Weibull;
+use crate::model::{DetachmentModel, Impact};
+use crate::params::ParamSet;
+
+/// `closed-form` (of the parameter preset `preset`), a Weibull fit file (a name ending in
+/// `.weibull.json`) or a table file.
+pub fn load_model(name: &str, preset: &str) -> Result<Box<dyn DetachmentModel>, ReportError> {
+    Ok(if name == "closed-form" {
+        Box::new(ClosedForm::new(ParamSet::preset(preset)?)?)
+    } else if name.ends_with(".weibull.json") {
+        Box::new(Weibull::load(name)?)
+    } else {
+        Box::new(TableModel::load(name)?)
+    })
+}
+
+/// η of `model` at every speed [m/s] × angle [degrees] at spin `spin_y_rad_s`, as a markdown
+/// table after the model's description; with `other`, each cell shows both and their
+/// difference (other − model). `*` marks an input clamped to a table's axes.
+pub fn markdown(
+    model: &dyn DetachmentModel,
+    other: Option<&dyn DetachmentModel>,
+    speeds_m_s: &[f64],
+    angles_deg: &[f64],
+    spin_y_rad_s: f64,
+) -> Result<String, ReportError> {
+    let mut s = String::new();
+    // Writing to a String cannot fail.
+    let _ = writeln!(s, "{}", model.describe());
+    if let Some(o) = other {
+        let _ = writeln!(s, "against {}\n", o.describe());
+        let _ = writeln!(
+            s,
+            "detached fraction η at w_y = {spin_y_rad_s} rad/s, each cell: first / second (second − first)"
+        );
+        let _ = writeln!(s, "(* = clamped to the table's axes)\n");
+    } else {
+        let _ = writeln!(s, "\ndetached fraction η at w_y = {spin_y_rad_s} rad/s (* = clamped to the table's axes)\n");
+    }
+    s.push_str("| v [m/s] \\ θ |");
+    for th in angles_deg {
+        let _ = write!(s, " {th}° |");
+    }
+    let _ = writeln!(s, "\n|---|{}", "---|".repeat(angles_deg.len()));
+    let star = |c: bool| if c { "*" } else { "" };
+    for &v in speeds_m_s {
+        let _ = write!(s, "| {v} |");
+        for &th in angles_deg {
+            let imp = Impact { speed_m_s: v, angle_rad: th.to_radians(), spin_y_rad_s };
+            imp.validate().map_err(|source| ReportError::Impact { speed_m_s: v, angle_deg: th, source })?;
+            let e = model.evaluate(&imp);
+            let (f, c) = (e.detachment.fraction, star(e.clamped));
+            match other {
+                None => {
+                    let _ = write!(s, " {f:.3}{c} |");
+                }
+                Some(o) => {
+                    let g = o.evaluate(&imp);
+                    let d = g.detachment.fraction - f;
+                    let _ = write!(s, " {f:.3}{c} / {:.3}{} ({d:+.3}) |", g.detachment.fraction, star(g.clamped));
+                }
+            }
+        }
+        s.push('\n');
+    }
+    Ok(s)
+}
