@@ -539,7 +539,7 @@ fn accuracy_cmd(a: &AccuracyArgs) -> Result<(), String> {
             cache: a.cache.clone(),
             progress: !a.quiet,
         };
-        let rows = sized_accuracy::run(&opts)?;
+        let rows = sized_accuracy::run(&opts).map_err(|e| e.to_string())?;
         println!("<!-- printed by: {} -->", command_line());
         print!("{}", accuracy::markdown(&rows));
         return Ok(());
@@ -556,7 +556,7 @@ fn accuracy_cmd(a: &AccuracyArgs) -> Result<(), String> {
         cache: a.cache.clone(),
         progress: !a.quiet,
     };
-    let rows = accuracy::run(&opts)?;
+    let rows = accuracy::run(&opts).map_err(|e| e.to_string())?;
     println!("<!-- printed by: {} -->", command_line());
     print!("{}", accuracy::markdown(&rows));
     Ok(())
@@ -592,12 +592,12 @@ fn cost_vs_error_cmd(a: &CostVsErrorArgs) -> Result<(), String> {
         cache: a.cache.clone(),
         progress: !a.quiet,
     };
-    let rows = accuracy::cost_vs_error(&opts)?;
+    let rows = accuracy::cost_vs_error(&opts).map_err(|e| e.to_string())?;
     println!("<!-- printed by: {} -->", command_line());
     print!("{}", accuracy::markdown(&rows));
     if let Some(base) = &a.figure {
         let src = vec![format!("made by: {}", command_line())];
-        for w in accuracy::cost_vs_error_figure(&rows, base, src)? {
+        for w in accuracy::cost_vs_error_figure(&rows, base, src).map_err(|e| e.to_string())? {
             eprintln!("wrote {}", w.display());
         }
     }

@@ -6,16 +6,16 @@
 //! settings and orientation seeds; every model is evaluated at the same points. DEM results
 //! are cached in a JSON-lines file so that a rerun (or a killed run) redoes nothing.
 
+use super::dem_reference::{self, Cache, Job};
+use super::error::ReportError;
 use crate::dem::scene::SplitMix64;
-use crate::dem::{self, ImpactConfig};
+use crate::dem::ImpactConfig;
 use crate::model::closed_form::ClosedForm;
 use crate::model::table::{Axes, Generator, Table, TableBuilder, TableMeta, TableModel};
 use crate::model::weibull::Weibull;
 use crate::model::{DetachmentModel, Impact};
 use crate::sweep::dem_runner::table_impact_config;
 use serde::{Deserialize, Serialize};
-use std::collections::BTreeMap;
-use std::io::{BufRead, Write};
 use std::path::{Path, PathBuf};
 
 /// One off-grid reference impact and its DEM answer (mean over the table's seeds).
@@ -26,13 +26,6 @@ pub struct Reference {
     pub angle_rad: f64,
     pub spin_y_rad_s: f64,
     pub detached_fraction: f64,
-}
-
-#[derive(Debug, Clone, Serialize, Deserialize)]
-struct CacheLine {
-    table_checksum: String,
-    index: usize,
-    reference: Reference,
 }
 
 /// Point placement uses the DEM's own deterministic generator.
@@ -80,73 +73,28 @@ pub fn dem_references(
     points: &[(String, f64, f64, f64)],
     cache: &Path,
     progress: bool,
-) -> Result<Vec<Reference>, String> {
-    use rayon::prelude::*;
-    let key = table.checksum().to_string();
-    let mut done: BTreeMap<usize, Reference> = BTreeMap::new();
-    if let Ok(f) = std::fs::File::open(cache) {
-        for line in std::io::BufReader::new(f).lines().map_while(Result::ok) {
-            if let Ok(c) = serde_json::from_str::<CacheLine>(&line) {
-                if c.table_checksum == key && c.index < points.len() && c.reference.speed_m_s == points[c.index].1 {
-                    done.insert(c.index, c.reference);
-                }
-            }
-        }
-    }
+) -> Result<Vec<Reference>, ReportError> {
     // Checked once here; each impact then only sets its point and seed.
     let base = table_impact_config(table, 0.0, 0.0, 0.0, 1.0, 0)?;
-    let seeds = table.orientation_seeds().to_vec();
-    let todo: Vec<usize> = (0..points.len()).filter(|i| !done.contains_key(i)).collect();
-    let bar = if progress {
-        let b = indicatif::ProgressBar::new((todo.len() * seeds.len()) as u64);
-        b.set_style(
-            indicatif::ProgressStyle::with_template(
-                "{prefix} [{elapsed_precise}] {wide_bar} {pos}/{len} DEM impacts  ETA {eta}",
-            )
-            .unwrap(),
-        );
-        b.set_prefix(format!("accuracy {}", table.source().map(|p| p.display().to_string()).unwrap_or_default()));
-        b
-    } else {
-        indicatif::ProgressBar::hidden()
+    let config = |p: &(String, f64, f64, f64), seed: u64| {
+        Ok(ImpactConfig { speed_m_s: p.1, angle_rad: p.2, spin_y_rad_s: p.3, seed, ..base.clone() })
     };
-    let file = std::fs::OpenOptions::new()
-        .create(true)
-        .append(true)
-        .open(cache)
-        .map_err(|e| format!("{}: {e}", cache.display()))?;
-    let file = std::sync::Mutex::new(file);
-    let fresh: Vec<Result<(usize, Reference), String>> = todo
-        .par_iter()
-        .map(|&i| {
-            let (kind, v, th, w) = points[i].clone();
-            let mut sum = 0.0;
-            for &seed in &seeds {
-                let cfg = ImpactConfig { speed_m_s: v, angle_rad: th, spin_y_rad_s: w, seed, ..base.clone() };
-                sum += dem::simulate(&cfg).map_err(|e| e.to_string())?.detached_fraction;
-                bar.inc(1);
-            }
-            let r = Reference {
-                kind,
-                speed_m_s: v,
-                angle_rad: th,
-                spin_y_rad_s: w,
-                detached_fraction: sum / seeds.len() as f64,
-            };
-            let line =
-                serde_json::to_string(&CacheLine { table_checksum: key.clone(), index: i, reference: r.clone() })
-                    .unwrap();
-            let mut f = file.lock().unwrap();
-            writeln!(f, "{line}").map_err(|e| e.to_string())?;
-            Ok((i, r))
-        })
-        .collect();
-    bar.finish_and_clear();
-    for r in fresh {
-        let (i, r) = r?;
-        done.insert(i, r);
-    }
-    Ok((0..points.len()).map(|i| done[&i].clone()).collect())
+    let reference = |(kind, v, th, w): &(String, f64, f64, f64), eta: f64| Reference {
+        kind: kind.clone(),
+        speed_m_s: *v,
+        angle_rad: *th,
+        spin_y_rad_s: *w,
+        detached_fraction: eta,
+    };
+    let job = Job {
+        seeds: table.orientation_seeds(),
+        config: &config,
+        reference: &reference,
+        same_point: &|r: &Reference, p: &(String, f64, f64, f64)| r.speed_m_s == p.1,
+    };
+    let label = format!("accuracy {}", table.source().map(|p| p.display().to_string()).unwrap_or_default());
+    let cache = Cache { path: cache, table_checksum: table.checksum() };
+    dem_reference::references(&cache, points, &job, progress.then_some(label.as_str()))
 }
 
 /// |Δη| statistics of one model over a set of references.
@@ -168,36 +116,45 @@ pub fn error_stats(errors: &[f64]) -> ErrorStats {
     ErrorStats { n: e.len(), mean: e.iter().sum::<f64>() / e.len() as f64, p95, max: e[e.len() - 1] }
 }
 
-/// Cost per call [ns] of a model over the given impacts: the median of 7 timed passes (after
-/// 2 untimed ones) of enough repetitions to take a few ms each (a measurement command, not a
-/// test assertion).
-pub fn cost_per_call_ns(model: &dyn DetachmentModel, impacts: &[Impact]) -> f64 {
-    let reps = (200_000 / impacts.len().max(1)).max(1);
+/// Median time per call [ns] of `pass`, which makes `calls` calls and returns the sum of
+/// their answers (kept, so that nothing is optimised away): 7 timed rounds of enough passes to
+/// take a few ms each, after 2 untimed ones (caches, branch predictors, CPU clock). A
+/// measurement command, not a test assertion.
+pub fn median_ns_per_call(calls: usize, mut pass: impl FnMut() -> f64) -> f64 {
+    let reps = (200_000 / calls.max(1)).max(1);
     let mut samples = Vec::new();
-    // Two untimed passes first (caches, branch predictors, CPU clock), then 7 timed ones.
-    for pass in 0..9 {
+    for round in 0..9 {
         let t = std::time::Instant::now();
         let mut acc = 0.0;
         for _ in 0..reps {
-            for i in impacts {
-                let i = std::hint::black_box(i);
-                if i.validate().is_ok() {
-                    acc += model.evaluate(i).detachment.fraction;
-                }
-            }
+            acc += pass();
         }
         std::hint::black_box(acc);
-        if pass >= 2 {
-            samples.push(t.elapsed().as_secs_f64() * 1e9 / (reps * impacts.len()) as f64);
+        if round >= 2 {
+            samples.push(t.elapsed().as_secs_f64() * 1e9 / (reps * calls) as f64);
         }
     }
     samples.sort_by(|a, b| a.total_cmp(b));
     samples[3]
 }
 
+/// Cost per call [ns] of a model over the given impacts, validation included.
+pub fn cost_per_call_ns(model: &dyn DetachmentModel, impacts: &[Impact]) -> f64 {
+    median_ns_per_call(impacts.len(), || {
+        let mut acc = 0.0;
+        for i in impacts {
+            let i = std::hint::black_box(i);
+            if i.validate().is_ok() {
+                acc += model.evaluate(i).detachment.fraction;
+            }
+        }
+        acc
+    })
+}
+
 /// A coarser table: every other swept speed and angle node (the boundary rows and the last
 /// node kept), all spin nodes. For measuring what grid density buys.
-pub fn coarsen(table: &Table) -> Result<Table, String> {
+pub fn coarsen(table: &Table) -> Result<Table, ReportError> {
     let pick = |v: &[f64]| -> Vec<usize> {
         let mut idx = vec![0];
         idx.extend((1..v.len()).filter(|i| (i - 1) % 2 == 0 || *i == v.len() - 1));
@@ -224,16 +181,16 @@ pub fn coarsen(table: &Table) -> Result<Table, String> {
         orientation_seeds: table.orientation_seeds().to_vec(),
         notes: Some("every other speed and angle node of the source table".into()),
     };
-    let mut b = TableBuilder::new(axes, meta).map_err(|e| e.to_string())?;
+    let mut b = TableBuilder::new(axes, meta)?;
     for (js, &i_s) in is.iter().enumerate().skip(1) {
         for (ja, &i_a) in ia.iter().enumerate().skip(1) {
             for w in 0..nw {
-                let v = table.values_at(i_s, i_a, w).ok_or("coarsen: node outside the table")?;
-                b.set(js, ja, w, v).map_err(|e| e.to_string())?;
+                let v = table.values_at(i_s, i_a, w).ok_or_else(|| "coarsen: node outside the table".to_string())?;
+                b.set(js, ja, w, v)?;
             }
         }
     }
-    b.finish().map_err(|e| e.to_string())
+    Ok(b.finish()?)
 }
 
 /// One row of the report: a model variant on one table's references.
@@ -245,6 +202,22 @@ pub struct Row {
     pub low: ErrorStats,
     pub high: ErrorStats,
     pub all: ErrorStats,
+}
+
+impl Row {
+    /// The row of one model from its (speed [m/s], |Δη|) at every reference, by speed band.
+    pub fn from_errors(table: &str, model: &str, cost_ns: f64, errors: &[(f64, f64)]) -> Row {
+        let band =
+            |f: &dyn Fn(f64) -> bool| error_stats(&errors.iter().filter(|e| f(e.0)).map(|e| e.1).collect::<Vec<_>>());
+        Row {
+            table: table.to_string(),
+            model: model.to_string(),
+            cost_ns,
+            low: band(&|v| v < BAND_M_S),
+            high: band(&|v| v >= BAND_M_S),
+            all: band(&|_| true),
+        }
+    }
 }
 
 /// Speed band boundary of the report [m/s] (the closed form claims validity above ~7 m/s).
@@ -279,16 +252,7 @@ pub fn evaluate_rows(table_name: &str, refs: &[Reference], variants: &[(String, 
                 .zip(&impacts)
                 .map(|(r, i)| (r.speed_m_s, (m.evaluate(i).detachment.fraction - r.detached_fraction).abs()))
                 .collect();
-            let band =
-                |f: &dyn Fn(f64) -> bool| error_stats(&err.iter().filter(|e| f(e.0)).map(|e| e.1).collect::<Vec<_>>());
-            Row {
-                table: table_name.to_string(),
-                model: name.clone(),
-                cost_ns: cost_per_call_ns(*m, &impacts),
-                low: band(&|v| v < BAND_M_S),
-                high: band(&|v| v >= BAND_M_S),
-                all: band(&|_| true),
-            }
+            Row::from_errors(table_name, name, cost_per_call_ns(*m, &impacts), &err)
         })
         .collect()
 }
@@ -304,7 +268,7 @@ pub struct AccuracyOptions {
 }
 
 /// Run everything and return the rows (one per table × model variant).
-pub fn run(opts: &AccuracyOptions) -> Result<Vec<Row>, String> {
+pub fn run(opts: &AccuracyOptions) -> Result<Vec<Row>, ReportError> {
     let mut rows = Vec::new();
     for path in &opts.tables {
         rows.extend(table_rows(path, (opts.midpoints, opts.random, opts.seed), &[], &[], &opts.cache, opts.progress)?);
@@ -327,7 +291,7 @@ pub struct CostVsErrorOptions {
 
 /// Cost against error on uniformly random points only, so that no variant (a refined table
 /// holds the coarse grid's cell midpoints as nodes) is evaluated at its own nodes.
-pub fn cost_vs_error(opts: &CostVsErrorOptions) -> Result<Vec<Row>, String> {
+pub fn cost_vs_error(opts: &CostVsErrorOptions) -> Result<Vec<Row>, ReportError> {
     let mut rows = Vec::new();
     for path in &opts.tables {
         // The same placement as `run` with no midpoints: the first random points coincide.
@@ -364,12 +328,12 @@ fn table_rows(
     weibull: &[&Path],
     cache: &Path,
     progress: bool,
-) -> Result<Vec<Row>, String> {
-    let table = Table::load(path).map_err(|e| e.to_string())?;
+) -> Result<Vec<Row>, ReportError> {
+    let table = Table::load(path)?;
     let file_name = |p: &Path| p.file_name().map(|n| n.to_string_lossy().to_string()).unwrap_or_default();
     let name = file_name(path);
     let refs = dem_references(&table, &reference_points(&table, midpoints, random, seed), cache, progress)?;
-    let closed = ClosedForm::new(table.params().clone()).map_err(|e| e.to_string())?;
+    let closed = ClosedForm::new(table.params().clone())?;
     let shape = |t: &Table| {
         let [ns, na, nw] = t.shape();
         format!("{ns}×{na}×{nw} nodes")
@@ -380,17 +344,25 @@ fn table_rows(
         (format!("{name} coarsened ×2 ({})", shape(&coarse_table)), TableModel::new(coarse_table)),
     ];
     for variant in extra {
-        let t = Table::load(variant).map_err(|e| e.to_string())?;
+        let t = Table::load(variant)?;
         if t.params() != table.params() || t.wall() != table.wall() {
-            return Err(format!("{} has other physics than {}", variant.display(), path.display()));
+            return Err(ReportError::Options(format!(
+                "{} has other physics than {}",
+                variant.display(),
+                path.display()
+            )));
         }
         tables.push((format!("table {} ({})", file_name(variant), shape(&t)), TableModel::new(t)));
     }
     let mut fits: Vec<(String, Weibull)> = Vec::new();
     for f in weibull {
-        let m = Weibull::load(f).map_err(|e| e.to_string())?;
+        let m = Weibull::load(f)?;
         if m.params() != table.params() || m.wall() != Some(table.wall()) {
-            return Err(format!("{} is a fit to other physics than {}", f.display(), path.display()));
+            return Err(ReportError::Options(format!(
+                "{} is a fit to other physics than {}",
+                f.display(),
+                path.display()
+            )));
         }
         let label = format!("Weibull {} (λ {:.3e}, k {:.3})", file_name(f), m.scale_lambda(), m.shape_k());
         fits.push((label, m));
@@ -403,7 +375,7 @@ fn table_rows(
 }
 
 /// Cost per call against mean and maximum |Δη|, one point per model variant and table.
-pub fn cost_vs_error_figure(rows: &[Row], base: &Path, source: Vec<String>) -> Result<Vec<PathBuf>, String> {
+pub fn cost_vs_error_figure(rows: &[Row], base: &Path, source: Vec<String>) -> Result<Vec<PathBuf>, ReportError> {
     use super::figures::plot::{write_both, Line, LineFigure, Marker, Panel, Series};
     use plotters::style::RGBColor;
     let colors = [RGBColor(200, 60, 40), RGBColor(30, 100, 200), RGBColor(40, 150, 70), RGBColor(150, 80, 180)];
@@ -475,7 +447,7 @@ pub fn cost_vs_error_figure(rows: &[Row], base: &Path, source: Vec<String>) -> R
             "◆ Weibull fit to the table".into(),
         ],
     };
-    write_both(&fig, base)
+    Ok(write_both(&fig, base)?)
 }
 
 /// The rows as a markdown table.

@@ -15,6 +15,9 @@ pub enum ReportError {
     Write { path: PathBuf, source: std::io::Error },
     #[error("cannot create {}: {source}", path.display())]
     Create { path: PathBuf, source: std::io::Error },
+    /// The DEM reference cache of an accuracy report cannot be opened or appended to.
+    #[error("{}: {source}", path.display())]
+    Cache { path: PathBuf, source: std::io::Error },
     #[error(transparent)]
     Json(#[from] serde_json::Error),
     #[error(transparent)]

@@ -6,7 +6,7 @@
 //! - [`eval`]: `eval` (a model on a speed × angle grid; loading a model by name);
 //! - [`sweep_summary`]: what `sweep` says when it stops, its default journal;
 //! - [`accuracy`], [`sized_accuracy`]: `accuracy` and `cost-vs-error` (models against DEM
-//!   off the grid, cost per call);
+//!   off the grid, cost per call); [`dem_reference`]: the DEM answers they compare with, cached;
 //! - [`rebound`]: `rebound-accuracy`; [`repeat`]: `repeat-compare`; [`repeat_series`]: `repeat`;
 //! - [`fit`]: `fit` (the Weibull fit summarised);
 //! - [`figures`], [`figures_sizes`]: `plot` (the paper's figures; the shared plotting);
@@ -15,6 +15,7 @@
 
 pub mod accuracy;
 pub mod cascade;
+pub mod dem_reference;
 pub mod dt_study;
 pub mod error;
 pub mod eval;

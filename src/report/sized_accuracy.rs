@@ -6,14 +6,14 @@
 //! and orientation seeds (the mean over the seeds is the reference, as in the table). DEM
 //! results are cached in a JSON-lines file keyed by the table's checksum.
 
-use super::accuracy::{error_stats, ErrorStats, Row, BAND_M_S};
+use super::accuracy::{median_ns_per_call, Row};
+use super::dem_reference::{self, Cache, Job};
+use super::error::ReportError;
 use crate::dem::scene::SplitMix64;
-use crate::dem::{self, DemSettings, ImpactConfig};
+use crate::dem::{DemSettings, ImpactConfig};
 use crate::model::table::{SizedTable, SizedTableModel};
 use crate::model::{DetachmentModel, Impact};
 use serde::{Deserialize, Serialize};
-use std::collections::BTreeMap;
-use std::io::{BufRead, Write};
 use std::path::{Path, PathBuf};
 
 /// One off-grid reference: the point and its DEM η (mean over the table's seeds).
@@ -24,13 +24,6 @@ pub struct SizedReference {
     pub angle_rad: f64,
     pub spin_y_rad_s: f64,
     pub detached_fraction: f64,
-}
-
-#[derive(Debug, Clone, Serialize, Deserialize)]
-struct CacheLine {
-    table_checksum: String,
-    index: usize,
-    reference: SizedReference,
 }
 
 /// Uniformly random points in the swept box of a sized table: diameter over its axis, speed
@@ -51,13 +44,13 @@ pub fn sized_points(table: &SizedTable, n: usize, seed: u64) -> Vec<(f64, f64, f
 }
 
 /// The DEM impact of a sized table at diameter `d` (its wall, settings, fixed w_par / w_per).
-fn impact_config(table: &SizedTable, d: f64, v: f64, th: f64, w: f64, seed: u64) -> Result<ImpactConfig, String> {
+fn impact_config(table: &SizedTable, d: f64, v: f64, th: f64, w: f64, seed: u64) -> Result<ImpactConfig, ReportError> {
     let extra = table.dem_settings();
     let settings: DemSettings =
         serde_json::from_value(extra.clone()).map_err(|e| format!("the table's DEM settings: {e}"))?;
     let get = |key: &str| extra.get(key).and_then(|x| x.as_f64()).unwrap_or(0.0);
     Ok(ImpactConfig {
-        params: table.params().with_carrier_diameter(d).map_err(|e| e.to_string())?,
+        params: table.params().with_carrier_diameter(d)?,
         speed_m_s: v,
         angle_rad: th,
         spin_y_rad_s: w,
@@ -77,96 +70,38 @@ pub fn sized_references(
     points: &[(f64, f64, f64, f64)],
     cache: &Path,
     progress: bool,
-) -> Result<Vec<SizedReference>, String> {
-    use rayon::prelude::*;
-    let key = table.checksum().to_string();
-    let mut done: BTreeMap<usize, SizedReference> = BTreeMap::new();
-    if let Ok(f) = std::fs::File::open(cache) {
-        for line in std::io::BufReader::new(f).lines().map_while(Result::ok) {
-            if let Ok(c) = serde_json::from_str::<CacheLine>(&line) {
-                let same = c.index < points.len()
-                    && c.reference.carrier_diameter_m == points[c.index].0
-                    && c.reference.speed_m_s == points[c.index].1;
-                if c.table_checksum == key && same {
-                    done.insert(c.index, c.reference);
-                }
-            }
-        }
-    }
+) -> Result<Vec<SizedReference>, ReportError> {
+    // Checked once here, at the reference diameter: a table the DEM cannot rerun fails early.
     impact_config(table, table.params().carrier.diameter_m, 1.0, 0.5, 0.0, 0)?;
-    let seeds = table.orientation_seeds().to_vec();
-    let todo: Vec<usize> = (0..points.len()).filter(|i| !done.contains_key(i)).collect();
-    let bar = if progress {
-        let b = indicatif::ProgressBar::new((todo.len() * seeds.len()) as u64);
-        b.set_style(
-            indicatif::ProgressStyle::with_template(
-                "sized accuracy [{elapsed_precise}] {wide_bar} {pos}/{len} DEM impacts  ETA {eta}",
-            )
-            .unwrap(),
-        );
-        b
-    } else {
-        indicatif::ProgressBar::hidden()
+    let config = |&(d, v, th, w): &(f64, f64, f64, f64), seed: u64| impact_config(table, d, v, th, w, seed);
+    let reference = |&(d, v, th, w): &(f64, f64, f64, f64), eta: f64| SizedReference {
+        carrier_diameter_m: d,
+        speed_m_s: v,
+        angle_rad: th,
+        spin_y_rad_s: w,
+        detached_fraction: eta,
     };
-    let file = std::fs::OpenOptions::new()
-        .create(true)
-        .append(true)
-        .open(cache)
-        .map_err(|e| format!("{}: {e}", cache.display()))?;
-    let file = std::sync::Mutex::new(file);
-    let fresh: Vec<Result<(usize, SizedReference), String>> = todo
-        .par_iter()
-        .map(|&i| {
-            let (d, v, th, w) = points[i];
-            let mut sum = 0.0;
-            for &seed in &seeds {
-                let cfg = impact_config(table, d, v, th, w, seed)?;
-                sum += dem::simulate(&cfg).map_err(|e| e.to_string())?.detached_fraction;
-                bar.inc(1);
-            }
-            let r = SizedReference {
-                carrier_diameter_m: d,
-                speed_m_s: v,
-                angle_rad: th,
-                spin_y_rad_s: w,
-                detached_fraction: sum / seeds.len() as f64,
-            };
-            let line =
-                serde_json::to_string(&CacheLine { table_checksum: key.clone(), index: i, reference: r.clone() })
-                    .unwrap();
-            writeln!(file.lock().unwrap(), "{line}").map_err(|e| e.to_string())?;
-            Ok((i, r))
-        })
-        .collect();
-    bar.finish_and_clear();
-    for r in fresh {
-        let (i, r) = r?;
-        done.insert(i, r);
-    }
-    Ok((0..points.len()).map(|i| done[&i].clone()).collect())
+    let job = Job {
+        seeds: table.orientation_seeds(),
+        config: &config,
+        reference: &reference,
+        same_point: &|r: &SizedReference, p: &(f64, f64, f64, f64)| r.carrier_diameter_m == p.0 && r.speed_m_s == p.1,
+    };
+    let cache = Cache { path: cache, table_checksum: table.checksum() };
+    dem_reference::references(&cache, points, &job, progress.then_some("sized accuracy"))
 }
 
-/// Cost per `evaluate_sized` call [ns]: median of 7 timed passes after 2 untimed ones (a
-/// measurement, not an assertion; the criterion bench `benches/sized_call.rs` is the reference).
+/// Cost per `evaluate_sized` call [ns] (median as in [`median_ns_per_call`]; the criterion
+/// bench `benches/sized_call.rs` is the reference).
 pub fn sized_cost_per_call_ns(model: &dyn DetachmentModel, calls: &[(Impact, f64)]) -> f64 {
-    let reps = (200_000 / calls.len().max(1)).max(1);
-    let mut samples = Vec::new();
-    for pass in 0..9 {
-        let t = std::time::Instant::now();
+    median_ns_per_call(calls.len(), || {
         let mut acc = 0.0;
-        for _ in 0..reps {
-            for (i, d) in calls {
-                let (i, d) = std::hint::black_box((i, *d));
-                acc += model.evaluate_sized(i, 1.0, d).0.detachment.fraction;
-            }
+        for (i, d) in calls {
+            let (i, d) = std::hint::black_box((i, *d));
+            acc += model.evaluate_sized(i, 1.0, d).0.detachment.fraction;
         }
-        std::hint::black_box(acc);
-        if pass >= 2 {
-            samples.push(t.elapsed().as_secs_f64() * 1e9 / (reps * calls.len()) as f64);
-        }
-    }
-    samples.sort_by(|a, b| a.total_cmp(b));
-    samples[3]
+        acc
+    })
 }
 
 /// Options of `accuracy --sized`.
@@ -181,10 +116,10 @@ pub struct SizedAccuracyOptions {
 /// Rows per sized table: the sized model (`evaluate_sized` at the point's diameter) and, for
 /// scale, the same table answering every carrier at its reference diameter (size ignored).
 /// The speed bands of [`Row`] are v < 7 m/s and v ≥ 7 m/s, as in `accuracy`.
-pub fn run(opts: &SizedAccuracyOptions) -> Result<Vec<Row>, String> {
+pub fn run(opts: &SizedAccuracyOptions) -> Result<Vec<Row>, ReportError> {
     let mut rows = Vec::new();
     for path in &opts.tables {
-        let table = SizedTable::load(path).map_err(|e| e.to_string())?;
+        let table = SizedTable::load(path)?;
         let points = sized_points(&table, opts.random, opts.seed);
         let refs = sized_references(&table, &points, &opts.cache, opts.progress)?;
         let model = SizedTableModel::new(table.clone());
@@ -214,19 +149,9 @@ pub fn run(opts: &SizedAccuracyOptions) -> Result<Vec<Row>, String> {
                     (r.speed_m_s, (eta.detachment.fraction - r.detached_fraction).abs())
                 })
                 .collect();
-            let band = |f: &dyn Fn(f64) -> bool| -> ErrorStats {
-                error_stats(&err.iter().filter(|e| f(e.0)).map(|e| e.1).collect::<Vec<_>>())
-            };
             let cost_calls: Vec<(Impact, f64)> =
                 if at_ref { calls.iter().map(|(i, _)| (*i, d_ref)).collect() } else { calls.clone() };
-            rows.push(Row {
-                table: name.clone(),
-                model: label,
-                cost_ns: sized_cost_per_call_ns(&model, &cost_calls),
-                low: band(&|v| v < BAND_M_S),
-                high: band(&|v| v >= BAND_M_S),
-                all: band(&|_| true),
-            });
+            rows.push(Row::from_errors(&name, &label, sized_cost_per_call_ns(&model, &cost_calls), &err));
         }
     }
     Ok(rows)
@@ -249,6 +174,6 @@ mod tests {
         }
         assert!(p.iter().any(|x| x.0 < 100e-6) && p.iter().any(|x| x.0 > 150e-6));
         // A synthetic table has no DEM wall: the reference impacts refuse it, naming the wall.
-        assert!(impact_config(&t, 60e-6, 5.0, 0.5, 0.0, 1).unwrap_err().contains("synthetic"));
+        assert!(impact_config(&t, 60e-6, 5.0, 0.5, 0.0, 1).unwrap_err().to_string().contains("synthetic"));
     }
 }

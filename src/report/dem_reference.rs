@@ -1,0 +1,106 @@
+//! The DEM answers a report compares the models with: one reference per off-grid point, the
+//! mean η over a table's orientation seeds, run in parallel with a progress bar and cached in
+//! a JSON-lines file keyed by the table's checksum, so that a rerun (or a killed run) redoes
+//! nothing. Shared by `accuracy` (3-axis tables) and `accuracy --sized` (a diameter axis).
+
+use std::collections::BTreeMap;
+use std::io::{BufRead, Write};
+use std::path::Path;
+
+use serde::de::DeserializeOwned;
+use serde::{Deserialize, Serialize};
+
+use super::error::ReportError;
+use crate::dem::{self, ImpactConfig};
+
+/// One line of the cache: which table, which point of its placement, the DEM's answer there.
+#[derive(Serialize, Deserialize)]
+struct CacheLine<R> {
+    table_checksum: String,
+    index: usize,
+    reference: R,
+}
+
+/// Where references are cached and which table they belong to.
+pub struct Cache<'a> {
+    pub path: &'a Path,
+    pub table_checksum: &'a str,
+}
+
+/// How one point becomes a reference.
+pub struct Job<'a, P, R> {
+    /// The table's orientation seeds: a reference is the mean over them.
+    pub seeds: &'a [u64],
+    /// The DEM impact at a point and seed (the table's own physics).
+    pub config: &'a (dyn Fn(&P, u64) -> Result<ImpactConfig, ReportError> + Sync),
+    /// The reference of a point from its mean η.
+    pub reference: &'a (dyn Fn(&P, f64) -> R + Sync),
+    /// Whether a cached reference was made at this point (a cache line of another placement
+    /// with the same index is not).
+    pub same_point: &'a (dyn Fn(&R, &P) -> bool + Sync),
+}
+
+/// The references at every point, in order: cached ones read back, the others simulated (in
+/// rayon's pool) and appended to the cache as they finish. `progress`: the bar's label, or
+/// `None` for no bar.
+pub fn references<P: Sync, R: Serialize + DeserializeOwned + Clone + Send>(
+    cache: &Cache,
+    points: &[P],
+    job: &Job<P, R>,
+    progress: Option<&str>,
+) -> Result<Vec<R>, ReportError> {
+    use rayon::prelude::*;
+    let mut done: BTreeMap<usize, R> = BTreeMap::new();
+    if let Ok(f) = std::fs::File::open(cache.path) {
+        for line in std::io::BufReader::new(f).lines().map_while(Result::ok) {
+            if let Ok(c) = serde_json::from_str::<CacheLine<R>>(&line) {
+                if c.table_checksum == cache.table_checksum
+                    && c.index < points.len()
+                    && (job.same_point)(&c.reference, &points[c.index])
+                {
+                    done.insert(c.index, c.reference);
+                }
+            }
+        }
+    }
+    let todo: Vec<usize> = (0..points.len()).filter(|i| !done.contains_key(i)).collect();
+    let bar = match progress {
+        Some(label) => {
+            let b = indicatif::ProgressBar::new((todo.len() * job.seeds.len()) as u64);
+            b.set_style(
+                indicatif::ProgressStyle::with_template(
+                    "{prefix} [{elapsed_precise}] {wide_bar} {pos}/{len} DEM impacts  ETA {eta}",
+                )
+                .expect("a valid template"),
+            );
+            b.set_prefix(label.to_string());
+            b
+        }
+        None => indicatif::ProgressBar::hidden(),
+    };
+    let cache_error = |source| ReportError::Cache { path: cache.path.to_path_buf(), source };
+    let file = std::fs::OpenOptions::new().create(true).append(true).open(cache.path).map_err(cache_error)?;
+    let file = std::sync::Mutex::new(file);
+    let fresh: Vec<Result<(usize, R), ReportError>> = todo
+        .par_iter()
+        .map(|&i| {
+            let mut sum = 0.0;
+            for &seed in job.seeds {
+                sum += dem::simulate(&(job.config)(&points[i], seed)?)?.detached_fraction;
+                bar.inc(1);
+            }
+            let r = (job.reference)(&points[i], sum / job.seeds.len() as f64);
+            let line = CacheLine { table_checksum: cache.table_checksum.to_string(), index: i, reference: r.clone() };
+            let text = serde_json::to_string(&line)?;
+            // A poisoned lock means another worker panicked: that panic is the error to see.
+            writeln!(file.lock().expect("cache lock"), "{text}").map_err(cache_error)?;
+            Ok((i, r))
+        })
+        .collect();
+    bar.finish_and_clear();
+    for r in fresh {
+        let (i, r) = r?;
+        done.insert(i, r);
+    }
+    Ok((0..points.len()).map(|i| done[&i].clone()).collect())
+}
