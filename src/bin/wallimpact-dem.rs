@@ -495,7 +495,7 @@ fn sweep_cmd(a: &SweepArgs) -> Result<(), String> {
     };
     spec.validate().map_err(|e| format!("bad sweep: {e}"))?;
     let shard = match &a.shard {
-        Some(s) => Shard::parse(s)?,
+        Some(s) => Shard::parse(s).map_err(|e| e.to_string())?,
         None => Shard::ALL,
     };
     let journal = a.journal.clone().unwrap_or_else(|| sweep_summary::default_journal(&a.out, shard));
@@ -644,7 +644,7 @@ fn plot_cmd(a: &PlotArgs) -> Result<(), String> {
 
 fn merge_cmd(a: &MergeArgs) -> Result<(), String> {
     let paths: Vec<&std::path::Path> = a.journals.iter().map(|p| p.as_path()).collect();
-    let (spec, results) = wallimpact::sweep::merge_journals(&paths)?;
+    let (spec, results) = wallimpact::sweep::merge_journals(&paths).map_err(|e| e.to_string())?;
     let notes = format!("merged from {} shard journals", paths.len());
     let table = wallimpact::sweep::to_sized_table(&spec, &results, &command_line(), Some(notes))?;
     write_table(&table, &a.out, &a.csv)

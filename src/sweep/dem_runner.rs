@@ -16,7 +16,7 @@ pub fn impact_config(spec: &SweepSpec, job: &Job) -> Result<ImpactConfig, String
     let settings: DemSettings =
         serde_json::from_value(spec.dem_settings.clone()).map_err(|e| format!("sweep DEM settings: {e}"))?;
     Ok(ImpactConfig {
-        params: spec.params_at(job.i_diameter)?,
+        params: spec.params_at(job.i_diameter).map_err(|e| e.to_string())?,
         speed_m_s: job.speed_m_s,
         angle_rad: job.angle_rad,
         spin_y_rad_s: job.spin_y_rad_s,
@@ -121,7 +121,7 @@ pub fn to_sized_table(
     let mut slices = Vec::with_capacity(spec.carrier_diameters_m.len());
     for i in 0..spec.carrier_diameters_m.len() {
         let rest = stats.split_off(per);
-        let params = spec.params_at(i)?;
+        let params = spec.params_at(i).map_err(|e| e.to_string())?;
         // No `api_count` in the shared settings: it follows each slice's params (Eq. 8).
         let settings = spec.dem_settings.clone();
         slices.push(slice_table(spec, &params, settings, stats, command_line, notes.clone())?);

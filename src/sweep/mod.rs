@@ -18,7 +18,7 @@ use std::path::Path;
 use std::sync::mpsc;
 
 use crate::model::table::{NodeRebound, PointValues};
-use crate::params::ParamSet;
+use crate::params::{ParamError, ParamSet};
 use journal::{Journal, JournalEntry, JournalError};
 
 /// Everything that defines a sweep's results. Two sweeps with equal specs produce equal
@@ -95,6 +95,40 @@ pub struct JobResult {
     pub outcome: serde_json::Value,
 }
 
+/// Why a `--shard K/N` was refused (the text as given).
+#[derive(Debug, Clone, PartialEq, Eq, thiserror::Error)]
+pub enum ShardError {
+    #[error("shard `{0}` must look like K/N, e.g. 3/8")]
+    Form(String),
+    #[error("shard `{0}`: {1} is not a number")]
+    NotANumber(String, char),
+    #[error("shard `{0}`: need 1 <= K <= N")]
+    Range(String),
+}
+
+/// Why a sweep's spec was refused before any work started.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum SpecError {
+    #[error("{0}: empty axis")]
+    EmptyAxis(&'static str),
+    #[error("{axis}: every value must be finite and within [{lo}, {hi}]")]
+    OutOfRange { axis: &'static str, lo: f64, hi: f64 },
+    #[error("{0}: values must be strictly increasing")]
+    NotIncreasing(&'static str),
+    #[error("coverages: the last value must be 1 (the full load); a table answers a fully loaded carrier")]
+    CoverageNotFull,
+    #[error(
+        "carrier diameters: the API count follows each diameter (Eq. 8 coverage kept); leave the API count at the parameter set's"
+    )]
+    ApiCountWithDiameters,
+    #[error("carrier diameters: {0}")]
+    Diameter(ParamError),
+    #[error("seeds: give at least one orientation seed")]
+    NoSeeds,
+    #[error("seeds: repeated seed")]
+    RepeatedSeed,
+}
+
 /// `--shard K/N`: this process runs the jobs whose index ≡ K−1 (mod N).
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub struct Shard {
@@ -105,12 +139,13 @@ pub struct Shard {
 impl Shard {
     pub const ALL: Shard = Shard { k: 1, n: 1 };
 
-    pub fn parse(s: &str) -> Result<Shard, String> {
-        let (k, n) = s.split_once('/').ok_or_else(|| format!("shard `{s}` must look like K/N, e.g. 3/8"))?;
-        let k: usize = k.trim().parse().map_err(|_| format!("shard `{s}`: K is not a number"))?;
-        let n: usize = n.trim().parse().map_err(|_| format!("shard `{s}`: N is not a number"))?;
+    pub fn parse(s: &str) -> Result<Shard, ShardError> {
+        let (k, n) = s.split_once('/').ok_or_else(|| ShardError::Form(s.to_string()))?;
+        let number =
+            |x: &str, which| x.trim().parse::<usize>().map_err(|_| ShardError::NotANumber(s.to_string(), which));
+        let (k, n) = (number(k, 'K')?, number(n, 'N')?);
         if n == 0 || k == 0 || k > n {
-            return Err(format!("shard `{s}`: need 1 <= K <= N"));
+            return Err(ShardError::Range(s.to_string()));
         }
         Ok(Shard { k, n })
     }
@@ -150,9 +185,9 @@ impl SweepSpec {
     }
 
     /// The physics of diameter slice `i_diameter` (docs/design.md §8).
-    pub fn params_at(&self, i_diameter: usize) -> Result<ParamSet, String> {
+    pub fn params_at(&self, i_diameter: usize) -> Result<ParamSet, ParamError> {
         match self.carrier_diameters_m.get(i_diameter) {
-            Some(&d) => self.params.with_carrier_diameter(d).map_err(|e| e.to_string()),
+            Some(&d) => self.params.with_carrier_diameter(d),
             None => Ok(self.params.clone()),
         }
     }
@@ -182,16 +217,16 @@ impl SweepSpec {
     }
 
     /// Check the axes before any work starts.
-    pub fn validate(&self) -> Result<(), String> {
-        let axis = |name: &str, v: &[f64], lo: f64, hi: f64| -> Result<(), String> {
+    pub fn validate(&self) -> Result<(), SpecError> {
+        let axis = |name: &'static str, v: &[f64], lo: f64, hi: f64| -> Result<(), SpecError> {
             if v.is_empty() {
-                return Err(format!("{name}: empty axis"));
+                return Err(SpecError::EmptyAxis(name));
             }
             if v.iter().any(|x| !x.is_finite() || *x < lo || *x > hi) {
-                return Err(format!("{name}: every value must be finite and within [{lo}, {hi}]"));
+                return Err(SpecError::OutOfRange { axis: name, lo, hi });
             }
             if v.windows(2).any(|w| w[0] >= w[1]) {
-                return Err(format!("{name}: values must be strictly increasing"));
+                return Err(SpecError::NotIncreasing(name));
             }
             Ok(())
         };
@@ -200,29 +235,25 @@ impl SweepSpec {
         axis("spins-y", &self.spins_y_rad_s, -1e8, 1e8)?;
         axis("coverages", &self.coverages, 1e-6, 1.0)?;
         if self.coverages.last() != Some(&1.0) {
-            return Err(
-                "coverages: the last value must be 1 (the full load); a table answers a fully loaded carrier".into()
-            );
+            return Err(SpecError::CoverageNotFull);
         }
         if !self.carrier_diameters_m.is_empty() {
             axis("carrier diameters", &self.carrier_diameters_m, 1e-9, 1.0)?;
             if self.api_count.is_some() {
-                return Err("carrier diameters: the API count follows each diameter (Eq. 8 coverage kept); \
-                            leave the API count at the parameter set's"
-                    .into());
+                return Err(SpecError::ApiCountWithDiameters);
             }
             for i in 0..self.carrier_diameters_m.len() {
-                self.params_at(i).map_err(|e| format!("carrier diameters: {e}"))?;
+                self.params_at(i).map_err(SpecError::Diameter)?;
             }
         }
         if self.seeds.is_empty() {
-            return Err("seeds: give at least one orientation seed".into());
+            return Err(SpecError::NoSeeds);
         }
         let mut s = self.seeds.clone();
         s.sort_unstable();
         s.dedup();
         if s.len() != self.seeds.len() {
-            return Err("seeds: repeated seed".into());
+            return Err(SpecError::RepeatedSeed);
         }
         Ok(())
     }
@@ -242,11 +273,26 @@ impl SweepSpec {
 #[derive(Debug, thiserror::Error)]
 pub enum SweepError {
     #[error("{0}")]
-    Spec(String),
+    Spec(#[from] SpecError),
     #[error(transparent)]
     Journal(#[from] JournalError),
     #[error("{failed} impact(s) failed (first: job {first_job}: {first_message}); finished ones are kept in the journal, rerun the same command to retry")]
     Jobs { failed: usize, first_job: usize, first_message: String },
+}
+
+/// Why the journals of a sharded sweep do not make one table.
+#[derive(Debug, thiserror::Error)]
+pub enum MergeError {
+    #[error(transparent)]
+    Journal(#[from] JournalError),
+    #[error("{} is a journal of a different sweep than {}", journal.display(), first.display())]
+    OtherSweep { journal: std::path::PathBuf, first: std::path::PathBuf },
+    #[error("no journals given")]
+    NoJournals,
+    #[error(
+        "{missing} of {jobs} impacts are missing (first: job {first_job}); run the missing shards (or rerun them: they resume)"
+    )]
+    Missing { missing: usize, jobs: usize, first_job: usize },
 }
 
 /// What a sweep run did.
@@ -274,7 +320,7 @@ where
     R: Fn(&Job) -> Result<JobResult, String> + Sync,
 {
     use rayon::prelude::*;
-    spec.validate().map_err(SweepError::Spec)?;
+    spec.validate()?;
     let start = std::time::Instant::now();
     let mut journal = Journal::open(journal_path, spec)?;
     let mine: Vec<usize> = (0..spec.job_count()).filter(|&j| shard.owns(j)).collect();
@@ -402,28 +448,25 @@ pub fn aggregate(spec: &SweepSpec, results: &BTreeMap<usize, JobResult>) -> Resu
 
 /// Results of several shard journals of one sweep, joined. Refuses journals of different
 /// sweeps and reports which jobs are still missing.
-pub fn merge_journals(paths: &[&Path]) -> Result<(SweepSpec, BTreeMap<usize, JobResult>), String> {
+pub fn merge_journals(paths: &[&Path]) -> Result<(SweepSpec, BTreeMap<usize, JobResult>), MergeError> {
     let mut spec: Option<SweepSpec> = None;
     let mut all = BTreeMap::new();
     for p in paths {
-        let (s, r) = journal::read(p).map_err(|e| e.to_string())?;
+        let (s, r) = journal::read(p)?;
         match &spec {
             None => spec = Some(s),
             Some(first) if first.fingerprint() != s.fingerprint() => {
-                return Err(format!("{} is a journal of a different sweep than {}", p.display(), paths[0].display()));
+                return Err(MergeError::OtherSweep { journal: p.to_path_buf(), first: paths[0].to_path_buf() });
             }
             _ => {}
         }
         all.extend(r);
     }
-    let spec = spec.ok_or("no journals given")?;
+    let spec = spec.ok_or(MergeError::NoJournals)?;
     let missing = spec.job_count() - all.len();
     if missing > 0 {
-        let first = (0..spec.job_count()).find(|j| !all.contains_key(j)).unwrap();
-        return Err(format!(
-            "{missing} of {} impacts are missing (first: job {first}); run the missing shards (or rerun them: they resume)",
-            spec.job_count()
-        ));
+        let first_job = (0..spec.job_count()).find(|j| !all.contains_key(j)).unwrap();
+        return Err(MergeError::Missing { missing, jobs: spec.job_count(), first_job });
     }
     Ok((spec, all))
 }
@@ -522,7 +565,7 @@ mod tests {
             run(&s, p, Shard { k: k + 1, n: 3 }, formula, false).unwrap();
         }
         let refs: Vec<&Path> = paths.iter().map(|p| p.as_path()).collect();
-        let err = merge_journals(&refs[..2]).unwrap_err();
+        let err = merge_journals(&refs[..2]).unwrap_err().to_string();
         assert!(err.contains("missing"), "{err}");
         let (ms, merged) = merge_journals(&refs).unwrap();
         assert_eq!(ms, s);
@@ -560,7 +603,7 @@ mod tests {
         assert_eq!(c.job(5).coverage, 0.25);
         let mut bad = s.clone();
         bad.coverages = vec![0.5];
-        assert!(bad.validate().unwrap_err().contains("must be 1"));
+        assert!(bad.validate().unwrap_err().to_string().contains("must be 1"));
         bad.coverages = vec![0.0, 1.0];
         assert!(bad.validate().is_err());
         // Aggregation keeps the coverage slices apart, full load last.
@@ -591,12 +634,12 @@ mod tests {
         assert_eq!(dem_runner::impact_config(&s, &s.job(0)).unwrap().params, s.params);
         let mut bad = z.clone();
         bad.api_count = Some(100);
-        assert!(bad.validate().unwrap_err().contains("API count follows each diameter"));
+        assert!(bad.validate().unwrap_err().to_string().contains("API count follows each diameter"));
         bad.api_count = None;
         bad.carrier_diameters_m = vec![100e-6, 60e-6];
-        assert!(bad.validate().unwrap_err().contains("strictly increasing"));
+        assert!(bad.validate().unwrap_err().to_string().contains("strictly increasing"));
         bad.carrier_diameters_m = vec![4e-6, 60e-6];
-        assert!(bad.validate().unwrap_err().contains("not larger than the API"));
+        assert!(bad.validate().unwrap_err().to_string().contains("not larger than the API"));
 
         let d = tmp("sized-shards");
         let whole = run(&z, &d.join("all.jsonl"), Shard::ALL, formula, false).unwrap();
