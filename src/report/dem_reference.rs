@@ -104,3 +104,49 @@ pub fn references<P: Sync, R: Serialize + DeserializeOwned + Clone + Send>(
     }
     Ok((0..points.len()).map(|i| done[&i].clone()).collect())
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::model::table::Table;
+    use crate::sweep::dem_runner::table_impact_config;
+
+    #[test]
+    fn a_rerun_reads_the_cache_back_and_other_tables_lines_are_ignored() {
+        let table = Table::load(concat!(env!("CARGO_MANIFEST_DIR"), "/tables/tong2015-elastic.json")).unwrap();
+        let base = table_impact_config(&table, 0.0, 0.0, 0.0, 1.0, 0).unwrap();
+        let points = [(12.5, 0.6), (17.5, 1.2)];
+        let simulated = std::sync::atomic::AtomicUsize::new(0);
+        let config = |p: &(f64, f64), seed: u64| {
+            simulated.fetch_add(1, std::sync::atomic::Ordering::Relaxed);
+            Ok(ImpactConfig { speed_m_s: p.0, angle_rad: p.1, seed, ..base.clone() })
+        };
+        let job = Job {
+            seeds: table.orientation_seeds(),
+            config: &config,
+            reference: &|p: &(f64, f64), eta: f64| (p.0, eta),
+            same_point: &|r: &(f64, f64), p: &(f64, f64)| r.0 == p.0,
+        };
+        let path = std::env::temp_dir().join(format!("wallimpact-ref-cache-{}.jsonl", std::process::id()));
+        let _ = std::fs::remove_file(&path);
+        // A line of another table at index 0 must not be taken for this one's.
+        std::fs::write(&path, "{\"table_checksum\":\"other\",\"index\":0,\"reference\":[12.5,0.5]}\n").unwrap();
+        let cache = Cache { path: &path, table_checksum: table.checksum() };
+        let first = references(&cache, &points, &job, None).unwrap();
+        let seeds = table.orientation_seeds().len();
+        assert_eq!(simulated.load(std::sync::atomic::Ordering::Relaxed), 2 * seeds);
+        let mut eta = 0.0;
+        for &seed in table.orientation_seeds() {
+            eta += dem::simulate(&config(&points[0], seed).unwrap()).unwrap().detached_fraction;
+        }
+        assert_eq!(first[0], (12.5, eta / seeds as f64), "the mean over the table's seeds");
+        let lines = std::fs::read_to_string(&path).unwrap().lines().count();
+        simulated.store(0, std::sync::atomic::Ordering::Relaxed);
+        let again = references(&cache, &points, &job, None).unwrap();
+        let lines_after = std::fs::read_to_string(&path).unwrap().lines().count();
+        let _ = std::fs::remove_file(&path);
+        assert_eq!(again, first);
+        assert_eq!(simulated.load(std::sync::atomic::Ordering::Relaxed), 0, "nothing simulated again");
+        assert_eq!((lines, lines_after), (3, 3), "nothing appended again");
+    }
+}

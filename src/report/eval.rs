@@ -73,3 +73,38 @@ pub fn markdown(
     }
     Ok(s)
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn the_grid_holds_each_models_answer_and_their_difference() {
+        let cf = load_model("closed-form", "table1").unwrap();
+        let text = markdown(cf.as_ref(), None, &[1.0, 20.0], &[45.0, 90.0], 0.0).unwrap();
+        let rows: Vec<&str> = text.lines().filter(|l| l.starts_with("| ")).collect();
+        assert_eq!(rows[0], "| v [m/s] \\ θ | 45° | 90° |");
+        assert_eq!(rows.len(), 3, "{text}");
+        let eta = |v: f64, th: f64| {
+            cf.evaluate(&Impact { speed_m_s: v, angle_rad: th.to_radians(), spin_y_rad_s: 0.0 }).detachment.fraction
+        };
+        assert_eq!(rows[2], format!("| 20 | {:.3} | {:.3} |", eta(20.0, 45.0), eta(20.0, 90.0)));
+        // Against itself: both values in every cell, no difference.
+        let same = load_model("closed-form", "table1").unwrap();
+        let text = markdown(cf.as_ref(), Some(same.as_ref()), &[10.0], &[30.0], 0.0).unwrap();
+        let f = format!("{:.3}", eta(10.0, 30.0));
+        assert!(text.contains(&format!("| 10 | {f} / {f} (+0.000) |")), "{text}");
+        assert!(text.lines().nth(1).unwrap().starts_with("against closed form"), "{text}");
+    }
+
+    #[test]
+    fn refusals_name_what_is_wrong() {
+        let cf = load_model("closed-form", "table1").unwrap();
+        let e = markdown(cf.as_ref(), None, &[-1.0], &[45.0], 0.0).unwrap_err();
+        assert!(matches!(e, ReportError::Impact { speed_m_s, .. } if speed_m_s == -1.0), "{e}");
+        assert!(matches!(load_model("closed-form", "nope"), Err(ReportError::Params(_))));
+        let e = load_model("no-such-table.json", "table1").err().unwrap();
+        assert!(matches!(e, ReportError::Table(_)) && e.to_string().contains("no-such-table.json"), "{e}");
+        assert!(matches!(load_model("none.weibull.json", "table1"), Err(ReportError::Weibull(_))));
+    }
+}

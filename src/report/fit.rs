@@ -49,3 +49,14 @@ pub fn summary(table: &Path, fit: &TableFit, residuals: bool) -> String {
     }
     s
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn the_fit_file_goes_beside_its_table() {
+        assert_eq!(fit_path_beside(Path::new("tables/a.json")), Path::new("tables/a.weibull.json"));
+        assert_eq!(fit_path_beside(Path::new("a.table")), Path::new("a.table.weibull.json"));
+    }
+}

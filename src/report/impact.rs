@@ -106,3 +106,33 @@ pub fn cost(out: &Outcome) -> String {
     );
     time + &work
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::params::ParamSet;
+
+    #[test]
+    fn the_summary_has_a_line_per_reading_and_the_dump_a_line_per_snapshot() {
+        let mut cfg = ImpactConfig::new(ParamSet::table1(), 2.0, std::f64::consts::FRAC_PI_2);
+        cfg.api_count = Some(0);
+        cfg.settings.readings_after_off_s = vec![0.0, 1e-6];
+        let out = dem::simulate(&cfg).unwrap();
+        let text = summary(&cfg, 90.0, &out);
+        assert!(text.starts_with("table1 2 m/s 90° wall elastic: η = 0.0000"), "{text}");
+        assert_eq!(text.lines().filter(|l| l.starts_with("  η at t_off + ")).count(), 2, "{text}");
+        assert_eq!(text.lines().count(), 1 + 2 + 4, "{text}");
+
+        let path = std::env::temp_dir().join(format!("wallimpact-dump-test-{}.jsonl", std::process::id()));
+        let dumped = simulate_to_dump_file(&cfg, &path, 50e-9).unwrap();
+        let lines = std::fs::read_to_string(&path).unwrap();
+        let _ = std::fs::remove_file(&path);
+        assert_eq!(dumped.detached_fraction, out.detached_fraction);
+        assert!(lines.lines().count() > 1);
+        for l in lines.lines() {
+            serde_json::from_str::<serde_json::Value>(l).unwrap();
+        }
+        let e = simulate_to_dump_file(&cfg, Path::new("/nonexistent-dir/d.jsonl"), 50e-9).unwrap_err();
+        assert!(matches!(e, ReportError::Create { .. }), "{e}");
+    }
+}

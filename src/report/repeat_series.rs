@@ -169,3 +169,40 @@ impl RepeatSeries {
         })
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::params::ParamSet;
+
+    fn series(apis: u32, seeds: &[u64]) -> RepeatSeries {
+        let mut cfg = ImpactConfig::new(ParamSet::table1(), 10.0, 45f64.to_radians());
+        cfg.api_count = Some(apis);
+        cfg.settings.readings_after_off_s = vec![];
+        let mut heard = 0;
+        let s = run(&cfg, RepeatOptions { impacts: 2, reorient: true }, 45.0, seeds, &mut |_, _| heard += 1).unwrap();
+        assert_eq!(heard, 2 * seeds.len(), "progress hears every impact");
+        s
+    }
+
+    #[test]
+    fn means_are_over_the_seeds_and_a_bare_carrier_has_no_eta() {
+        let s = series(40, &[1, 2]);
+        let text = s.markdown();
+        let rows: Vec<&str> = text.lines().filter(|l| l.starts_with("| 1 ") || l.starts_with("| 2 ")).collect();
+        assert_eq!(rows.len(), 2, "{text}");
+        let mean = (s.runs[0].1[0].remaining_fraction.unwrap() + s.runs[1].1[0].remaining_fraction.unwrap()) / 2.0;
+        assert!(rows[0].starts_with(&format!("| 1 | {mean:.4} | ")), "{text}");
+        let doc = s.json("cmd");
+        assert_eq!(doc["mean"].as_array().unwrap().len(), 2);
+        assert_eq!(doc["seeds"], json!([1, 2]));
+        assert_eq!(doc["full_api_count"], json!(40));
+        assert!((doc["mean"][0]["remaining_fraction"].as_f64().unwrap() - mean).abs() < 1e-15);
+
+        // No APIs: η is no datum (shown "bare", left out of the mean: n/a), the coverage is 0.
+        let bare = series(0, &[1]);
+        let text = bare.markdown();
+        assert!(text.contains("| 1 | n/a | bare | n/a | bare | 0.0000 | 0.0000 |"), "{text}");
+        assert!(bare.json("cmd")["mean"][0]["detached_fraction"].is_null());
+    }
+}

@@ -39,3 +39,17 @@ pub fn default_journal(out: &Path, shard: Shard) -> std::path::PathBuf {
     }
     p.into()
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn each_shard_has_a_journal_of_its_own() {
+        let out = Path::new("tables/t.json");
+        assert_eq!(default_journal(out, Shard::ALL), Path::new("tables/t.json.journal.jsonl"));
+        assert_eq!(default_journal(out, Shard { k: 3, n: 8 }), Path::new("tables/t.json.shard-3-of-8.journal.jsonl"));
+        let note = shard_done(Shard { k: 3, n: 8 }, out);
+        assert!(note.starts_with("shard 3/8 done") && note.contains("merge --out tables/t.json <the 8 journals>"));
+    }
+}
