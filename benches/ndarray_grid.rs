@@ -7,10 +7,12 @@
 //! own `TableModel::fraction` runs beside them as the reference.
 //!
 //! Timing: `cargo bench --bench ndarray_grid`. Instructions per call without criterion:
-//!   cargo bench --no-run --bench ndarray_grid   # prints the executable's path
-//!   valgrind --tool=callgrind --callgrind-out-file=/dev/null EXE --calls flat 100000
-//! and the same with 200000 calls: the difference over 100000 is the cost of one call (table
-//! loading cancels out); `ndarray` and `library` in place of `flat` give the other two.
+//!   cargo bench --no-run --bench ndarray_grid   # prints the executable's path, EXE
+//!   valgrind --tool=callgrind --callgrind-out-file=/dev/null '--toggle-collect=*Grids*flat_eta*' \
+//!       EXE --calls flat 100000
+//! counts the instructions inside the lookup only; divide by 101 024 (the 1024 checked at setup
+//! and the 100 000). `ndarray` with `*Grids*ndarray_eta*`, `library` with
+//! `*TableModel*fraction*` give the other two.
 
 use criterion::{black_box, criterion_group, Criterion, Throughput};
 use ndarray::Array3;
