@@ -8,15 +8,22 @@ use wallimpact::dem::{self, DemSettings, ImpactConfig, WallKind};
 use wallimpact::model::table::{Table, TableModel};
 use wallimpact::model::{DetachmentModel, Impact};
 
-/// At the impact-only reading (t_off + 2 µs) and at the paper-consistent one (t_off + 25 µs).
-const TABLES: [&str; 6] = [
+/// At the impact-only reading (t_off + 2 µs) and at the paper-consistent one (t_off + 25 µs),
+/// and the damped variant (rolling resistance μ_r = 0.1, read at T*).
+const TABLES: [&str; 7] = [
     "tables/table1-elastic.json",
     "tables/table1-sticky.json",
     "tables/tong2015-elastic.json",
     "tables/table1-elastic-t25us.json",
     "tables/table1-sticky-t25us.json",
     "tables/tong2015-elastic-t25us.json",
+    "tables/table1-elastic-mur0.1-t25us.json",
 ];
+
+/// The rolling resistance a table's name promises (`-mur<μ_r>-`; none otherwise).
+fn rolling_resistance_of(name: &str) -> f64 {
+    name.split("-mur").nth(1).map_or(0.0, |r| r.split('-').next().unwrap().parse().unwrap())
+}
 
 /// The reading a table's name promises, in µs after t_off.
 fn reading_us_of(name: &str) -> f64 {
@@ -37,15 +44,24 @@ fn shipped_tables_load_with_provenance_on_the_paper_grid() {
         let t = load(name);
         assert_eq!(t.speed_m_s().len(), 21, "{name}: speeds 0, 1..20");
         assert_eq!(t.angle_rad().len(), 9, "{name}: angles 0, 5..90 deg");
-        assert_eq!(t.spin_y_rad_s().len(), 5, "{name}: five spins");
+        // The damped variant was swept on three spins (−1e5, 0, 1e5), the others on five.
+        let spins = if rolling_resistance_of(name) > 0.0 { 3 } else { 5 };
+        assert_eq!(t.spin_y_rad_s().len(), spins, "{name}: {spins} spins");
         assert!(t.generator().command_line.contains("sweep"), "{name}: command line recorded");
         assert!(!t.orientation_seeds().is_empty());
         let settle_us = t.dem_settings()["settle_s"].as_f64().unwrap() * 1e6;
         assert!((settle_us - reading_us_of(name)).abs() < 1e-9, "{name}: read at {settle_us} µs");
+        let mu_r = rolling_resistance_of(name);
+        assert_eq!(t.dem_settings()["rolling_resistance"].as_f64(), Some(mu_r), "{name}: rolling resistance");
+        if mu_r > 0.0 {
+            assert!(t.generator().command_line.contains("--rolling-resistance"), "{name}");
+        }
         let m = TableModel::new(t);
         assert!(m.describe().contains(name.rsplit('/').next().unwrap()));
         let says = format!("t_off + {} µs", reading_us_of(name));
         assert!(m.describe().contains(&says), "{name}: describe does not say `{says}`: {}", m.describe());
+        let mu = format!("rolling resistance μ_r = {}", rolling_resistance_of(name));
+        assert_eq!(m.describe().contains(&mu), rolling_resistance_of(name) > 0.0, "{name}: {}", m.describe());
     }
 }
 
@@ -77,7 +93,8 @@ fn grid_points_regenerate_to_the_stored_values() {
         let wall: WallKind = t.wall().parse().unwrap();
         let api_count = t.dem_settings().get("api_count").and_then(|v| v.as_u64()).map(|n| n as u32);
         // Three nodes per table, spread over the grid (boundary rows excluded).
-        for (i_s, i_a, i_w) in [(3 + k, 5, 2), (12, 2 + k, 4), (20 - k, 8, 0)] {
+        let nw = t.spin_y_rad_s().len();
+        for (i_s, i_a, i_w) in [(3 + k, 5, 2 % nw), (12, 2 + k, 4 % nw), (20 - k, 8, 0)] {
             let stored = t.values_at(i_s, i_a, i_w).unwrap();
             let (v, th, w) = (t.speed_m_s()[i_s], t.angle_rad()[i_a], t.spin_y_rad_s()[i_w]);
             let (mut sum, mut vel, mut spin) = (0.0, [0.0; 3], [0.0; 3]);
@@ -132,8 +149,21 @@ fn grid_points_regenerate_to_the_stored_values() {
 #[cfg(feature = "generator")] // re-simulates with the DEM
 #[test]
 fn coverage_table_slices_regenerate_to_the_stored_values() {
-    let t = load("tables/table1-elastic-coverage.json");
+    for name in ["tables/table1-elastic-coverage.json", "tables/table1-elastic-coverage-t25us.json"] {
+        coverage_slices_regenerate(name);
+    }
+}
+
+#[cfg(feature = "generator")]
+fn coverage_slices_regenerate(name: &str) {
+    let t = load(name);
+    let settle_us = t.dem_settings()["settle_s"].as_f64().unwrap() * 1e6;
+    assert!((settle_us - reading_us_of(name)).abs() < 1e-9, "{name}: read at {settle_us} µs");
+    assert!(TableModel::new(t.clone()).describe().contains(&format!("t_off + {} µs", reading_us_of(name))));
     assert_eq!(t.coverage(), &[0.1, 0.25, 0.5, 0.75, 1.0]);
+    let path = std::ffi::CString::new(Path::new(env!("CARGO_MANIFEST_DIR")).join(name).to_str().unwrap()).unwrap();
+    let abi = unsafe { wallimpact::ffi::wi_model_from_table(path.as_ptr()) };
+    assert!(!abi.is_null(), "{name}");
     assert!(t.has_rebound() && t.generator().command_line.contains("--coverages"));
     let settings: DemSettings = serde_json::from_value(t.dem_settings().clone()).unwrap();
     let model = TableModel::new(t.clone());
@@ -151,12 +181,20 @@ fn coverage_table_slices_regenerate_to_the_stored_values() {
                 sum += dem::simulate(&cfg).unwrap().detached_fraction;
             }
             let mean = sum / t.orientation_seeds().len() as f64;
-            assert!((mean - stored.detached_fraction).abs() < 1e-12, "coverage {c} at {v} m/s: {mean} vs {stored:?}");
+            assert!(
+                (mean - stored.detached_fraction).abs() < 1e-12,
+                "{name}: coverage {c} at {v} m/s: {mean} vs {stored:?}"
+            );
             let e = model.evaluate_remaining(&Impact { speed_m_s: v, angle_rad: th, spin_y_rad_s: w }, c);
             assert_eq!(e.detachment.fraction, stored.detached_fraction);
             assert!(!e.clamped);
+            // The same node through the C ABI.
+            let mut eta = -1.0;
+            let s = unsafe { wallimpact::ffi::wi_detachment_fraction_remaining(abi, v, th, w, c, &mut eta) };
+            assert_eq!((s, eta), (wallimpact::ffi::WI_OK, stored.detached_fraction), "{name} through the C ABI");
         }
     }
+    unsafe { wallimpact::ffi::wi_model_free(abi) };
 }
 
 /// The sized tables (carrier diameters 50–200 µm): every slice is the preset scaled to its

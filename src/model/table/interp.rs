@@ -1055,4 +1055,3 @@ pub(crate) fn reading_of(dem_settings: &serde_json::Value) -> String {
         _ => reading,
     }
 }
-
