@@ -220,6 +220,14 @@ fn tri<const N: usize>(v: &[[f64; N]], b: usize, [ts, ta, tw]: [f64; 3], [ds, da
     lerp_n(a0, a1, ts)
 }
 
+/// Trilinear interpolation of one scalar quantity from base `b` (the lerp order of `tri`).
+#[inline(always)]
+fn tri1(v: &[f64], b: usize, [ts, ta, tw]: [f64; 3], [ds, da, dw]: [usize; 3]) -> f64 {
+    let a0 = lerp(lerp(v[b], v[b + dw], tw), lerp(v[b + da], v[b + da + dw], tw), ta);
+    let a1 = lerp(lerp(v[b + ds], v[b + ds + dw], tw), lerp(v[b + ds + da], v[b + ds + da + dw], tw), ta);
+    lerp(a0, a1, ts)
+}
+
 /// Interpolated rebound of the carrier; `None` where a contributing node has it undefined.
 #[derive(Debug, Clone, Copy, PartialEq, Default)]
 pub struct Rebound {
@@ -329,8 +337,7 @@ impl TableModel {
     }
 
     pub fn with_bracketing(table: Table, bracketing: Bracketing) -> TableModel {
-        let data = table.data.clone();
-        Self::build(&data, 0, table, bracketing)
+        Self::build(None, 0, table, bracketing)
     }
 
     /// One model over every diameter slice of a sized table's `data` (format 3), for
@@ -339,10 +346,12 @@ impl TableModel {
     /// `reference`, whose own one-carrier table `table` is (what `table()` and `describe`
     /// show).
     pub(super) fn over_diameters(data: &TableData, reference: usize, table: Table) -> TableModel {
-        Self::build(data, reference, table, Bracketing::IndexMap)
+        Self::build(Some(data), reference, table, Bracketing::IndexMap)
     }
 
-    fn build(d: &TableData, reference: usize, table: Table, bracketing: Bracketing) -> TableModel {
+    /// The model over `data`, or over `table`'s own data when `None`.
+    fn build(data: Option<&TableData>, reference: usize, table: Table, bracketing: Bracketing) -> TableModel {
+        let d = data.unwrap_or(&table.data);
         let (_, na, nw) = d.n();
         let speed = Axis::new(&d.speed_m_s, na * nw, bracketing);
         let angle = Axis::new(&d.angle_rad, nw, bracketing);
@@ -513,14 +522,7 @@ impl TableModel {
     /// `detachment_between`, so the same bits).
     #[inline(always)]
     fn fraction_between(&self, k: &SliceCorners) -> f64 {
-        let v = &self.fraction;
-        let one = |b: usize| {
-            let [ts, ta, tw] = k.t;
-            let [ds, da, dw] = k.d;
-            let a0 = lerp(lerp(v[b], v[b + dw], tw), lerp(v[b + da], v[b + da + dw], tw), ta);
-            let a1 = lerp(lerp(v[b + ds], v[b + ds + dw], tw), lerp(v[b + ds + da], v[b + ds + da + dw], tw), ta);
-            lerp(a0, a1, ts)
-        };
+        let one = |b: usize| tri1(&self.fraction, b, k.t, k.d);
         let f = if self.one_coverage { one(k.base) } else { lerp(one(k.base), one(k.base + k.dc), k.tc) };
         clamp_to(f, 0.0, 1.0)
     }
@@ -532,21 +534,23 @@ impl TableModel {
         let g = self.locate_diameter(d);
         let k = self.corners_in_block(impact, remaining, g.offset);
         let clamped = k.clamped | g.clamped;
-        let sized = |v: &[[f64; 4]]| {
-            let lo = self.between(v, &k, k.base);
-            if g.t == 0.0 {
-                lo
-            } else {
-                lerp4(lo, self.between(v, &k, k.base + g.step), g.t)
-            }
-        };
-        let e = Evaluation { detachment: detachment_of(sized(&self.values)), clamped };
+        let e = Evaluation { detachment: detachment_of(self.across_diameter(&self.values, &k, &g)), clamped };
         if self.state.is_empty() {
             return (e, None);
         }
-        let lo = self.between(&self.state, &k, k.base);
-        let r = if g.t == 0.0 { lo } else { lerp_n(lo, self.between(&self.state, &k, k.base + g.step), g.t) };
-        (e, Some(state_of(r, clamped)))
+        (e, Some(state_of(self.across_diameter(&self.state, &k, &g), clamped)))
+    }
+
+    /// N quantities linear between the diameter slice at `k` and the one `g.step` above (the
+    /// lower slice alone on a node).
+    #[inline(always)]
+    fn across_diameter<const N: usize>(&self, v: &[[f64; N]], k: &SliceCorners, g: &Located) -> [f64; N] {
+        let lo = self.between(v, k, k.base);
+        if g.t == 0.0 {
+            lo
+        } else {
+            lerp_n(lo, self.between(v, k, k.base + g.step), g.t)
+        }
     }
 
     #[inline(always)]
@@ -623,11 +627,8 @@ impl TableModel {
 
     /// Interpolated spread of η over orientations (max − min), clamped like `evaluate`.
     pub fn spread(&self, impact: &Impact) -> f64 {
-        let (b, [ts, ta, tw], [ds, da, dw], _) = self.corners(impact);
-        let v = &self.spread;
-        let s0 = lerp(lerp(v[b], v[b + dw], tw), lerp(v[b + da], v[b + da + dw], tw), ta);
-        let s1 = lerp(lerp(v[b + ds], v[b + ds + dw], tw), lerp(v[b + ds + da], v[b + ds + da + dw], tw), ta);
-        lerp(s0, s1, ts).clamp(0.0, 1.0)
+        let (b, t, d, _) = self.corners(impact);
+        tri1(&self.spread, b, t, d).clamp(0.0, 1.0)
     }
 
     /// Interpolated carrier restitution e_n, e_t. A quantity is `None` when any node with
@@ -663,11 +664,8 @@ impl DetachmentModel for TableModel {
     /// η alone, bit-identical to `evaluate(..).detachment.fraction` (same lerp order).
     #[inline]
     fn fraction(&self, impact: &Impact) -> (f64, bool) {
-        let (b, [ts, ta, tw], [ds, da, dw], clamped) = self.corners(impact);
-        let v = &self.fraction;
-        let a0 = lerp(lerp(v[b], v[b + dw], tw), lerp(v[b + da], v[b + da + dw], tw), ta);
-        let a1 = lerp(lerp(v[b + ds], v[b + ds + dw], tw), lerp(v[b + ds + da], v[b + ds + da + dw], tw), ta);
-        (clamp_to(lerp(a0, a1, ts), 0.0, 1.0), clamped)
+        let (b, t, d, clamped) = self.corners(impact);
+        (clamp_to(tri1(&self.fraction, b, t, d), 0.0, 1.0), clamped)
     }
 
     #[inline]
