@@ -19,28 +19,8 @@ use ndarray::Array3;
 use wallimpact::model::table::{Table, TableModel};
 use wallimpact::model::{DetachmentModel, Impact};
 
-const N: usize = 1024;
-
-/// Speeds [m/s], angles [rad], spins about y [rad/s].
-type Impacts = (Vec<f64>, Vec<f64>, Vec<f64>);
-
-/// The 1024 impacts of benches/per_call.rs (same generator, same seed).
-fn impacts() -> Impacts {
-    let mut s: u64 = 42;
-    let mut next = || {
-        s = s.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
-        (s >> 11) as f64 / (1u64 << 53) as f64
-    };
-    let mut v = Vec::new();
-    let mut a = Vec::new();
-    let mut w = Vec::new();
-    for _ in 0..N {
-        v.push(0.5 + 24.5 * next());
-        a.push(std::f64::consts::FRAC_PI_2 * next());
-        w.push(2e5 * (next() - 0.5));
-    }
-    (v, a, w)
-}
+mod common;
+use common::{impacts, Impacts, N};
 
 /// x limited to [lo, hi] by selects (`maxsd`/`minsd`).
 #[inline(always)]

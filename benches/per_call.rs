@@ -11,7 +11,8 @@ use wallimpact::model::closed_form::ClosedForm;
 use wallimpact::model::table::{Table, TableModel};
 use wallimpact::model::{DetachmentModel, Impact};
 
-const N: usize = 1024;
+mod common;
+use common::{impacts, N};
 
 /// The plain C floor (benches/trilinear_floor.c), compiled with the system `cc` at bench start
 /// into `target/` and loaded with dlopen: a build script would put a C compiler into the
@@ -104,23 +105,6 @@ impl CFloor {
             assert_eq!((cl != 0, cf != 0), (clamped, clamped), "clamp flag at {imp:?}");
         }
     }
-}
-
-fn impacts() -> (Vec<f64>, Vec<f64>, Vec<f64>) {
-    let mut s: u64 = 42;
-    let mut next = || {
-        s = s.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
-        (s >> 11) as f64 / (1u64 << 53) as f64
-    };
-    let mut v = Vec::new();
-    let mut a = Vec::new();
-    let mut w = Vec::new();
-    for _ in 0..N {
-        v.push(0.5 + 24.5 * next());
-        a.push(std::f64::consts::FRAC_PI_2 * next());
-        w.push(2e5 * (next() - 0.5));
-    }
-    (v, a, w)
 }
 
 fn bench(c: &mut Criterion) {
