@@ -371,6 +371,11 @@ struct DemArgs {
     /// post-impact cascade, docs/physics.md). A table records it in its DEM settings.
     #[arg(long, default_value_t = 0.0)]
     rolling_resistance: f64,
+    /// Bare share h ∈ [0, 1] of thinned starts (--coverages below 1): the missing load is a
+    /// bare cap of area h·(1 − coverage) plus a uniform thinning, the state a tracker's
+    /// `history` names (docs/repeated-impacts.md); 0 = uniform thinning. Recorded like μ_r.
+    #[arg(long, default_value_t = 0.0)]
+    bare_share: f64,
 }
 
 impl DemArgs {
@@ -388,11 +393,15 @@ impl DemArgs {
         if !(mu.is_finite() && mu >= 0.0) {
             return Err(format!("--rolling-resistance must be a finite number >= 0, got {mu}"));
         }
+        if !(self.bare_share.is_finite() && (0.0..=1.0).contains(&self.bare_share)) {
+            return Err(format!("--bare-share must lie in [0, 1], got {}", self.bare_share));
+        }
         let defaults = DemSettings::default();
         Ok(DemSettings {
             settle_s: self.settle_us * 1e-6,
             dt_safety: self.dt_safety,
             rolling_resistance: mu,
+            bare_share: self.bare_share,
             readings_after_off_s,
             max_time_s: max_time_us.map_or(defaults.max_time_s, |t| t * 1e-6),
             // Developer switches for measuring the skips (docs/dem-performance.md).

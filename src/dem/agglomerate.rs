@@ -99,7 +99,7 @@ impl Agglomerate {
         let n = cfg.api_count.unwrap_or(p.api_count) as usize;
         let dist = p.carrier.radius_m() + p.api.radius_m() - scene::carrier_api_overlap_eq(p)?;
         let lattice = scene::fibonacci_sphere(n);
-        let ids = scene::thinned_indices(n, scene::kept_count(n, cfg.coverage), cfg.seed);
+        let ids = scene::start_indices(cfg, n);
         let q = random_rotation(cfg.seed);
         Ok(Agglomerate {
             carrier_radius_m: p.carrier.radius_m(),

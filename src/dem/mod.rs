@@ -25,6 +25,7 @@ pub mod contact;
 pub mod counters;
 pub mod engine;
 pub mod forces;
+pub mod history;
 pub mod integrator;
 pub mod neighbors;
 pub mod outcome;
@@ -101,6 +102,11 @@ pub struct DemSettings {
     pub initial_gap_m: f64,
     /// Verlet skin of the API–API list and margin of the wall candidate list [m] (0.25 µm).
     pub neighbor_skin_m: f64,
+    /// Bare share h of a thinned start (coverage < 1): the missing load is a bare cap of area
+    /// h · (1 − coverage) plus a uniform thinning (`dem::history`; 0 = uniform thinning, the
+    /// coverage tables). Left out of the serialised settings while 0.
+    #[serde(skip_serializing_if = "is_zero")]
+    pub bare_share: f64,
     /// Developer switches that turn the engine's skips off, to measure what each one saves
     /// (docs/dem-performance.md). All off by default, and left out of the serialised settings
     /// while all off.
@@ -210,6 +216,7 @@ impl Default for DemSettings {
             readings_after_off_s: vec![0.0, 1e-6, 2e-6, 5e-6],
             initial_gap_m: 10e-9,
             neighbor_skin_m: 0.25e-6,
+            bare_share: 0.0,
             dev: DevFlags::default(),
         }
     }
@@ -242,6 +249,10 @@ pub struct ImpactConfig {
     /// Seed of the lattice orientation (and of the coverage thinning).
     pub seed: u64,
     pub settings: DemSettings,
+}
+
+fn is_zero(x: &f64) -> bool {
+    *x == 0.0
 }
 
 fn full_coverage() -> f64 {
@@ -339,6 +350,9 @@ pub(crate) fn validate(cfg: &ImpactConfig) -> Result<(), DemError> {
     }
     if !(s.neighbor_skin_m.is_finite() && s.neighbor_skin_m > 0.0) {
         return bad(format!("neighbor_skin_m must be positive and finite, got {}", s.neighbor_skin_m));
+    }
+    if !(s.bare_share.is_finite() && (0.0..=1.0).contains(&s.bare_share)) {
+        return bad(format!("bare_share must lie in [0, 1], got {}", s.bare_share));
     }
     Ok(())
 }

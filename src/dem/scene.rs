@@ -85,6 +85,13 @@ pub fn thinned_indices(n: usize, keep: usize, seed: u64) -> Vec<u32> {
     idx
 }
 
+/// The APIs a fresh impact of `cfg` starts with, of a lattice of `n`: round(coverage · n) of
+/// them, thinned uniformly, or as the family state of `cfg.settings.bare_share`
+/// ([`super::history::capped_indices`]; 0 is the uniform thinning).
+pub fn start_indices(cfg: &ImpactConfig, n: usize) -> Vec<u32> {
+    super::history::capped_indices(n, kept_count(n, cfg.coverage), cfg.settings.bare_share, cfg.seed)
+}
+
 /// Number of APIs a coverage keeps of a lattice of `n`: round(coverage · n).
 pub fn kept_count(n: usize, coverage: f64) -> usize {
     ((coverage * n as f64).round() as usize).min(n)
@@ -157,7 +164,7 @@ pub fn build(cfg: &ImpactConfig, api_count: usize) -> Result<Scene, DemError> {
     let rot = random_rotation(cfg.seed);
     let dist = rc + ra - overlap_eq_m;
     let full: Vec<V3> = fibonacci_sphere(api_count).into_iter().map(|u| rot * u * dist).collect();
-    let api_ids = thinned_indices(api_count, kept_count(api_count, cfg.coverage), cfg.seed);
+    let api_ids = start_indices(cfg, api_count);
     let rel: Vec<V3> =
         if api_ids.len() == api_count { full } else { api_ids.iter().map(|&i| full[i as usize]).collect() };
     Ok(place(cfg, &rel, overlap_eq_m, rot, api_ids))
