@@ -74,14 +74,22 @@ enum Commands {
     /// would be given), as the mean over seeds and per seed. Progress on stderr. See
     /// docs/dem.md, "Coverage and repeated impacts".
     Repeat(RepeatArgs),
-    /// Repeated impacts, table against DEM: the remaining load after k impacts at fixed
-    /// conditions from a coverage-aware table (each impact answered for the load the previous
-    /// ones left) beside a direct DEM of k successive impacts of one agglomerate (tumbling
-    /// between impacts, and the same face every time), under the table's own parameters,
-    /// wall and DEM settings. Prints markdown; --figure writes PNG and SVG.
+    /// Repeated impacts, tables against DEM: the remaining load after k impacts, at fixed
+    /// (--cases) or changing (--sequence) conditions, from a coverage-aware table (each impact
+    /// answered for the load the previous ones left), its full-load slice and a history table
+    /// (--history-table: chained through the state it returns) beside a direct DEM of the same
+    /// sequence of one agglomerate (tumbling between impacts, and the same face every time),
+    /// under the table's own parameters, wall and DEM settings. Prints markdown with the
+    /// largest and mean deviation of each chain; --figure writes PNG and SVG.
     ///
-    /// Example: wallimpact-dem repeat-compare --table tables/table1-elastic-coverage.json --cases 10:45:0,5:45:0 --figure docs/figures/repeated-impacts
+    /// Example: wallimpact-dem repeat-compare --table tables/table1-elastic-coverage.json --history-table tables/table1-elastic-history.json --cases 10:45:0,5:45:0 --sequence 10:90:0/5:45:0/20:20:0/2:70:0/10:45:0 --seeds 1,2,3,4,5,6,7,8 --figure docs/figures/repeated-impacts
     RepeatCompare(RepeatCompareArgs),
+    /// Join history slices (tables made by `sweep --history --bare-share H`, one per H, the
+    /// first at H = 0) into a history table: the model that takes a carrier's `history` and
+    /// returns `history_after` (docs/repeated-impacts.md).
+    ///
+    /// Example: wallimpact-dem history-join --out tables/table1-elastic-history.json h0.json h0.5.json h1.json
+    HistoryJoin(HistoryJoinArgs),
     /// The tables' rebound (carrier velocity and spin after the impact) and, on a
     /// coverage-aware table, η at a remaining fraction, against fresh DEM impacts at uniform
     /// random points on no grid node (the table's own parameters, wall, settings and seeds).
@@ -315,6 +323,11 @@ struct SweepArgs {
     /// (density, Eq. 8 coverage and surface energy kept). Default: the preset's carrier alone.
     #[arg(long)]
     carrier_diameter_um: Option<String>,
+    /// Make the table a history slice: every impact also records the bare share of the carrier
+    /// it leaves (`history_after`, docs/repeated-impacts.md); pair with --bare-share and join
+    /// the slices with `history-join`.
+    #[arg(long)]
+    history: bool,
     /// Coulomb friction coefficient μ [-] (default: the preset's).
     #[arg(long)]
     friction: Option<f64>,
@@ -501,7 +514,11 @@ fn sweep_cmd(a: &SweepArgs) -> Result<(), String> {
             }
             None => Vec::new(),
         },
+        track_history: a.history,
     };
+    if a.history && !spec.carrier_diameters_m.is_empty() {
+        return Err("--history makes one history slice of one carrier: leave --carrier-diameter-um out".into());
+    }
     spec.validate().map_err(|e| format!("bad sweep: {e}"))?;
     let shard = match &a.shard {
         Some(s) => Shard::parse(s).map_err(|e| e.to_string())?,
@@ -820,13 +837,40 @@ fn rebound_accuracy_cmd(a: &ReboundAccuracyArgs) -> Result<(), String> {
 }
 
 #[derive(Args, Debug)]
+struct HistoryJoinArgs {
+    /// The history table to write (JSON).
+    #[arg(long, value_name = "FILE")]
+    out: std::path::PathBuf,
+    /// The history slices, in increasing bare share, the first at 0.
+    #[arg(required = true, value_name = "SLICE")]
+    slices: Vec<std::path::PathBuf>,
+}
+
+fn history_join_cmd(a: &HistoryJoinArgs) -> Result<(), String> {
+    use wallimpact::model::table::{HistoryTable, Table};
+    let slices = a.slices.iter().map(Table::load).collect::<Result<Vec<_>, _>>().map_err(|e| e.to_string())?;
+    let t = HistoryTable::from_slices(&slices).map_err(|e| e.to_string())?;
+    t.write_json(&a.out).map_err(|e| e.to_string())?;
+    eprintln!("wrote {} (bare-share slices {:?}, {})", a.out.display(), t.bare_share(), t.checksum());
+    Ok(())
+}
+
+#[derive(Args, Debug)]
 struct RepeatCompareArgs {
     /// The coverage-aware table (made by `sweep --coverages …`).
     #[arg(long, value_name = "FILE")]
     table: std::path::PathBuf,
-    /// Conditions, comma list of SPEED:ANGLE_DEG:SPIN_Y (m/s, degrees, rad/s).
+    /// Conditions, comma list of SPEED:ANGLE_DEG:SPIN_Y (m/s, degrees, rad/s): one sequence of
+    /// --impacts equal impacts each. Empty ("") for changing sequences only.
     #[arg(long, default_value = "5:45:0,10:45:0,20:20:0", allow_hyphen_values = true)]
     cases: String,
+    /// A sequence of changing conditions, SPEED:ANGLE_DEG:SPIN_Y per impact joined by `/`, e.g.
+    /// 10:90:0/5:45:0/20:20:0/2:70:0/10:45:0 (repeatable; --impacts impacts each).
+    #[arg(long, allow_hyphen_values = true)]
+    sequence: Vec<String>,
+    /// A history table (`history-join`): its chain through (remaining, history) is compared too.
+    #[arg(long, value_name = "FILE")]
+    history_table: Option<std::path::PathBuf>,
     /// Successive impacts K [count].
     #[arg(long, default_value_t = 5)]
     impacts: u32,
@@ -844,28 +888,46 @@ struct RepeatCompareArgs {
 fn repeat_compare_cmd(a: &RepeatCompareArgs) -> Result<(), String> {
     use wallimpact::report::repeat::{self, RepeatCase};
     let model = wallimpact::model::table::TableModel::load(&a.table).map_err(|e| e.to_string())?;
+    let history = match &a.history_table {
+        Some(p) => Some(wallimpact::model::table::HistoryTableModel::load(p).map_err(|e| e.to_string())?),
+        None => None,
+    };
     let seeds = parse_seeds(&a.seeds)?;
-    let cases = comma_list(&a.cases)
-        .map(|c| {
-            let f: Vec<f64> =
-                c.split(':').map(|x| x.trim().parse::<f64>()).collect::<Result<_, _>>().map_err(|_| {
-                    format!("--cases: `{c}` is not SPEED:ANGLE_DEG:SPIN_Y (three numbers, e.g. 10:45:0)")
-                })?;
-            match f[..] {
-                [v, a, w] => Ok(RepeatCase { speed_m_s: v, angle_rad: a.to_radians(), spin_y_rad_s: w }),
-                _ => Err(format!("--cases: `{c}` is not SPEED:ANGLE_DEG:SPIN_Y (three numbers, e.g. 10:45:0)")),
-            }
-        })
-        .collect::<Result<Vec<_>, _>>()?;
+    let case = |c: &str, what: &str| -> Result<RepeatCase, String> {
+        let bad = || format!("{what}: `{c}` is not SPEED:ANGLE_DEG:SPIN_Y (three numbers, e.g. 10:45:0)");
+        let f: Vec<f64> = c.split(':').map(|x| x.trim().parse::<f64>()).collect::<Result<_, _>>().map_err(|_| bad())?;
+        match f[..] {
+            [v, a, w] => Ok(RepeatCase { speed_m_s: v, angle_rad: a.to_radians(), spin_y_rad_s: w }),
+            _ => Err(bad()),
+        }
+    };
+    if a.impacts == 0 {
+        return Err("--impacts must be at least 1".into());
+    }
+    let mut sequences = Vec::new();
+    for c in comma_list(&a.cases).filter(|c| !c.is_empty()) {
+        sequences.push(vec![case(c, "--cases")?; a.impacts as usize]);
+    }
+    for s in &a.sequence {
+        let seq = s.split('/').map(|c| case(c.trim(), "--sequence")).collect::<Result<Vec<_>, _>>()?;
+        if seq.len() != a.impacts as usize {
+            return Err(format!("--sequence `{s}` has {} impacts, --impacts says {}", seq.len(), a.impacts));
+        }
+        sequences.push(seq);
+    }
+    if sequences.is_empty() {
+        return Err("give --cases or --sequence".into());
+    }
     let mut progress = |s: &str| {
         if !a.quiet {
             eprintln!("{s}");
         }
     };
-    let rows = repeat::compare(&model, &cases, a.impacts, &seeds, &mut progress)?;
+    let rows = repeat::compare(&model, history.as_ref(), &sequences, &seeds, &mut progress)?;
     let name = a.table.display().to_string();
+    let hname = a.history_table.as_ref().map(|p| p.display().to_string());
     println!("<!-- printed by: {} -->", command_line());
-    print!("{}", repeat::markdown(&rows, &name));
+    print!("{}", repeat::markdown(&rows, &name, hname.as_deref()));
     if let Some(base) = &a.figure {
         let source = vec![format!("table {name}; DEM seeds {}; made by: {}", a.seeds, command_line())];
         for f in wallimpact::report::figures::write_line_figure(&repeat::figure(&rows, source), base)? {
@@ -1150,6 +1212,7 @@ fn main() -> ExitCode {
         Commands::Plot(a) => plot_cmd(a),
         Commands::Repeat(a) => repeat_cmd(a),
         Commands::RepeatCompare(a) => repeat_compare_cmd(a),
+        Commands::HistoryJoin(a) => history_join_cmd(a),
         Commands::ReboundAccuracy(a) => rebound_accuracy_cmd(a),
         Commands::DtStudy(a) => dt_study_cmd(a),
         Commands::ReadingStudy(a) => reading_study_cmd(a),

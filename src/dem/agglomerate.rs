@@ -358,10 +358,29 @@ pub fn repeat_impacts(
     if opts.impacts == 0 {
         return Err(DemError::Config("a repeat needs at least one impact".into()));
     }
-    let full = cfg.api_count.unwrap_or(cfg.params.api_count);
+    let cfgs = vec![cfg.clone(); opts.impacts as usize];
+    sequence_impacts(&cfgs, opts.reorient, on_impact)
+}
+
+/// Successive impacts of one agglomerate, impact k under its own conditions `cfgs[k]` (the
+/// reference sequence of `docs/repeated-impacts.md`): impact 1 from the fresh lattice of
+/// `cfgs[0]`, each later one from the APIs still attached, re-seated, and tumbled (with
+/// `cfgs[k].seed`) when `reorient`. The physics, wall and settings must be the same in all.
+pub fn sequence_impacts(
+    cfgs: &[ImpactConfig],
+    reorient: bool,
+    on_impact: &mut dyn FnMut(&RepeatImpact),
+) -> Result<Vec<RepeatImpact>, DemError> {
+    let Some(first) = cfgs.first() else {
+        return Err(DemError::Config("a sequence needs at least one impact".into()));
+    };
+    if cfgs.iter().any(|c| c.params != first.params || c.wall != first.wall || c.settings != first.settings) {
+        return Err(DemError::Config("every impact of a sequence needs the same parameters, wall and settings".into()));
+    }
+    let full = first.api_count.unwrap_or(first.params.api_count);
     let mut agg: Option<Agglomerate> = None;
-    let mut out = Vec::with_capacity(opts.impacts as usize);
-    for k in 1..=opts.impacts {
+    let mut out = Vec::with_capacity(cfgs.len());
+    for (k, cfg) in (1..).zip(cfgs) {
         let (o, mut next) = super::simulate_agglomerate(cfg, agg.as_ref())?;
         let before = o.api_count;
         let after = next.api_count() as u32;
@@ -379,7 +398,7 @@ pub fn repeat_impacts(
         };
         on_impact(&step);
         out.push(step);
-        if opts.reorient {
+        if reorient {
             next.tumble(cfg.seed)?;
         }
         agg = Some(next);

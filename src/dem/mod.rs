@@ -37,7 +37,7 @@ use serde::{Deserialize, Serialize};
 use std::time::Instant;
 
 use crate::params::{ParamError, ParamSet};
-pub use agglomerate::{repeat_impacts, Agglomerate, RepeatImpact, RepeatOptions, Reseat};
+pub use agglomerate::{repeat_impacts, sequence_impacts, Agglomerate, RepeatImpact, RepeatOptions, Reseat};
 pub use counters::Counters;
 pub use engine::{Engine, Laws, OverlapMaxima};
 pub use forces::carrier_api::KernelPath;

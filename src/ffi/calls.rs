@@ -6,7 +6,7 @@ use super::panic::{guard, guard_ptr};
 use super::ptr::{try_mut, try_ref, try_slice, try_slice_mut, try_vec3};
 use crate::frame;
 use crate::model::closed_form::ClosedForm;
-use crate::model::table::{SizedTable, SizedTableModel, TableModel};
+use crate::model::table::{HistoryTable, HistoryTableModel, SizedTable, SizedTableModel, TableModel};
 use crate::model::weibull::Weibull;
 use crate::model::{validate_remaining, Detachment, DetachmentModel, Evaluation, Impact, ReboundState};
 use crate::params::ParamSet;
@@ -29,6 +29,8 @@ pub(super) enum ModelKind {
     Table(TableModel),
     /// A table with a carrier-diameter axis (format 3).
     SizedTable(SizedTableModel),
+    /// A history table: bare-share slices, `history` in, `history_after` out.
+    HistoryTable(HistoryTableModel),
     Weibull(Weibull),
 }
 
@@ -38,6 +40,7 @@ impl WiModel {
             ModelKind::ClosedForm(m) => (m.describe(), m.params().api.diameter_m),
             ModelKind::Table(m) => (m.describe(), m.table().params().api.diameter_m),
             ModelKind::SizedTable(m) => (m.describe(), m.table().params().api.diameter_m),
+            ModelKind::HistoryTable(m) => (m.describe(), m.table().slices()[0].params().api.diameter_m),
             ModelKind::Weibull(m) => (m.describe(), m.params().api.diameter_m),
         };
         WiModel { kind, description: CString::new(text.replace('\0', " ")).unwrap_or_default(), api_diameter_m }
@@ -49,6 +52,7 @@ impl WiModel {
             ModelKind::ClosedForm(m) => m.evaluate(impact),
             ModelKind::Table(m) => m.evaluate(impact),
             ModelKind::SizedTable(m) => m.evaluate(impact),
+            ModelKind::HistoryTable(m) => m.evaluate(impact),
             ModelKind::Weibull(m) => m.evaluate(impact),
         }
     }
@@ -59,6 +63,7 @@ impl WiModel {
             ModelKind::ClosedForm(m) => DetachmentModel::fraction(m, impact),
             ModelKind::Table(m) => m.fraction(impact),
             ModelKind::SizedTable(m) => m.fraction(impact),
+            ModelKind::HistoryTable(m) => DetachmentModel::fraction(m, impact),
             ModelKind::Weibull(m) => DetachmentModel::fraction(m, impact),
         }
     }
@@ -70,6 +75,7 @@ impl WiModel {
             ModelKind::ClosedForm(m) => DetachmentModel::fraction(m, impact),
             ModelKind::Table(m) => m.fraction_remaining(impact, remaining),
             ModelKind::SizedTable(m) => m.fraction_remaining(impact, remaining),
+            ModelKind::HistoryTable(m) => m.fraction_remaining(impact, remaining),
             ModelKind::Weibull(m) => DetachmentModel::fraction(m, impact),
         }
     }
@@ -79,6 +85,7 @@ impl WiModel {
             ModelKind::ClosedForm(m) => m,
             ModelKind::Table(m) => m,
             ModelKind::SizedTable(m) => m,
+            ModelKind::HistoryTable(m) => m,
             ModelKind::Weibull(m) => m,
         }
     }
@@ -86,7 +93,7 @@ impl WiModel {
     pub(super) fn name(&self) -> &'static str {
         match &self.kind {
             ModelKind::ClosedForm(_) => "the closed-form model",
-            ModelKind::Table(_) | ModelKind::SizedTable(_) => "this table",
+            ModelKind::Table(_) | ModelKind::SizedTable(_) | ModelKind::HistoryTable(_) => "this table",
             ModelKind::Weibull(_) => "the Weibull model",
         }
     }
@@ -232,7 +239,14 @@ unsafe fn model_from_arg(
 #[no_mangle]
 pub unsafe extern "C" fn wi_model_from_table(path: *const c_char) -> *mut WiModel {
     model_from_arg(path, "path", |p| {
-        // Either kind of table file: one carrier (formats 1–3) or a carrier-diameter axis.
+        // A history table (bare-share slices), or a table of one carrier (formats 1–3) or with
+        // a carrier-diameter axis.
+        let bytes = crate::model::table::read_table_file(p).map_err(|e| (WI_ERR_TABLE, e.to_string()))?;
+        if HistoryTable::declared_in(&bytes) {
+            let t = HistoryTable::from_slice(&bytes)
+                .map_err(|e| (WI_ERR_TABLE, e.to_string().replacen("<memory>", p, 1)))?;
+            return Ok(ModelKind::HistoryTable(HistoryTableModel::new(t.with_source(p))));
+        }
         let t = SizedTable::load(p).map_err(|e| (WI_ERR_TABLE, e.to_string()))?;
         Ok(if t.is_one_carrier() {
             ModelKind::Table(TableModel::new(t.slices().remove(0)))
@@ -533,6 +547,7 @@ pub unsafe extern "C" fn wi_detachment_fraction_batch(
             ModelKind::ClosedForm(cf) => batch_closed_form(cf, speed, angle, spin, out),
             ModelKind::Table(t) => batch(t, speed, angle, spin, out),
             ModelKind::SizedTable(t) => batch(t, speed, angle, spin, out),
+            ModelKind::HistoryTable(t) => batch(t, speed, angle, spin, out),
             ModelKind::Weibull(w) => batch(w, speed, angle, spin, out),
         }
     })

@@ -157,13 +157,33 @@ fn bare<M: DetachmentModel>(m: &M, impact: &Impact, carrier_diameter_m: f64) -> 
     (Evaluation { detachment: Detachment::default(), clamped }, rebound)
 }
 
+/// A history model's answer: one carrier size (another diameter is answered at its own and
+/// flagged clamped), the carrier's history state in and out.
+#[cold]
+fn history_answer<M: DetachmentModel>(m: &M, impact: &Impact, q: &WiQuery) -> (Evaluation, Option<ReboundState>, f64) {
+    let Some(h) = m.evaluate_history(impact, q.remaining, q.history) else {
+        let (e, r) = ask(m, impact, q.remaining, q.carrier_diameter_m);
+        return (e, r, 0.0);
+    };
+    let d = q.carrier_diameter_m;
+    let off_size = d != 0.0 && crate::model::outside_diameter_range(d, m.carrier_diameter_range_m());
+    let e = Evaluation { clamped: h.evaluation.clamped | off_size, ..h.evaluation };
+    let r = h.rebound.map(|r| ReboundState { clamped: r.clamped | off_size, ..r });
+    (e, r, h.history_after)
+}
+
 /// The result of a validated query on one model (monomorphised: the model's call inlines).
 #[inline]
 fn answer<M: DetachmentModel>(m: &M, impact: &Impact, q: &WiQuery) -> WiResult {
-    let (e, rebound) = if q.remaining == 0.0 {
-        bare(m, impact, q.carrier_diameter_m)
+    let (e, rebound, history_after) = if q.remaining == 0.0 {
+        // A bare carrier keeps its state (nothing on it to change).
+        let (e, r) = bare(m, impact, q.carrier_diameter_m);
+        (e, r, if m.has_history() { q.history } else { 0.0 })
+    } else if m.has_history() {
+        history_answer(m, impact, q)
     } else {
-        ask(m, impact, q.remaining, q.carrier_diameter_m)
+        let (e, r) = ask(m, impact, q.remaining, q.carrier_diameter_m);
+        (e, r, 0.0)
     };
     let d = e.detachment;
     let mut flags = if e.clamped { WI_RESULT_CLAMPED } else { 0 };
@@ -180,7 +200,7 @@ fn answer<M: DetachmentModel>(m: &M, impact: &Impact, q: &WiQuery) -> WiResult {
         south: d.south,
         deposited: d.deposited,
         remaining_after: q.remaining * (1.0 - d.fraction),
-        history_after: 0.0,
+        history_after,
         velocity_over_speed,
         spin_rad_s,
         flags,
@@ -227,6 +247,7 @@ pub unsafe extern "C" fn wi_evaluate(model: *const WiModel, query: *const WiQuer
             ModelKind::ClosedForm(cf) => answer(cf, &impact, &q),
             ModelKind::Table(t) => answer(t, &impact, &q),
             ModelKind::SizedTable(t) => answer(t, &impact, &q),
+            ModelKind::HistoryTable(t) => answer(t, &impact, &q),
             ModelKind::Weibull(w) => answer(w, &impact, &q),
         };
         *out = r;
@@ -261,6 +282,7 @@ pub unsafe extern "C" fn wi_evaluate_batch(
             ModelKind::ClosedForm(cf) => batch(cf, m.api_diameter_m, q, out),
             ModelKind::Table(t) => batch(t, m.api_diameter_m, q, out),
             ModelKind::SizedTable(t) => batch(t, m.api_diameter_m, q, out),
+            ModelKind::HistoryTable(t) => batch(t, m.api_diameter_m, q, out),
             ModelKind::Weibull(w) => batch(w, m.api_diameter_m, q, out),
         }
     })

@@ -226,6 +226,23 @@ pub trait DetachmentModel: Send + Sync {
         }
         (e, r)
     }
+    /// Whether the model carries the impact-history state (a history table): then
+    /// [`DetachmentModel::evaluate_history`] answers and `history_after` chains.
+    fn has_history(&self) -> bool {
+        false
+    }
+
+    /// A history model's answer for a carrier in history state `history` holding `remaining`
+    /// (∈ (0, 1]), with the state after the impact; `None` for a model without history.
+    fn evaluate_history(
+        &self,
+        _impact: &Impact,
+        _remaining: f64,
+        _history: f64,
+    ) -> Option<crate::model::table::HistoryEvaluation> {
+        None
+    }
+
     /// A one-paragraph human description: which model, which parameters or table.
     fn describe(&self) -> String;
 }

@@ -1,9 +1,13 @@
 //! The glue between a sweep job and the DEM engine, and from sweep results to a table.
 
 use super::{aggregate, Job, JobResult, SweepSpec};
-use crate::dem::{self, DemSettings, ImpactConfig, WallKind};
+use crate::dem::{self, history, DemSettings, ImpactConfig, WallKind};
 use crate::model::table::{utc_now_iso8601, Axes, Generator, SizedTable, Table, TableBuilder, TableMeta};
 use std::collections::BTreeMap;
+
+/// Key of the journal's outcome record that holds the cushion-free fraction of the APIs an
+/// impact left (history sweeps only).
+pub const CUSHION_FREE_AFTER: &str = "cushion_free_after";
 
 /// The generator version tables record (the crate version).
 pub fn generator_version() -> String {
@@ -64,12 +68,21 @@ pub fn table_impact_config(
 pub fn dem_runner(spec: &SweepSpec) -> impl Fn(&Job) -> Result<JobResult, String> + Sync + '_ {
     move |job: &Job| {
         let cfg = impact_config(spec, job)?;
-        let out = dem::simulate(&cfg).map_err(|e| e.to_string())?;
+        let (out, left) = if spec.track_history {
+            let (o, agg) = dem::simulate_agglomerate(&cfg, None).map_err(|e| e.to_string())?;
+            (o, Some(agg))
+        } else {
+            (dem::simulate(&cfg).map_err(|e| e.to_string())?, None)
+        };
         let mut outcome = serde_json::to_value(&out).map_err(|e| e.to_string())?;
         // Keep the journal a function of the spec alone (wall time is in the progress bar).
         if let Some(o) = outcome.as_object_mut() {
             o.remove("wall_time_s");
             o.remove("timers");
+            if let Some(a) = &left {
+                let b = history::cushion_free_fraction(&a.apis_m, a.carrier_radius_m, a.api_radius_m);
+                o.insert(CUSHION_FREE_AFTER.into(), b.into());
+            }
         }
         Ok(JobResult {
             detached_fraction: out.detached_fraction,
@@ -100,7 +113,56 @@ pub fn to_table(
     if let Some(o) = settings.as_object_mut() {
         o.insert("api_count".into(), spec.api_count.unwrap_or(spec.params.api_count).into());
     }
-    slice_table(spec, &spec.params, settings, stats, command_line, notes)
+    let after = if spec.track_history { Some(history_after(spec, results, &stats)?) } else { None };
+    let table = slice_table(spec, &spec.params, settings, stats, command_line, notes)?;
+    match after {
+        Some(h) => table.with_history_after(h).map_err(|e| e.to_string()),
+        None => Ok(table),
+    }
+}
+
+/// The `history_after` grid of a history sweep, in the table's flat order (coverage, speed,
+/// angle, spin; the boundary rows included): at each node the bare share whose family state
+/// has the remaining load c · (1 − η) and the seeds' mean cushion-free fraction of the APIs
+/// the impacts left ([`history::BareShareMap`]); a boundary row (no impact) keeps the slice's
+/// own bare share.
+fn history_after(
+    spec: &SweepSpec,
+    results: &BTreeMap<usize, JobResult>,
+    stats: &[crate::model::table::PointValues],
+) -> Result<Vec<f64>, String> {
+    let settings: DemSettings =
+        serde_json::from_value(spec.dem_settings.clone()).map_err(|e| format!("sweep DEM settings: {e}"))?;
+    let p = &spec.params;
+    let n = spec.api_count.unwrap_or(p.api_count) as usize;
+    let map = history::BareShareMap::new(n, p.carrier.radius_m(), p.api.radius_m());
+    let [ns, na, nw, nk] = spec.grid_shape();
+    let mut out = Vec::with_capacity(spec.coverages.len() * (ns + 1) * (na + 1) * nw);
+    for (i_c, &c) in spec.coverages.iter().enumerate() {
+        for i_s in 0..=ns {
+            for i_a in 0..=na {
+                for i_w in 0..nw {
+                    if i_s == 0 || i_a == 0 {
+                        out.push(settings.bare_share);
+                        continue;
+                    }
+                    let point = ((i_c * ns + i_s - 1) * na + i_a - 1) * nw + i_w;
+                    let mut b = 0.0;
+                    for k in 0..nk {
+                        let j = point * nk + k;
+                        b += results
+                            .get(&j)
+                            .and_then(|r| r.outcome.get(CUSHION_FREE_AFTER))
+                            .and_then(|v| v.as_f64())
+                            .ok_or_else(|| format!("job {j} has no `{CUSHION_FREE_AFTER}`: not a history sweep's journal"))?;
+                    }
+                    let eta = stats[point].detached_fraction;
+                    out.push(map.share_for(c * (1.0 - eta), b / nk as f64));
+                }
+            }
+        }
+    }
+    Ok(out)
 }
 
 /// The table of any complete sweep: one slice per carrier diameter (each built from

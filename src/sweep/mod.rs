@@ -54,6 +54,11 @@ pub struct SweepSpec {
     /// keep their fingerprint.
     #[serde(default, skip_serializing_if = "Vec::is_empty")]
     pub carrier_diameters_m: Vec<f64>,
+    /// Record each impact's history transition (the cushion-free fraction of the APIs left,
+    /// `dem::history`) so that the table is a history slice with `history_after`. False, the
+    /// default, is left out of the canonical JSON (older journals keep their fingerprint).
+    #[serde(default, skip_serializing_if = "std::ops::Not::not")]
+    pub track_history: bool,
 }
 
 fn full_load() -> Vec<f64> {
@@ -490,6 +495,7 @@ mod tests {
             generator_version: "test".into(),
             coverages: vec![1.0],
             carrier_diameters_m: vec![],
+            track_history: false,
         }
     }
 

@@ -100,6 +100,7 @@ impl TableBuilder {
             coverage: axes.coverage,
             carrier_diameter_m: vec![meta.params.carrier.diameter_m],
             detached_fraction: vec![],
+            history_after: vec![],
             north_fraction: vec![],
             south_fraction: vec![],
             deposited_fraction: vec![],

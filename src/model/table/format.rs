@@ -112,6 +112,11 @@ pub(crate) struct TableData {
     /// The carrier's spin after the impact [rad/s], (x, y, z) in the impact frame.
     #[serde(default, skip_serializing_if = "Vec::is_empty", deserialize_with = "de_triples")]
     pub rebound_spin_rad_s: Vec<[f64; 3]>,
+    /// Versions 2 and 3 (one carrier), optional: the bare share h′ after the impact at each node (a history slice
+    /// of a history table, `docs/repeated-impacts.md`), in [0, 1]; the slice's own bare share
+    /// is `dem_settings.bare_share`. Empty in every other table.
+    #[serde(default, skip_serializing_if = "Vec::is_empty", deserialize_with = "de_f64s")]
+    pub history_after: Vec<f64>,
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub notes: Option<String>,
     pub checksum: String,
@@ -660,6 +665,27 @@ pub(crate) fn validate_values(t: &TableData) -> Result<(), Problem> {
             )));
         }
     }
+    if !t.history_after.is_empty() {
+        if t.format_version < 2 || t.carrier_diameter_m.len() > 1 {
+            return Err(Problem::Malformed(
+                "`history_after` needs format_version 2 or 3 and one carrier diameter".into(),
+            ));
+        }
+        if t.history_after.len() != n {
+            return Err(Problem::ShapeMismatch(format!(
+                "`history_after` has {} values, the grid {ns}×{na}×{nw}×{nc} needs {n}",
+                t.history_after.len()
+            )));
+        }
+        if let Some(k) = t.history_after.iter().position(|h| !(h.is_finite() && (0.0..=1.0).contains(h))) {
+            return Err(Problem::ValueOutOfRange {
+                grid: "history_after",
+                at: t.point(k),
+                value: t.history_after[k],
+                range: "[0, 1]",
+            });
+        }
+    }
     let per_d = t.diameter_slice_len().max(1);
     for k in 0..n {
         let at = t.point(k);
@@ -761,6 +787,10 @@ pub(crate) fn checksum(t: &TableData) -> String {
         for x in a.iter().flatten() {
             h.u64(x.to_bits());
         }
+    }
+    // Absent in every table made before it: their checksums are unchanged.
+    for &x in &t.history_after {
+        h.u64(x.to_bits());
     }
     format!("fnv1a64:{:016x}", h.0)
 }

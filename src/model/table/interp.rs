@@ -312,6 +312,8 @@ pub struct TableModel {
     spread: Box<[f64]>,
     /// Per node [e_n, e_t], NaN where undefined (never used in arithmetic: see `rebound`).
     rebound: Box<[[f64; 2]]>,
+    /// Per node, the bare share after the impact (a history slice); empty otherwise.
+    history_after: Box<[f64]>,
     bracketing: Bracketing,
     /// Every axis has an index map (the per-call fast path).
     mapped: bool,
@@ -382,6 +384,7 @@ impl TableModel {
             .collect();
         let spread = d.detached_spread.clone().into_boxed_slice();
         let fraction = d.detached_fraction.clone().into_boxed_slice();
+        let history_after = d.history_after.clone().into_boxed_slice();
         let mapped = [&speed, &angle, &spin, &coverage].iter().all(|a| !a.map.is_empty());
         TableModel {
             speed,
@@ -397,6 +400,7 @@ impl TableModel {
             fraction,
             spread,
             rebound,
+            history_after,
             bracketing,
             mapped,
             avx2: cpu_has_avx2(),
@@ -616,6 +620,18 @@ impl TableModel {
     }
 
     /// Remaining-fraction nodes of the table (`[1.0]` without a coverage axis).
+    /// The bare share after the impact of a carrier holding `remaining`, interpolated like η
+    /// (same corners and weights); `None` unless the table is a history slice.
+    pub fn history_after(&self, impact: &Impact, remaining: f64) -> Option<f64> {
+        if self.history_after.is_empty() {
+            return None;
+        }
+        let k = self.corners_at(impact, remaining);
+        let one = |b: usize| tri1(&self.history_after, b, k.t, k.d);
+        let h = if self.one_coverage { one(k.base) } else { lerp(one(k.base), one(k.base + k.dc), k.tc) };
+        Some(clamp_to(h, 0.0, 1.0))
+    }
+
     pub fn coverage_nodes(&self) -> &[f64] {
         &self.coverage.nodes
     }

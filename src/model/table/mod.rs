@@ -16,6 +16,7 @@ mod builder;
 mod csv;
 mod error;
 mod format;
+pub mod history;
 mod interp;
 mod sized;
 pub mod synthetic;
@@ -29,6 +30,7 @@ pub use format::{
     MAX_GRID_POINTS, SUPPORTED_VERSIONS,
 };
 pub use interp::{Bracketing, Rebound, TableModel};
+pub use history::{HistoryEvaluation, HistoryTable, HistoryTableModel};
 pub use sized::{load_model, SizedTable, SizedTableModel};
 
 use format::TableData;
@@ -74,6 +76,19 @@ impl Table {
 /// Read and validate any table file (every format version, any diameter axis).
 pub(crate) fn load_data(path: &Path) -> Result<TableData, TableError> {
     let name = path.display().to_string();
+    let bytes = read_file(path)?;
+    format::parse(&bytes).and_then(|d| format::validate(&d).map(|()| d)).map_err(|p| TableError::new(name, p))
+}
+
+/// A table file's bytes (any kind: tables, history tables), with the size limits of
+/// [`Table::load`]; errors name the file.
+pub fn read_table_file(path: impl AsRef<Path>) -> Result<Vec<u8>, TableError> {
+    read_file(path.as_ref())
+}
+
+/// A table file's bytes, refused over [`MAX_FILE_BYTES`] before and while reading.
+pub(crate) fn read_file(path: &Path) -> Result<Vec<u8>, TableError> {
+    let name = path.display().to_string();
     let err = |p| TableError::new(name.clone(), p);
     let io = |e: std::io::Error| match e.kind() {
         std::io::ErrorKind::NotFound => Problem::NotFound,
@@ -91,7 +106,10 @@ pub(crate) fn load_data(path: &Path) -> Result<TableData, TableError> {
     // The size may lie (a pipe, a growing file): never read more than the limit + 1.
     let mut bytes = Vec::new();
     file.take(MAX_FILE_BYTES + 1).read_to_end(&mut bytes).map_err(|e| err(io(e)))?;
-    format::parse(&bytes).and_then(|d| format::validate(&d).map(|()| d)).map_err(err)
+    if bytes.len() as u64 > MAX_FILE_BYTES {
+        return Err(err(Problem::FileTooLarge { bytes: bytes.len() as u64, limit: MAX_FILE_BYTES }));
+    }
+    Ok(bytes)
 }
 
 /// Parse and validate any table from bytes (errors name the file `<memory>`).
@@ -188,6 +206,24 @@ impl Table {
     }
     pub fn format_version(&self) -> u32 {
         self.data.format_version
+    }
+    /// The bare share after the impact at every node (flat order of `docs/table-format.md`),
+    /// empty unless the table is a history slice.
+    pub fn history_after(&self) -> &[f64] {
+        &self.data.history_after
+    }
+    /// The bare share this table's thinned starts were made with (`dem_settings.bare_share`,
+    /// 0 when absent: the uniform thinning).
+    pub fn bare_share(&self) -> f64 {
+        self.data.dem_settings.get("bare_share").and_then(|v| v.as_f64()).unwrap_or(0.0)
+    }
+    /// The same table with a `history_after` grid (one value per node, flat order), validated
+    /// and checksummed again.
+    pub fn with_history_after(mut self, history_after: Vec<f64>) -> Result<Table, TableError> {
+        self.data.history_after = history_after;
+        self.data.checksum = format::checksum(&self.data);
+        format::validate(&self.data).map_err(|p| TableError::new(self.display_name(), p))?;
+        Ok(self)
     }
     /// Whether the table carries the carrier's rebound (velocity and spin after impact).
     pub fn has_rebound(&self) -> bool {

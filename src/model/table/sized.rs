@@ -51,12 +51,16 @@ impl SizedTable {
     pub fn from_slices(reference: ParamSet, slices: &[Table]) -> Result<SizedTable, TableError> {
         let bad = |detail: String| TableError::new("<builder>", Problem::Builder(detail));
         let first = slices.first().ok_or_else(|| bad("no diameter slices given".into()))?;
+        if slices.iter().any(|t| !t.data.history_after.is_empty()) {
+            return Err(bad("a history slice (with `history_after`) cannot be a diameter slice".into()));
+        }
         let f = &first.data;
         let mut data = TableData {
             format_version: FORMAT_VERSION,
             params: reference.clone(),
             carrier_diameter_m: Vec::with_capacity(slices.len()),
             detached_fraction: vec![],
+            history_after: vec![],
             north_fraction: vec![],
             south_fraction: vec![],
             deposited_fraction: vec![],
@@ -172,6 +176,7 @@ impl SizedTable {
                     coverage: d.coverage_nodes().to_vec(),
                     carrier_diameter_m: vec![dia],
                     detached_fraction: d.detached_fraction[r.clone()].to_vec(),
+                    history_after: vec![],
                     north_fraction: d.north_fraction[r.clone()].to_vec(),
                     south_fraction: d.south_fraction[r.clone()].to_vec(),
                     deposited_fraction: d.deposited_fraction[r.clone()].to_vec(),
