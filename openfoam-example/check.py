@@ -19,8 +19,9 @@ API load on the parcels gives:
 - nParticle 2: every total is twice the nParticle 1 run's, the per-carrier
   loads are the same;
 - hits with no normal velocity into the wall are no impacts: every logged
-  impact moves into the wall, and a run that has such hits (4 um carriers,
-  whose step drag can turn them before the face) counts them apart;
+  impact moves into the wall, and a run that has such hits (6 um carriers of
+  600 kg/m^3 at 10x the time step, whose step drag can turn them before the
+  face) counts them apart;
 - collisionModel pairCollision: refused without pairCollisionWalls (the
   FatalError names it), runs with 'pairCollisionWalls faceHits;';
 - output under postProcessing/lagrangian/<cloud>/wallImpactDetachment/
@@ -31,6 +32,7 @@ Python 3 standard library only. Exit status 0 = pass.
 usage: check.py [--no-build] [--runs DIR]
 """
 import argparse
+import ctypes
 import glob
 import json
 import math
@@ -159,6 +161,23 @@ def foam_list(path):
     return [float(x) for x in b[p:b.index(b")", p)].split()]
 
 
+def patch_values(path, patch):
+    """The face values of one patch of a volScalarField file (ascii or binary)."""
+    b = open(path, "rb").read()
+    head_end = b.index(b"}", b.index(b"FoamFile")) + 1
+    binary = re.search(rb"format\s+binary", b[:head_end]) is not None
+    bf = b.index(b"boundaryField", head_end)
+    m = re.compile(rb"\n\s*" + re.escape(patch.encode()) + rb"\s*\{").search(b, bf)
+    assert m, "%s: no patch %s" % (path, patch)
+    v = re.compile(rb"value\s+(uniform\s+([^;]+);|nonuniform\s+List<scalar>\s*(\d+)\s*\()").search(b, m.end())
+    if v.group(2) is not None:
+        return [float(v.group(2))]   # uniform: the sum is not wanted then (only 0 here)
+    n, p = int(v.group(3)), v.end()
+    if binary:
+        return list(struct.unpack("<%dd" % n, b[p:p + 8 * n]))
+    return [float(x) for x in b[p:b.index(b")", p)].split()]
+
+
 def time_dirs(d):
     out = []
     for e in os.listdir(d):
@@ -246,6 +265,25 @@ def injector_carriers(d, nparticle):
     return None
 
 
+def pulse_diameters(d):
+    """{injector name: carrier diameter [m]} from the case's kinematicCloudProperties
+    (one fixedValue per pulse)."""
+    s = open(os.path.join(d, "constant", "kinematicCloudProperties")).read()
+    return {m.group(1): float(m.group(2)) for m in
+            re.finditer(r"^\s*(pulse\d+)\s*\{\s*\$pulse;\s*sizeDistribution\s*\{[^}]*\{\s*value\s+(\S+);", s, re.M)}
+
+
+def injector_added(d):
+    """{injector name: parcels added} from the last cloud report of the last log."""
+    for p in [os.path.join(d, "log." + APP + s) for s in (".continue", "")]:
+        if os.path.exists(p):
+            text = open(p).read()
+            last = text[text.rindex("Cloud: " + CLOUD):]
+            return {m.group(1): int(m.group(2)) for m in
+                    re.finditer(r"Injector (\S+):\s*\n\s*- parcels added\s*=\s*(\d+)", last)}
+    return {}
+
+
 def read_impacts(d):
     rows = []
     for f in glob.glob(os.path.join(d, PP, "*", "impacts*.dat")):
@@ -256,8 +294,127 @@ def read_impacts(d):
             rows.append(dict(t=float(v[0]), key=(int(v[1]), int(v[2])), patch=v[3], n=float(v[5]),
                              speed=float(v[6]), angle=float(v[7]), frac=float(v[9]), dep=float(v[10]),
                              clamped=int(v[11]), before=float(v[12]), rem=float(v[13]), rebound=v[14],
-                             vz=float(v[17]), reflected=int(v[19])))
+                             vz=float(v[17]), reflected=int(v[19]), spin=float(v[8]), d=float(v[20]),
+                             U=[float(x) for x in v[21:24]], omega=[float(x) for x in v[24:27]],
+                             nw=[float(x) for x in v[27:30]], dout=int(v[30])))
     return sorted(rows, key=lambda r: (r["t"], r["key"]))
+
+
+# ---------------------------------------------------------------- the library (ctypes)
+
+class WiImpact(ctypes.Structure):
+    _fields_ = [("speed_m_s", ctypes.c_double), ("angle_rad", ctypes.c_double),
+                ("spin_y_rad_s", ctypes.c_double), ("spin_par_rad_s", ctypes.c_double),
+                ("spin_per_rad_s", ctypes.c_double), ("x_axis", ctypes.c_double * 3),
+                ("y_axis", ctypes.c_double * 3), ("z_axis", ctypes.c_double * 3)]
+
+
+class WiQuery(ctypes.Structure):
+    _fields_ = [(n, ctypes.c_double) for n in
+                ("speed_m_s", "angle_rad", "spin_y_rad_s", "remaining", "carrier_diameter_m", "history")]
+
+
+class WiResult(ctypes.Structure):
+    _fields_ = [(n, ctypes.c_double) for n in
+                ("fraction", "north", "south", "deposited", "remaining_after", "history_after")] + \
+               [("velocity_over_speed", ctypes.c_double * 3), ("spin_rad_s", ctypes.c_double * 3),
+                ("flags", ctypes.c_uint32)]
+
+
+WI_OK, WI_CLAMPED = 0, 1
+_lib = None
+_models = {}
+
+
+def lib():
+    """libwallimpact.so, the one the adapter links (WALLIMPACT_LIBDIR as Allwmake, else target/release)."""
+    global _lib
+    if _lib is None:
+        libdir = os.environ.get("WALLIMPACT_LIBDIR") or os.path.join(
+            os.environ.get("CARGO_TARGET_DIR") or os.path.join(REPO, "target"), "release")
+        _lib = ctypes.CDLL(os.path.join(libdir, "libwallimpact.so"))
+        _lib.wi_model_closed_form.restype = ctypes.c_void_p
+        _lib.wi_model_from_table.restype = ctypes.c_void_p
+        _lib.wi_model_from_table.argtypes = [ctypes.c_char_p]
+        _lib.wi_model_weibull.restype = ctypes.c_void_p
+        _lib.wi_model_weibull.argtypes = [ctypes.c_char_p]
+        _lib.wi_impact_frame.argtypes = [ctypes.POINTER(ctypes.c_double)] * 3 + [ctypes.POINTER(WiImpact)]
+        _lib.wi_evaluate.argtypes = [ctypes.c_void_p, ctypes.POINTER(WiQuery), ctypes.POINTER(WiResult)]
+    return _lib
+
+
+def model(kind_name, path):
+    key = (kind_name, path)
+    if key not in _models:
+        L = lib()
+        m = {"closedForm": lambda: L.wi_model_closed_form(),
+             "table": lambda: L.wi_model_from_table(path.encode()),
+             "weibull": lambda: L.wi_model_weibull(path.encode())}[kind_name]()
+        assert m, "libwallimpact could not make the %s model from %r" % (kind_name, path)
+        _models[key] = m
+    return _models[key]
+
+
+def vec(v):
+    return (ctypes.c_double * 3)(*v)
+
+
+def recompute_impacts(name, s, imp):
+    """Every logged impact again: speed, angle and spin_y from the logged velocity, angular velocity
+    and face normal (by hand, and by wi_impact_frame, the adapter's call), then the fraction and the
+    deposited part by wi_evaluate with the same query the adapter makes; any difference above
+    round-off fails."""
+    L = lib()
+    worst_geo = worst_lib = 0.0
+    bad = []
+    for r in imp:
+        U, w, nw = r["U"], r["omega"], r["nw"]
+        speed = math.sqrt(sum(x * x for x in U))
+        un = sum(a * b for a, b in zip(U, nw))                      # into the wall (nw outward)
+        ut = [a - un * b for a, b in zip(U, nw)]
+        utm = math.sqrt(sum(x * x for x in ut))
+        angle = math.atan2(un, utm)
+        dg = max(abs(speed - r["speed"]) / speed, abs(angle - r["angle"]))
+        if utm > 1e-6 * speed:
+            # frame: z = -nw (into the fluid), x = Ut/|Ut|, y = z x x
+            z = [-x for x in nw]
+            x = [c / utm for c in ut]
+            y = [z[1] * x[2] - z[2] * x[1], z[2] * x[0] - z[0] * x[2], z[0] * x[1] - z[1] * x[0]]
+            spin = sum(a * b for a, b in zip(w, y))
+            dg = max(dg, abs(spin - r["spin"]) / max(1.0, math.sqrt(sum(c * c for c in w))))
+        worst_geo = max(worst_geo, dg)
+
+        f = WiImpact()
+        st = L.wi_impact_frame(vec(U), vec(w), vec([-x for x in nw]), ctypes.byref(f))
+        kind = s["patches"][r["patch"]]["kind"]
+        m = model(s["model"], s["files"][kind] if s["model"] != "closedForm" else "")
+        q = WiQuery(f.speed_m_s, f.angle_rad, f.spin_y_rad_s, r["rem"], r["d"], 0.0)
+        res = WiResult()
+        se = L.wi_evaluate(m, ctypes.byref(q), ctypes.byref(res))
+        probe = WiQuery(1.0, 0.5, 0.0, 1.0, r["d"], 0.0)
+        sp = L.wi_evaluate(m, ctypes.byref(probe), ctypes.byref(WiResult()))
+        dl = max(abs(f.speed_m_s - r["speed"]), abs(f.angle_rad - r["angle"]), abs(f.spin_y_rad_s - r["spin"]),
+                 abs(res.fraction - r["frac"]), abs(res.deposited - r["dep"]))
+        worst_lib = max(worst_lib, dl)
+        ok = (st in (WI_OK, WI_CLAMPED) and se in (WI_OK, WI_CLAMPED) and dl == 0
+              and int(st == WI_CLAMPED or se == WI_CLAMPED) == r["clamped"]
+              and int(se == WI_CLAMPED and sp == WI_CLAMPED) == r["dout"])
+        if not ok and len(bad) < 3:
+            bad.append("t %.9g carrier %s: logged speed %r angle %r spin %r fraction %r deposited %r clamped %d "
+                       "outside %d; library %r %r %r %r %r (status %d, %d, probe %d)"
+                       % (r["t"], r["key"], r["speed"], r["angle"], r["spin"], r["frac"], r["dep"], r["clamped"],
+                          r["dout"], f.speed_m_s, f.angle_rad, f.spin_y_rad_s, res.fraction, res.deposited, st, se, sp))
+        if not ok:
+            worst_lib = max(worst_lib, float("inf") if dl == 0 else dl)
+    for b in bad:
+        print("  FAIL  " + b)
+    check(worst_geo <= 1e-12,
+          "%s: speed, angle, spin_y of all %d logged impacts recomputed from the logged U, omega, nw "
+          "(max rel %.1e)" % (name, len(imp), worst_geo))
+    check(worst_lib == 0,
+          "%s: wi_impact_frame + wi_evaluate (ctypes, %s) on the logged inputs give the logged speed, angle, "
+          "spin, fraction, deposited, clamped and diameter flag of every impact (max diff %.1e)"
+          % (name, s["model"], worst_lib))
 
 
 # ---------------------------------------------------------------- checks
@@ -266,7 +423,7 @@ def check_run(name, d, nparticle=1, impact_log=True):
     print("%s: checks" % name)
     s = summary(d)
     tot = s["total"]
-    api = s["apiLoad_kg_per_carrier"]
+    kd2 = s["apiLoadPerD2_kg_m2"]     # full load of a carrier of d: (kd2*d)*d
     inj = tot["injected_kg"]
     rows, legs = read_dat(d)
     check(not os.path.exists(os.path.join(d, PP_BASE)),
@@ -276,8 +433,12 @@ def check_run(name, d, nparticle=1, impact_log=True):
     nof = injector_carriers(d, nparticle)
     check(tot["injectedCarriers"] == nof and nof > 0,
           "carriers injected %g = OpenFOAM's injectors %s (x nParticle %d)" % (tot["injectedCarriers"], nof, nparticle))
-    check(abs(inj - api * tot["injectedCarriers"]) <= 1e-12 * inj,
-          "injected %.12g kg = apiLoad x carriers injected" % inj)
+    # the load follows the size: sum over the injectors of carriers x (kd2*d)*d
+    dia, added = pulse_diameters(d), injector_added(d)
+    expect = sum(nparticle * n * (kd2 * dia[k]) * dia[k] for k, n in added.items())
+    check(sorted(added) == sorted(dia) and abs(inj - expect) <= 1e-12 * inj,
+          "injected %.12g kg = sum over the %d pulses of carriers x apiLoad (d/apiLoadDiameter)^2 (%.12g kg; "
+          "d %.1f-%.1f um)" % (inj, len(dia), expect, 1e6 * min(dia.values()), 1e6 * max(dia.values())))
     check(tot["carriersInDomain"] + tot["escapedCarriers"] == tot["injectedCarriers"],
           "carriers in domain %g + escaped %g = injected" % (tot["carriersInDomain"], tot["escapedCarriers"]))
 
@@ -293,6 +454,24 @@ def check_run(name, d, nparticle=1, impact_log=True):
               "t = %s: injected - released - deposited - escaped = %.9e kg = sum nParticle*apiLoad of the "
               "%d parcels written (%.9e kg, %g carriers)" % (tname, books, ncar, field, r["carriersInDomain"]))
     check(len(tds) >= 3, "%d write times checked (max rel %.1e)" % (len(tds), worst))
+
+    # where the API goes: the per-face fields' wall-patch sums = the totals file's per-patch columns
+    walls = [k for k, v in s["patches"].items() if v["kind"] != "outlet"]
+    worst_f, nonzero = 0.0, 0
+    for t, tname in tds:
+        r = row_at(rows, t)
+        for patch in walls:
+            for field, col in (("apiReleased", "released_kg"), ("apiDeposited", "deposited_kg")):
+                vals = patch_values(os.path.join(d, tname, field), patch)
+                nonzero += sum(1 for x in vals if x != 0)
+                diff = abs(sum(vals) - r["%s:%s" % (patch, col)]) / inj
+                worst_f = max(worst_f, diff)
+                if diff > TOL_SELF:
+                    check(False, "t = %s: %s on %s sums to %.12e kg, the totals file says %.12e kg"
+                          % (tname, field, patch, sum(vals), r["%s:%s" % (patch, col)]))
+    check(worst_f <= TOL_SELF and nonzero > 0,
+          "apiReleased/apiDeposited: every wall patch's face sum = the totals file's released/deposited at "
+          "all %d write times (max rel %.1e; %d face values > 0 in all)" % (len(tds), worst_f, nonzero))
     check(abs(tot["residual_kg"]) <= 1e-12 * inj, "summary residual %.1e kg" % tot["residual_kg"])
 
     # the log's last totals line
@@ -314,6 +493,14 @@ def check_run(name, d, nparticle=1, impact_log=True):
               "non-approaching hits counted apart)" % (vn_min, tot["nonApproaching"]))
         check(sum(p["nonApproaching"] for p in s["patches"].values()) == tot["nonApproaching"],
               "non-approaching hits: the patches' sum = the total")
+        outside = {}
+        for r in imp:
+            outside[r["patch"]] = outside.get(r["patch"], 0) + r["dout"]
+        check(all(outside.get(k, 0) == v["diameterOutside"] for k, v in s["patches"].items())
+              and sum(outside.values()) == tot["diameterOutside"],
+              "carriers outside the model's diameter range: %d impacts flagged in the log = the patches' counts "
+              "= the total" % tot["diameterOutside"])
+        recompute_impacts(name, s, imp)
         # each carrier's load chain: the load before an impact is the load after
         # the previous one (whichever rank or run leg booked it)
         last = {}
@@ -322,8 +509,11 @@ def check_run(name, d, nparticle=1, impact_log=True):
         hits = {}
         for r in imp:
             b = r["before"]
-            prev = last.get(r["key"], api)
-            worst_chain = max(worst_chain, abs(b - prev) / api)
+            full = (kd2 * r["d"]) * r["d"]
+            prev = last.get(r["key"], full)
+            worst_chain = max(worst_chain, abs(b - prev) / full)
+            # the remaining fraction the library got is this carrier's load over its size's full load
+            worst_chain = max(worst_chain, abs(r["rem"] - min(max(b / full, 0.0), 1.0)))
             rel = b * r["frac"] - b * r["dep"]
             last[r["key"]] = b * (1 - r["frac"])
             p = per.setdefault(r["patch"], [0.0, 0.0, 0])
@@ -331,8 +521,9 @@ def check_run(name, d, nparticle=1, impact_log=True):
             p[1] += r["n"] * b * r["dep"]
             p[2] += 1
             hits[r["key"]] = hits.get(r["key"], 0) + 1
-        check(worst_chain <= 1e-14, "carrier load chains: load before each impact = after the previous "
-              "(%d carriers hit, up to %d times; max rel %.1e)" % (len(hits), max(hits.values()), worst_chain))
+        check(worst_chain <= 1e-14, "carrier load chains: load before each impact = after the previous, the "
+              "first = apiLoad (d/apiLoadDiameter)^2, remaining = load/that (%d carriers hit, up to %d times; "
+              "max rel %.1e)" % (len(hits), max(hits.values()), worst_chain))
         for patch, (rel, dep, n) in sorted(per.items()):
             sp = s["patches"][patch]
             check(n == sp["impacts"] and abs(rel - sp["released_kg"]) <= 1e-12 * inj
@@ -381,6 +572,9 @@ def compare(a_name, a, b_name, b, scale=1.0, tol=TOL_RUNS, exact_injected=False)
         worst = max(worst, d)
         check(d <= tol, "patch %s: released/deposited rel diff %.1e (impacts %d, %d)"
               % (patch, d, pa["impacts"], pb["impacts"]))
+    check(all(a["patches"][p].get("diameterOutside") == b["patches"][p].get("diameterOutside") for p in a["patches"]),
+          "diameterOutside per patch: %s = %s" % ({p: v.get("diameterOutside") for p, v in a["patches"].items()},
+                                                  {p: v.get("diameterOutside") for p, v in b["patches"].items()}))
     print("  info  impacts %d, %d; max relative difference %.2e" % (ta["impacts"], tb["impacts"], worst))
     return worst
 
@@ -404,10 +598,15 @@ def main():
     allrun(d, ["-np", "2", "-method", "simple"])
     cf2 = check_run("closedForm-np2", d)
     compare("closedForm-np1", cf1, "closedForm-np2", cf2)
+    sized = {}
     for mode in ("table", "weibull"):
         d = new_case(args.runs, mode + "-np1")
         allrun(d, ["-" + mode])
-        check_run(mode + "-np1", d)
+        sized[mode] = check_run(mode + "-np1", d)
+    # the sized tables answer every carrier of 50-200 um at its size, the closed form and the
+    # Weibull fits any carrier larger than its APIs
+    check(all(r["total"]["diameterOutside"] == 0 for r in (cf1, sized["table"], sized["weibull"])),
+          "diameter range: the closed form, the sized tables and the Weibull fits flag none of their impacts")
 
     # DEM rebound, coverage-aware table, binary writes: 1 = 2 = 4 ranks
     dem = {}
@@ -418,6 +617,13 @@ def main():
         dem[np_] = check_run(name, d)
     compare("dem-np1", dem[1], "dem-np2", dem[2])
     compare("dem-np1", dem[1], "dem-np4", dem[4])
+    # the coverage-aware elastic table is of 100 um carriers only: the others are flagged there, and
+    # nowhere on the sized sticky table
+    p = dem[1]["patches"]
+    check(0 < p["walls"]["diameterOutside"] <= p["walls"]["impacts"] and p["bendOuter"]["diameterOutside"] == 0,
+          "dem-np1: the 100 um coverage-aware table flags %d of %d impacts on walls (no pulse is of 100 um), "
+          "the sized sticky table none of %d on bendOuter" % (p["walls"]["diameterOutside"], p["walls"]["impacts"],
+                                                              p["bendOuter"]["impacts"]))
 
     # the same at 10x the time step: carriers hit walls on two ranks in one step
     coarse = {}
@@ -459,14 +665,19 @@ def main():
     check(l1.keys() == l2.keys() and all(l1[k] == l2[k] for k in l1),
           "dem-nParticle2: the %d parcels at 0.01 s carry the same apiLoad per carrier as dem-np1's" % len(l1))
 
-    # 4 um carriers: the drag of the step before the face can turn a carrier
+    # small, light carriers at 10x the time step (6 um, 600 kg/m^3: the closed form refuses a carrier
+    # not larger than its 5 um APIs): the drag of the step before the face can turn a carrier
     # (KinematicParcel::move calls calc before hitFace): no impact, counted apart
-    d = new_case(args.runs, "closedForm-4um", cloud_subs=[(r"value\s+100e-6;", "value   4e-6;")])
+    d = new_case(args.runs, "closedForm-6um", dict(deltaT="5e-4"),
+                 [(r"apiLoadDiameter\s+100e-6;", "apiLoadDiameter 6e-6;"), (r"rho0\s+1500;", "rho0            600;")])
+    kcp = os.path.join(d, "constant", "kinematicCloudProperties")
+    text = re.sub(r"value\s+[0-9.]+e-6;", "value 6e-6;", open(kcp).read())
+    open(kcp, "w").write(text)
     allrun(d, [])
-    s4 = check_run("closedForm-4um", d)
-    check(s4["total"]["nonApproaching"] > 0,
-          "closedForm-4um: %d hits with no normal velocity into the wall, not booked (%d impacts)"
-          % (s4["total"]["nonApproaching"], s4["total"]["impacts"]))
+    s6 = check_run("closedForm-6um", d)
+    check(s6["total"]["nonApproaching"] > 0,
+          "closedForm-6um: %d hits with no normal velocity into the wall, not booked (%d impacts)"
+          % (s6["total"]["nonApproaching"], s6["total"]["impacts"]))
 
     # pairCollision: the second wall treatment must be configured
     pair = [(r"^\s*collisionModel\s+none;", PAIR_COLLISION)]
@@ -501,6 +712,14 @@ def main():
         rc, log = allrun_fails(d, [])
         check(rc != 0 and "FOAM FATAL IO ERROR" in log and bad in log and all(v in log for v in valid),
               "'%s %s;': refused at start-up, the error lists %s" % (key, bad, " ".join(valid)))
+
+    # steady-state tracking is refused at start-up, naming the option
+    d = new_case(args.runs, "steady-refused", dict(endTime="0.005"),
+                 [(r"^(\s*)transient\s+yes;", "\\1transient       no;\n\\1calcFrequency   1;\n\\1maxTrackTime    0.005;"),
+                  (r"^(\s*)massTotal\s+0;", "\\1massTotal       0;\n\\1massFlowRate    constant 0;")])
+    rc, log = allrun_fails(d, [])
+    check(rc != 0 and "FOAM FATAL IO ERROR" in log and "transient yes" in log,
+          "'transient no;': refused at start-up (exit %d), the error names the option" % rc)
 
     print("all runs and checks: %.1f s wall" % (time.monotonic() - t_all))
     if failures:

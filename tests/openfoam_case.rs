@@ -2,9 +2,10 @@
 //! `icoUncoupledWallImpactParcelFoam` against Debian's OpenFOAM v1912, runs the bend case
 //! (closed form, table, Weibull; DEM tables with the DEM rebound and the coverage-aware table
 //! serial, on 2 and on 4 ranks, also at a 10x time step; a restart, serial and continued on 2
-//! ranks; parcels of 2 carriers) and checks conservation at every write time against the
-//! parcels' `apiLoad` fields, serial = parallel = restarted to 1e-6 and the load chains
-//! (`openfoam-example/check.py`). Without OpenFOAM it prints SKIP and passes, unless
+//! ranks; parcels of 2 carriers; carriers of 54-152 um) and checks conservation at every write
+//! time against the parcels' `apiLoad` fields, the per-face fields `apiReleased`/`apiDeposited`
+//! against the per-patch totals, serial = parallel = restarted to 1e-6, the load chains, and
+//! every logged impact recomputed through the library (ctypes) (`openfoam-example/check.py`). Without OpenFOAM it prints SKIP and passes, unless
 //! `WALLIMPACT_REQUIRE_OPENFOAM=1` (CI), where a missing OpenFOAM is a failure.
 
 use std::path::{Path, PathBuf};

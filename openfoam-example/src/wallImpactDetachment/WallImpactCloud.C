@@ -1,7 +1,8 @@
 #include "WallImpactCloud.H"
+#include "mathematicalConstants.H"
 
 template<class CloudType>
-Foam::scalar Foam::WallImpactCloud<CloudType>::readApiLoad0
+Foam::scalar Foam::WallImpactCloud<CloudType>::readLoadPerD2
 (
     const dictionary& subModels
 )
@@ -13,14 +14,47 @@ Foam::scalar Foam::WallImpactCloud<CloudType>::readApiLoad0
             << "carriers get no API" << nl;
         return 0;
     }
-    const scalar load = dict->get<scalar>("apiLoad");
-    if (!(load >= 0))
+    // Exactly one of the two forms: a bare per-carrier load would give
+    // every carrier the same load whatever its size
+    const bool surface = dict->found("apiSurfaceLoading");
+    const bool atDiameter = dict->found("apiLoad") || dict->found("apiLoadDiameter");
+    if (surface == atDiameter)
     {
         FatalIOErrorInFunction(*dict)
-            << "apiLoad (API mass per carrier, kg) must be >= 0, got " << load
-            << exit(FatalIOError);
+            << "give the carriers' API load either as 'apiSurfaceLoading "
+            << "<kg/m^2>;' (per carrier: pi d^2 times it) or as 'apiLoad "
+            << "<kg>; apiLoadDiameter <m>;' (the load of a carrier of that "
+            << "diameter, scaled with (d/apiLoadDiameter)^2), not "
+            << (surface ? "both" : "neither") << exit(FatalIOError);
     }
-    return load;
+    scalar k = 0;
+    if (surface)
+    {
+        const scalar s = dict->get<scalar>("apiSurfaceLoading");
+        if (!(s >= 0))
+        {
+            FatalIOErrorInFunction(*dict)
+                << "apiSurfaceLoading (kg/m^2) must be >= 0, got " << s
+                << exit(FatalIOError);
+        }
+        k = constant::mathematical::pi*s;
+    }
+    else
+    {
+        const scalar load = dict->get<scalar>("apiLoad");
+        const scalar dRef = dict->get<scalar>("apiLoadDiameter");
+        if (!(load >= 0) || !(dRef > 0))
+        {
+            FatalIOErrorInFunction(*dict)
+                << "apiLoad (kg per carrier) must be >= 0 and "
+                << "apiLoadDiameter (m) > 0, got " << load << ", " << dRef
+                << exit(FatalIOError);
+        }
+        k = load/(dRef*dRef);
+    }
+    Info<< "    WallImpactCloud: API load per carrier " << k
+        << " kg/m^2 x d^2 (" << (k*1e-4)*1e-4 << " kg at d = 100 um)" << nl;
+    return k;
 }
 
 
@@ -37,7 +71,7 @@ Foam::WallImpactCloud<CloudType>::WallImpactCloud
 :
     CloudType(cloudName, rho, U, mu, g, readFields),
     wallImpactCloud(),
-    apiLoad0_(readApiLoad0(this->subModelProperties())),
+    k_(readLoadPerD2(this->subModelProperties())),
     injectedLoad_(0),
     injectedCarriers_(0),
     pending_(nullptr)
@@ -53,7 +87,7 @@ Foam::WallImpactCloud<CloudType>::WallImpactCloud
 :
     CloudType(c, name),
     wallImpactCloud(),
-    apiLoad0_(c.apiLoad0_),
+    k_(c.k_),
     injectedLoad_(0),
     injectedCarriers_(0),
     pending_(nullptr)
@@ -70,7 +104,7 @@ Foam::WallImpactCloud<CloudType>::WallImpactCloud
 :
     CloudType(mesh, name, c),
     wallImpactCloud(),
-    apiLoad0_(c.apiLoad0_),
+    k_(c.k_),
     injectedLoad_(0),
     injectedCarriers_(0),
     pending_(nullptr)
@@ -100,7 +134,7 @@ void Foam::WallImpactCloud<CloudType>::checkParcelProperties
 )
 {
     CloudType::checkParcelProperties(parcel, lagrangianDt, fullyDescribed);
-    parcel.apiLoad() = apiLoad0_;
+    parcel.apiLoad() = apiLoad0(parcel.d());
     pending_ = &parcel;
 }
 
@@ -108,7 +142,7 @@ void Foam::WallImpactCloud<CloudType>::checkParcelProperties
 template<class CloudType>
 void Foam::WallImpactCloud<CloudType>::countInjected(const parcelType& p)
 {
-    injectedLoad_ += p.nParticle()*apiLoad0_;
+    injectedLoad_ += p.nParticle()*apiLoad0(p.d());
     injectedCarriers_ += p.nParticle();
     pending_ = nullptr;
 }

@@ -5,9 +5,16 @@
     injected (addParticle, through which the injection models add a parcel
     that survived its first move).
 
-    The load per carrier is 'apiLoad' [kg] of the wallImpactDetachmentCoeffs
-    dictionary in subModels (0 when the dictionary is absent, e.g. a run
-    with another patch interaction model).
+    The load of a carrier follows its size at constant coverage (Eq. 8):
+    k d^2, with k from the wallImpactDetachmentCoeffs dictionary in
+    subModels, given either as a surface loading [kg/m^2] or as a load at a
+    reference diameter:
+
+        apiSurfaceLoading 4.77e-4;              // k = pi*apiSurfaceLoading
+        apiLoad 1.5e-11; apiLoadDiameter 100e-6;    // k = apiLoad/d_ref^2
+
+    (k = 0 when the dictionary is absent, e.g. a run with another patch
+    interaction model).
 
     Licence: GPL-3.0-or-later (includes OpenFOAM).
 \*---------------------------------------------------------------------------*/
@@ -39,7 +46,8 @@ public:
 
 private:
 
-    scalar apiLoad0_;
+    //- Full load over the diameter squared [kg/m^2]
+    scalar k_;
 
     //- Since the last takeInjected(), this rank
     scalar injectedLoad_;
@@ -50,7 +58,7 @@ private:
 
     void countInjected(const parcelType& p);
 
-    static scalar readApiLoad0(const dictionary& subModels);
+    static scalar readLoadPerD2(const dictionary& subModels);
 
 
 public:
@@ -95,16 +103,21 @@ public:
 
     // Member Functions
 
-        virtual scalar apiLoad0() const
+        virtual scalar apiLoad0(const scalar d) const
         {
-            return apiLoad0_;
+            return (k_*d)*d;
+        }
+
+        virtual scalar apiLoadPerD2() const
+        {
+            return k_;
         }
 
         virtual void takeInjected(scalar& load, scalar& carriers);
 
         virtual void removing(const void* p);
 
-        //- A new parcel: the base checks, then its full load
+        //- A new parcel: the base checks, then its full load for its d
         void checkParcelProperties
         (
             parcelType& parcel,

@@ -74,15 +74,12 @@ Foam::WallImpactDetachment<CloudType>::wallKindNames
 });
 
 template<class CloudType>
-const Foam::Enum
-<
-    typename Foam::WallImpactDetachment<CloudType>::carrierDiameterType
->
-Foam::WallImpactDetachment<CloudType>::carrierDiameterNames
-({
-    { carrierDiameterType::model, "model" },
-    { carrierDiameterType::parcel, "parcel" },
-});
+const char* const Foam::WallImpactDetachment<CloudType>::releasedName =
+    "apiReleased";
+
+template<class CloudType>
+const char* const Foam::WallImpactDetachment<CloudType>::depositedName =
+    "apiDeposited";
 
 template<class CloudType>
 const Foam::Enum
@@ -96,6 +93,40 @@ Foam::WallImpactDetachment<CloudType>::pairCollisionWallsNames
 
 
 // * * * * * * * * * * * * * Private Member Functions  * * * * * * * * * * * //
+
+template<class CloudType>
+Foam::volScalarField& Foam::WallImpactDetachment<CloudType>::faceField
+(
+    const word& name
+)
+{
+    volScalarField* f = mesh_.template getObjectPtr<volScalarField>(name);
+    if (!f)
+    {
+        // Kept across restart: read back when the start time has it; written
+        // with every write time (AUTO_WRITE); the registry owns it
+        f = new volScalarField
+        (
+            IOobject
+            (
+                name,
+                mesh_.time().timeName(),
+                mesh_,
+                IOobject::READ_IF_PRESENT,
+                IOobject::AUTO_WRITE
+            ),
+            mesh_,
+            dimensionedScalar(dimMass, Zero)
+        );
+        f->store();
+        Info<< "    wallImpactDetachment: field " << name << " [kg per wall "
+            << "face, since t = 0]"
+            << (f->headerOk() ? " read back at t = " : " from zero at t = ")
+            << mesh_.time().timeName() << nl;
+    }
+    return *f;
+}
+
 
 template<class CloudType>
 Foam::fileName Foam::WallImpactDetachment<CloudType>::outputDir() const
@@ -140,14 +171,26 @@ void Foam::WallImpactDetachment<CloudType>::readSettings()
         reboundTypeNames.getOrDefault("rebound", dict, reboundType::constant);
     reboundName_ = reboundTypeNames.get(rebound);
     impactLog_ = dict.lookupOrDefault<bool>("impactLog", false);
-    parcelDiameter_ =
-    (
-        carrierDiameterNames.getOrDefault
-        (
-            "carrierDiameter", dict, carrierDiameterType::model
-        )
-     == carrierDiameterType::parcel
-    );
+    if (dict.found("carrierDiameter"))
+    {
+        FatalIOErrorInFunction(dict)
+            << "carrierDiameter is gone: every impact passes the parcel's "
+            << "diameter to the library (a carrier outside the model's "
+            << "diameter range is counted as diameterOutside). Remove the "
+            << "entry." << exit(FatalIOError);
+    }
+
+    // The steady (transient no) cloud evolves a copy of itself and resets
+    // the models to it (storeState/restoreState), which this model's
+    // totals, per-face fields and files do not follow
+    if (!this->owner().solution().transient())
+    {
+        FatalIOErrorInFunction(this->owner().solution().dict())
+            << "wallImpactDetachment needs transient tracking: set "
+            << "'transient yes;' in the cloud's solution dictionary "
+            << "(transient no, steady-state tracking, is not supported)"
+            << exit(FatalIOError);
+    }
 
     // pairCollision's wall model also acts on the carriers near a wall;
     // without being told how the two treatments share the walls the model
@@ -269,6 +312,7 @@ void Foam::WallImpactDetachment<CloudType>::readSettings()
                 models_[k] = table
                     ? wallImpact::fromTable(path, kinds[k])
                     : wallImpact::weibull(path, kinds[k]);
+                modelFiles_[k] = path;
             }
         }
     }
@@ -294,12 +338,10 @@ void Foam::WallImpactDetachment<CloudType>::readSettings()
     }
 
     Info<< "    wallImpactDetachment: model " << modelName_
-        << ", apiLoad " << dict.get<scalar>("apiLoad")
-        << " kg/carrier, rebound " << reboundName_
+        << ", rebound " << reboundName_
         << ", e " << e << ", mu " << mu
         << ", spinFromFriction " << spinFromFriction_
-        << ", carrierDiameter " << (parcelDiameter_ ? "parcel" : "model")
-        << nl;
+        << "; each impact passes the parcel's diameter" << nl;
     if (pairCollision_)
     {
         Info<< "    wallImpactDetachment: with pairCollision, pairCollisionWalls "
@@ -345,7 +387,8 @@ void Foam::WallImpactDetachment<CloudType>::readTotals()
     // Absent at a start from t = 0: the lists stay empty, the totals zero
     const char* patchNames[nPatchEntries] =
         {"released", "deposited", "impacts", "clamped", "escapedParcels",
-         "escapedCarriers", "escapedLoad", "nonApproaching"};
+         "escapedCarriers", "escapedLoad", "nonApproaching",
+         "diameterOutside"};
     for (label e = 0; e < nPatchEntries; ++e)
     {
         scalarList v;
@@ -388,7 +431,8 @@ void Foam::WallImpactDetachment<CloudType>::writeTotals(const scalarList& total)
     const label nP = nPatches();
     const char* patchNames[nPatchEntries] =
         {"released", "deposited", "impacts", "clamped", "escapedParcels",
-         "escapedCarriers", "escapedLoad", "nonApproaching"};
+         "escapedCarriers", "escapedLoad", "nonApproaching",
+         "diameterOutside"};
     for (label e = 0; e < nPatchEntries; ++e)
     {
         scalarList v(nP);
@@ -439,6 +483,7 @@ void Foam::WallImpactDetachment<CloudType>::writeFileHeader(Ostream& os)
             this->writeTabbed(os, name + ":released_kg");
             this->writeTabbed(os, name + ":deposited_kg");
             this->writeTabbed(os, name + ":nonApproaching");
+            this->writeTabbed(os, name + ":diameterOutside");
         }
     }
 }
@@ -461,10 +506,15 @@ void Foam::WallImpactDetachment<CloudType>::openImpactLog()
         << "# time origProc origId patch kind nParticle speed_m_s angle_rad "
         << "spin_y_rad_s fraction deposited_fraction clamped "
         << "load_before_kg_per_carrier remaining_used rebound vx_out vy_out "
-        << "vz_out spin_y_out reflected" << nl
+        << "vz_out spin_y_out reflected d_m Ux Uy Uz omegax omegay omegaz "
+        << "nwx nwy nwz diameter_outside" << nl
         << "# v*_out: velocity after the impact relative to the wall in the "
         << "impact frame (z: wall normal into the fluid); spin_y_out: angular "
-        << "velocity after about the frame's y" << nl;
+        << "velocity after about the frame's y; d_m the carrier diameter "
+        << "passed to the library; U*, omega*: the velocity relative to the "
+        << "wall and the angular velocity before the impact, nw* OpenFOAM's "
+        << "outward patch normal (world axes; wi_impact_frame gets U, omega, "
+        << "-nw)" << nl;
 }
 
 
@@ -475,7 +525,7 @@ void Foam::WallImpactDetachment<CloudType>::writeSummary
     const scalar onCarriers,
     const scalar nCarriers,
     const label nParcels,
-    const scalar apiLoad0
+    const scalar apiLoadPerD2
 ) const
 {
     const label nP = nPatches();
@@ -486,14 +536,16 @@ void Foam::WallImpactDetachment<CloudType>::writeSummary
     };
 
     scalar released = 0, deposited = 0, escapedLoad = 0, escapedCarriers = 0,
-        impacts = 0, nonApproaching = 0;
+        impacts = 0, nonApproaching = 0, diameterOutside = 0;
 
     std::ostringstream js;
     js << std::setprecision(17);
     js << "{\n  \"time\": " << mesh_.time().value()
        << ",\n  \"model\": \"" << modelName_ << "\""
        << ",\n  \"rebound\": \"" << reboundName_ << "\""
-       << ",\n  \"apiLoad_kg_per_carrier\": " << apiLoad0
+       << ",\n  \"apiLoadPerD2_kg_m2\": " << apiLoadPerD2
+       << ",\n  \"files\": {\"elastic\": \"" << modelFiles_[0].c_str()
+       << "\", \"sticky\": \"" << modelFiles_[1].c_str() << "\"}"
        << ",\n  \"nProcs\": " << Pstream::nProcs()
        << ",\n  \"patches\": {";
     bool first = true;
@@ -509,6 +561,7 @@ void Foam::WallImpactDetachment<CloudType>::writeSummary
         escapedCarriers += pe(patchi, peEscapedCarriers);
         impacts += pe(patchi, peImpacts);
         nonApproaching += pe(patchi, peNonApproaching);
+        diameterOutside += pe(patchi, peDiameterOutside);
         js << (first ? "" : ",") << "\n    \""
            << mesh_.boundaryMesh()[patchi].name().c_str() << "\": {"
            << "\"kind\": \""
@@ -517,6 +570,8 @@ void Foam::WallImpactDetachment<CloudType>::writeSummary
            << "\", \"impacts\": " << label(pe(patchi, peImpacts))
            << ", \"nonApproaching\": " << label(pe(patchi, peNonApproaching))
            << ", \"clamped\": " << label(pe(patchi, peClamped))
+           << ", \"diameterOutside\": "
+           << label(pe(patchi, peDiameterOutside))
            << ", \"released_kg\": " << pe(patchi, peReleased)
            << ", \"deposited_kg\": " << pe(patchi, peDeposited)
            << ", \"escapedParcels\": " << label(pe(patchi, peEscapedParcels))
@@ -533,6 +588,7 @@ void Foam::WallImpactDetachment<CloudType>::writeSummary
        << ",\n    \"escapedCarriers\": " << escapedCarriers
        << ",\n    \"impacts\": " << label(impacts)
        << ",\n    \"nonApproaching\": " << label(nonApproaching)
+       << ",\n    \"diameterOutside\": " << label(diameterOutside)
        << ",\n    \"reflectedRebounds\": " << label(g(geReflected))
        << ",\n    \"injected_kg\": " << injected
        << ",\n    \"released_kg\": " << released
@@ -567,7 +623,7 @@ Foam::WallImpactDetachment<CloudType>::WallImpactDetachment
     reboundName_("constant"),
     impactLog_(false),
     pairCollision_(false),
-    parcelDiameter_(false),
+    warnedDiameter_(false),
     patches_(),
     local_(nPatches()*nPatchEntries + nGlobalEntries, Zero),
     total0_(),
@@ -575,6 +631,8 @@ Foam::WallImpactDetachment<CloudType>::WallImpactDetachment
 {
     readSettings();
     readTotals();
+    faceField(releasedName);
+    faceField(depositedName);
 
     // The totals line is the model's output: on unless switched off
     this->writeToFile_ =
@@ -637,7 +695,7 @@ Foam::WallImpactDetachment<CloudType>::WallImpactDetachment
     reboundName_(pim.reboundName_),
     impactLog_(false),          // a copy (cloud copy) does not write
     pairCollision_(pim.pairCollision_),
-    parcelDiameter_(pim.parcelDiameter_),
+    warnedDiameter_(pim.warnedDiameter_),
     patches_(pim.patches_),
     local_(pim.local_),
     total0_(pim.total0_),
@@ -646,6 +704,7 @@ Foam::WallImpactDetachment<CloudType>::WallImpactDetachment
     for (label k = 0; k < 2; ++k)
     {
         models_[k] = pim.models_[k];
+        modelFiles_[k] = pim.modelFiles_[k];
         withRebound_[k] = pim.withRebound_[k];
     }
 }
@@ -701,17 +760,21 @@ bool Foam::WallImpactDetachment<CloudType>::correct
         return true;
     }
 
-    // The carrier's remaining fraction of its full load
-    const scalar load0 = wallCloud().apiLoad0();
+    // The carrier's remaining fraction of its full load (d does not change
+    // on a kinematic parcel: its full load is that of its injection)
+    const scalar d = p.d();
+    const scalar load0 = wallCloud().apiLoad0(d);
     const scalar before = p.apiLoad();
     const scalar remaining = load0 > 0 ? min(max(before/load0, 0), 1) : 0;
 
     const label k = ps.sticky ? 1 : 0;
+    const vector U0(U);
+    const vector omega0(p.omega());
     wallImpact::impactResult res;
     wallImpact::impact
     (
         models_[k].get(), withRebound_[k], ps.dem,
-        U, p.omega(), nw, remaining, parcelDiameter_ ? p.d() : 0, res
+        U, omega0, nw, remaining, d, res
     );
 
     // Per carrier, then the parcel's nParticle carriers. The load left is
@@ -725,6 +788,14 @@ bool Foam::WallImpactDetachment<CloudType>::correct
     local(patchi, peDeposited) += p.nParticle()*dDep;
     local(patchi, peImpacts) += 1;
     local(patchi, peClamped) += res.clamped;
+    local(patchi, peDiameterOutside) += res.diameterOutside;
+
+    // Where the API goes, per wall face
+    const label facei = pp.whichFace(p.face());
+    faceField(releasedName).boundaryFieldRef()[patchi][facei] +=
+        p.nParticle()*dRel;
+    faceField(depositedName).boundaryFieldRef()[patchi][facei] +=
+        p.nParticle()*dDep;
 
     bool reflected = false;
     if (ps.dem)
@@ -782,7 +853,11 @@ bool Foam::WallImpactDetachment<CloudType>::correct
             << res.deposited << ' ' << label(res.clamped) << ' ' << before
             << ' ' << remaining << ' ' << (ps.dem ? "dem" : "constant") << ' '
             << (U & ex) << ' ' << (U & ey) << ' ' << (U & ez) << ' '
-            << (p.omega() & ey) << ' ' << label(reflected) << nl;
+            << (p.omega() & ey) << ' ' << label(reflected) << ' ' << d << ' '
+            << U0.x() << ' ' << U0.y() << ' ' << U0.z() << ' '
+            << omega0.x() << ' ' << omega0.y() << ' ' << omega0.z() << ' '
+            << nw.x() << ' ' << nw.y() << ' ' << nw.z() << ' '
+            << label(res.diameterOutside) << nl;
     }
 
     return true;
@@ -830,7 +905,7 @@ void Foam::WallImpactDetachment<CloudType>::info(Ostream& os)
 
     auto g = [&](const globalEntry e) { return total[nP*nPatchEntries + e]; };
     scalar released = 0, deposited = 0, escapedLoad = 0, escapedCarriers = 0,
-        impacts = 0, nonApproaching = 0;
+        impacts = 0, nonApproaching = 0, diameterOutside = 0;
     for (label patchi = 0; patchi < nP; ++patchi)
     {
         const scalar* t = &total[patchi*nPatchEntries];
@@ -840,6 +915,7 @@ void Foam::WallImpactDetachment<CloudType>::info(Ostream& os)
         escapedCarriers += t[peEscapedCarriers];
         impacts += t[peImpacts];
         nonApproaching += t[peNonApproaching];
+        diameterOutside += t[peDiameterOutside];
     }
     const scalar injected = g(geInjected);
     const scalar residual =
@@ -850,7 +926,22 @@ void Foam::WallImpactDetachment<CloudType>::info(Ostream& os)
         << " kg, deposited " << deposited << " kg, on carriers "
         << onCarriers + escapedLoad << " kg (in domain " << onCarriers
         << ", escaped " << escapedLoad << "), residual " << residual
-        << " kg, non-approaching hits " << label(nonApproaching) << nl;
+        << " kg, non-approaching hits " << label(nonApproaching)
+        << ", carriers outside the model's diameter range "
+        << label(diameterOutside) << nl;
+
+    if (diameterOutside > 0 && !warnedDiameter_)
+    {
+        // Once per run (the counts go on in the totals)
+        warnedDiameter_ = true;
+        WarningInFunction
+            << label(diameterOutside) << " impacts by now of carriers whose "
+            << "diameter is outside the model's diameter range (model "
+            << modelName_ << "): answered at the nearest end of the range "
+            << "(WI_CLAMPED), counted per patch as diameterOutside "
+            << "(summary.json, the totals file). Use a model made for these "
+            << "sizes (e.g. tables/table1-*-sizes.json, 50-200 um)." << endl;
+    }
 
     // Continues the line of PatchInteractionModel::info
     OFstream& f = this->file();
@@ -867,7 +958,8 @@ void Foam::WallImpactDetachment<CloudType>::info(Ostream& os)
                 const scalar* t = &total[patchi*nPatchEntries];
                 f   << tab << label(t[peImpacts]) << tab << t[peReleased]
                     << tab << t[peDeposited] << tab
-                    << label(t[peNonApproaching]);
+                    << label(t[peNonApproaching]) << tab
+                    << label(t[peDiameterOutside]);
             }
         }
         f   << endl;
@@ -883,7 +975,7 @@ void Foam::WallImpactDetachment<CloudType>::info(Ostream& os)
             writeSummary
             (
                 total, onCarriers, nCarriers, nParcels,
-                wallCloud().apiLoad0()
+                wallCloud().apiLoadPerD2()
             );
         }
         if (impactFile_.valid())

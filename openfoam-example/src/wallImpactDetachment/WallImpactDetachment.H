@@ -28,7 +28,11 @@ Description
             e           0.9;            // rebound constant: exactly as
             mu          0.1;            //   standardWallInteraction 'rebound'
             spinFromFriction true;      // optional (default true)
-            apiLoad     1e-12;          // API per carrier at injection [kg]
+            apiLoad     1.5e-11;        // API on a carrier of ...
+            apiLoadDiameter 100e-6;     // ... this diameter [kg, m]; a
+                                        // carrier of d gets (d/100e-6)^2
+                                        // of it (or: apiSurfaceLoading
+                                        // [kg/m^2], pi d^2 of it)
             impactLog   false;          // optional (default false)
             pairCollisionWalls faceHits;    // required with collisionModel
                                             // pairCollision (faceHits: the
@@ -60,10 +64,19 @@ Description
 
     API load: each carrier's load is a parcel property (WallImpactParcel,
     field 'apiLoad', kg per carrier), set at injection by WallImpactCloud
-    from 'apiLoad' above.  At an impact the library gets the remaining
-    fraction apiLoad/apiLoad0 of the carrier in hand; nothing about a parcel
-    is kept anywhere else, so a restart, any number of ranks and processor
-    transfers need no bookkeeping here.
+    to apiLoad0(d) = k d^2 from the entries above.  At an impact the library
+    gets the remaining fraction apiLoad/apiLoad0(d) of the carrier in hand
+    and its diameter d; nothing about a parcel is kept anywhere else, so a
+    restart, any number of ranks and processor transfers need no
+    bookkeeping here.  A carrier outside the model's diameter range is
+    answered at the nearest end of it (WI_CLAMPED) and counted per patch
+    as diameterOutside (warned once).
+
+    Where the API goes: volScalarFields apiReleased and apiDeposited [kg
+    per face, cumulative since t = 0, written at every write time, read
+    back at a restart] whose wall-patch values are the API released to the
+    air from and deposited on each face (as ParticleErosion writes its
+    field).
 
     Booking: of the load on the parcel (nParticle*apiLoad), the detached
     fraction goes to the wall patch's 'deposited' account as far as the
@@ -104,6 +117,7 @@ Description
 #include "wallImpactCloud.H"
 #include "OFstream.H"
 #include "Enum.H"
+#include "volFields.H"
 
 namespace Foam
 {
@@ -129,22 +143,22 @@ public:
     enum class modelType { closedForm, table, weibull };
     enum class reboundType { constant, dem };
     enum class wallKind { elastic, sticky };
-    enum class carrierDiameterType { model, parcel };
     enum class pairCollisionWallsType { faceHits };
 
     static const Enum<modelType> modelTypeNames;
     static const Enum<reboundType> reboundTypeNames;
     static const Enum<wallKind> wallKindNames;
-    static const Enum<carrierDiameterType> carrierDiameterNames;
     static const Enum<pairCollisionWallsType> pairCollisionWallsNames;
 
     //- Accumulated quantities; per patch: released, deposited [kg],
     //  impacts, clamped, escaped parcels, escaped carriers, API on them [kg],
-    //  wall hits with no normal velocity into the wall (not impacts)
+    //  wall hits with no normal velocity into the wall (not impacts),
+    //  impacts of carriers outside the model's diameter range
     enum patchEntry
     {
         peReleased, peDeposited, peImpacts, peClamped, peEscapedParcels,
-        peEscapedCarriers, peEscapedLoad, peNonApproaching, nPatchEntries
+        peEscapedCarriers, peEscapedLoad, peNonApproaching,
+        peDiameterOutside, nPatchEntries
     };
 
     //- ... and for the whole cloud: injected API [kg], injected carriers,
@@ -167,9 +181,11 @@ private:
     //- collisionModel pairCollision with pairCollisionWalls faceHits
     bool pairCollision_;
 
-    //- carrierDiameter parcel: each parcel's d() goes to the library as the
-    //  carrier diameter; model (the default): the model's own carrier
-    bool parcelDiameter_;
+    //- The files of models_ (empty for the closed form)
+    fileName modelFiles_[2];
+
+    //- The diameter warning has been given
+    bool warnedDiameter_;
 
     List<patchSettings> patches_;
 
@@ -194,6 +210,11 @@ private:
     //- Per-rank impact log
     autoPtr<OFstream> impactFile_;
 
+    //- The names of the per-face fields (in the mesh's registry, which owns
+    //  them, so that copies of the model book into the same fields)
+    static const char* const releasedName;
+    static const char* const depositedName;
+
 
     //- The patches every rank has, in the same order (processor patches
     //  come last and differ between ranks)
@@ -214,6 +235,10 @@ private:
 
     wallImpactCloud& wallCloud();
 
+    //- The per-face field; created (read back when present at the start
+    //  time) by the first model constructed
+    volScalarField& faceField(const word& name);
+
     //- postProcessing/lagrangian/<cloud>/wallImpactDetachment/<startTime>
     fileName outputDir() const;
 
@@ -232,7 +257,7 @@ private:
         const scalar onCarriers,
         const scalar nCarriers,
         const label nParcels,
-        const scalar apiLoad0
+        const scalar apiLoadPerD2
     ) const;
 
 

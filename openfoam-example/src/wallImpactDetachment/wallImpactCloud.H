@@ -18,8 +18,12 @@ public:
 
     virtual ~wallImpactCloud() = default;
 
-    //- API load given to each new carrier [kg]
-    virtual scalar apiLoad0() const = 0;
+    //- API load given to a new carrier of diameter d [m]: k d^2 [kg]
+    //  (constant coverage, Eq. 8), k from the coefficient dictionary
+    virtual scalar apiLoad0(const scalar d) const = 0;
+
+    //- k of apiLoad0: full load over the diameter squared [kg/m^2]
+    virtual scalar apiLoadPerD2() const = 0;
 
     //- API [kg] and carriers injected on this rank since the last call
     virtual void takeInjected(scalar& load, scalar& carriers) = 0;

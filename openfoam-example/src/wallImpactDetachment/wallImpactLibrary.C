@@ -244,6 +244,28 @@ void Foam::wallImpact::impact
     out.deposited = dep;
     out.remainingAfter = after;
     out.clamped = (sFrame == WI_CLAMPED || sDet == WI_CLAMPED);
+    out.diameterOutside = false;
+    if (sDet == WI_CLAMPED && carrierDiameter > 0)
+    {
+        // Inside every shipped table's and fit's axes: only the diameter
+        // can be clamped here
+        const WiQuery probe = {1.0, 0.5, 0.0, 1.0, carrierDiameter, 0.0};
+        WiResult pr;
+        int32_t sProbe = WI_OK;
+        {
+            fpGuard guard;
+            sProbe = wi_evaluate(model, &probe, &pr);
+        }
+        if (sProbe != WI_OK && sProbe != WI_CLAMPED)
+        {
+            FatalErrorInFunction
+                << "wallimpact: wi_evaluate (diameter probe) failed (status "
+                << sProbe << "): " << lastError() << nl
+                << "    carrier diameter " << carrierDiameter << " m" << nl
+                << exit(FatalError);
+        }
+        out.diameterOutside = (sProbe == WI_CLAMPED);
+    }
     if (rebound)
     {
         out.U = vector(vOut[0], vOut[1], vOut[2]);

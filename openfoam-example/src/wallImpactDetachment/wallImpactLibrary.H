@@ -44,6 +44,8 @@ struct impactResult
     scalar deposited = 0;       // part of it deposited on the wall
     scalar remainingAfter = 1;  // remaining fraction of the full load after
     bool clamped = false;       // an input (or remaining) clamped to the axes
+    bool diameterOutside = false;   // the carrier's diameter is outside the
+                                    // model's range (answered at its end)
 
     // Only with rebound: the library's (DEM) rebound in world coordinates
     vector U = Zero;            // velocity after, relative to the wall [m/s]
@@ -60,8 +62,12 @@ bool hasRebound(const WiModel* model);
 //  (fraction, the part of it deposited on the wall, the remaining load
 //  after) and, with 'rebound', the carrier's velocity and angular velocity
 //  after the impact (wi_result_to_world). 'carrierDiameter' is the
-//  carrier's diameter [m], or 0 for the model's own carrier (a model made
-//  for one carrier answers any other at its own, flagged clamped).
+//  carrier's diameter [m], or 0 for the model's own carrier. The library
+//  answers a diameter outside the model's range at the nearest end of it
+//  (a model made for one carrier: at its own) with WI_CLAMPED, as it does
+//  for any other input; a second query with in-range impact inputs (1 m/s,
+//  0.5 rad, no spin, full load) tells whether the diameter was the one
+//  clamped (out.diameterOutside).
 //  'rebound' needs a model with rebound data (withRebound =
 //  hasRebound(model)). FatalError (with the library's message and the
 //  inputs) on any error; WI_CLAMPED sets out.clamped.
