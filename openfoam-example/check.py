@@ -205,6 +205,18 @@ def on_carriers(d, tname):
     return sum(n * l for n, l in zip(npart, load)), sum(npart), keyed
 
 
+def histories(d, tname):
+    """apiHistory of the parcels written at time tname, keyed by (origProcId, origId)."""
+    lag = os.path.join(d, tname, "lagrangian", CLOUD)
+    if not os.path.isdir(lag):
+        return {}
+    h = foam_list(os.path.join(lag, "apiHistory"))
+    proc = foam_list(os.path.join(lag, "origProcId"))
+    oid = foam_list(os.path.join(lag, "origId"))
+    assert len(h) == len(proc) == len(oid)
+    return {(int(a), int(b)): x for a, b, x in zip(proc, oid, h)}
+
+
 def read_dat(d):
     """Rows of wallImpactDetachment.dat of every start-time folder, by time;
     returns (rows, {startFolder: (first time, last time)})."""
@@ -296,7 +308,8 @@ def read_impacts(d):
                              clamped=int(v[11]), before=float(v[12]), rem=float(v[13]), rebound=v[14],
                              vz=float(v[17]), reflected=int(v[19]), spin=float(v[8]), d=float(v[20]),
                              U=[float(x) for x in v[21:24]], omega=[float(x) for x in v[24:27]],
-                             nw=[float(x) for x in v[27:30]], dout=int(v[30])))
+                             nw=[float(x) for x in v[27:30]], dout=int(v[30]), hist=float(v[31]),
+                             hist_after=float(v[32])))
     return sorted(rows, key=lambda r: (r["t"], r["key"]))
 
 
@@ -388,13 +401,14 @@ def recompute_impacts(name, s, imp):
         st = L.wi_impact_frame(vec(U), vec(w), vec([-x for x in nw]), ctypes.byref(f))
         kind = s["patches"][r["patch"]]["kind"]
         m = model(s["model"], s["files"][kind] if s["model"] != "closedForm" else "")
-        q = WiQuery(f.speed_m_s, f.angle_rad, f.spin_y_rad_s, r["rem"], r["d"], 0.0)
+        q = WiQuery(f.speed_m_s, f.angle_rad, f.spin_y_rad_s, r["rem"], r["d"], r["hist"])
         res = WiResult()
         se = L.wi_evaluate(m, ctypes.byref(q), ctypes.byref(res))
         probe = WiQuery(1.0, 0.5, 0.0, 1.0, r["d"], 0.0)
         sp = L.wi_evaluate(m, ctypes.byref(probe), ctypes.byref(WiResult()))
         dl = max(abs(f.speed_m_s - r["speed"]), abs(f.angle_rad - r["angle"]), abs(f.spin_y_rad_s - r["spin"]),
-                 abs(res.fraction - r["frac"]), abs(res.deposited - r["dep"]))
+                 abs(res.fraction - r["frac"]), abs(res.deposited - r["dep"]),
+                 abs(res.history_after - r["hist_after"]))
         worst_lib = max(worst_lib, dl)
         ok = (st in (WI_OK, WI_CLAMPED) and se in (WI_OK, WI_CLAMPED) and dl == 0
               and int(st == WI_CLAMPED or se == WI_CLAMPED) == r["clamped"]
@@ -413,7 +427,7 @@ def recompute_impacts(name, s, imp):
           "(max rel %.1e)" % (name, len(imp), worst_geo))
     check(worst_lib == 0,
           "%s: wi_impact_frame + wi_evaluate (ctypes, %s) on the logged inputs give the logged speed, angle, "
-          "spin, fraction, deposited, clamped and diameter flag of every impact (max diff %.1e)"
+          "spin, fraction, deposited, history after, clamped and diameter flag of every impact (max diff %.1e)"
           % (name, s["model"], worst_lib))
 
 
@@ -524,6 +538,26 @@ def check_run(name, d, nparticle=1, impact_log=True):
         check(worst_chain <= 1e-14, "carrier load chains: load before each impact = after the previous, the "
               "first = apiLoad (d/apiLoadDiameter)^2, remaining = load/that (%d carriers hit, up to %d times; "
               "max rel %.1e)" % (len(hits), max(hits.values()), worst_chain))
+        # the history state: 0 for a fresh carrier, then the last history_after, on the parcel
+        # (apiHistory) across ranks and restarts; at every write time each parcel's field value is
+        # the history_after of its last logged impact (0 when it has none)
+        lasth, worst_h = {}, 0.0
+        for r in imp:
+            worst_h = max(worst_h, abs(r["hist"] - lasth.get(r["key"], 0.0)))
+            lasth[r["key"]] = r["hist_after"]
+        nh = 0
+        for t, tname in tds:
+            upto = {}
+            for r in imp:
+                if r["t"] <= t + 1e-12:
+                    upto[r["key"]] = r["hist_after"]
+            for k, x in histories(d, tname).items():
+                worst_h = max(worst_h, abs(x - upto.get(k, 0.0)))
+                nh += 1
+        check(worst_h == 0, "apiHistory: each impact's history = the carrier's previous history_after (0 when fresh), "
+              "and the %d parcel values written at the %d write times = their last impact's (max diff %.1e; "
+              "every history %s)" % (nh, len(tds), worst_h,
+                                      "0" if all(r["hist_after"] == 0 for r in imp) else "not 0"))
         for patch, (rel, dep, n) in sorted(per.items()):
             sp = s["patches"][patch]
             check(n == sp["impacts"] and abs(rel - sp["released_kg"]) <= 1e-12 * inj
@@ -620,6 +654,9 @@ def main():
     # the coverage-aware elastic table is of 100 um carriers only: the others are flagged there, and
     # nowhere on the sized sticky table
     p = dem[1]["patches"]
+    log = open(os.path.join(args.runs, "dem-np1", "log." + APP)).read()
+    check(log.count("FOAM Warning") == 1 and "diameter is outside the model's diameter range" in log,
+          "dem-np1: one warning in the log about the carriers outside the diameter range")
     check(0 < p["walls"]["diameterOutside"] <= p["walls"]["impacts"] and p["bendOuter"]["diameterOutside"] == 0,
           "dem-np1: the 100 um coverage-aware table flags %d of %d impacts on walls (no pulse is of 100 um), "
           "the sized sticky table none of %d on bendOuter" % (p["walls"]["diameterOutside"], p["walls"]["impacts"],
@@ -678,6 +715,19 @@ def main():
     check(s6["total"]["nonApproaching"] > 0,
           "closedForm-6um: %d hits with no normal velocity into the wall, not booked (%d impacts)"
           % (s6["total"]["nonApproaching"], s6["total"]["impacts"]))
+
+    # the load as a surface loading: 1.5e-11 kg at 100 um is 1.5e-11/(pi 1e-8) kg/m^2, the same run
+    d = new_case(args.runs, "closedForm-surfaceLoading", cloud_subs=[
+        (r"^(\s*)apiLoad\s+1.5e-11;.*$", "\\1apiSurfaceLoading %.17g;" % (1.5e-11 / (math.pi * 1e-8))),
+        (r"^\s*apiLoadDiameter\s+100e-6;.*$", "")])
+    allrun(d, [])
+    compare("closedForm-np1", cf1, "closedForm-surfaceLoading", check_run("closedForm-surfaceLoading", d), tol=1e-12)
+    # a bare per-carrier load (every carrier the same whatever its size) is refused
+    d = new_case(args.runs, "bare-apiLoad", dict(endTime="0.005"),
+                 [(r"^\s*apiLoadDiameter\s+100e-6;.*$", "")])
+    rc, log = allrun_fails(d, [])
+    check(rc != 0 and "FOAM FATAL IO ERROR" in log and "apiLoadDiameter" in log and "apiSurfaceLoading" in log,
+          "'apiLoad' without 'apiLoadDiameter': refused at start-up, the error names both forms")
 
     # pairCollision: the second wall treatment must be configured
     pair = [(r"^\s*collisionModel\s+none;", PAIR_COLLISION)]

@@ -17,15 +17,20 @@ Foam::scalar Foam::WallImpactCloud<CloudType>::readLoadPerD2
     // Exactly one of the two forms: a bare per-carrier load would give
     // every carrier the same load whatever its size
     const bool surface = dict->found("apiSurfaceLoading");
-    const bool atDiameter = dict->found("apiLoad") || dict->found("apiLoadDiameter");
-    if (surface == atDiameter)
+    const bool hasLoad = dict->found("apiLoad");
+    const bool hasDRef = dict->found("apiLoadDiameter");
+    if (surface == (hasLoad || hasDRef) || hasLoad != hasDRef)
     {
         FatalIOErrorInFunction(*dict)
             << "give the carriers' API load either as 'apiSurfaceLoading "
             << "<kg/m^2>;' (per carrier: pi d^2 times it) or as 'apiLoad "
             << "<kg>; apiLoadDiameter <m>;' (the load of a carrier of that "
-            << "diameter, scaled with (d/apiLoadDiameter)^2), not "
-            << (surface ? "both" : "neither") << exit(FatalIOError);
+            << "diameter, scaled with (d/apiLoadDiameter)^2); found "
+            << (surface ? "apiSurfaceLoading " : "")
+            << (hasLoad ? "apiLoad " : "")
+            << (hasDRef ? "apiLoadDiameter" : "")
+            << (surface || hasLoad || hasDRef ? "" : "none of them")
+            << exit(FatalIOError);
     }
     scalar k = 0;
     if (surface)
@@ -135,6 +140,7 @@ void Foam::WallImpactCloud<CloudType>::checkParcelProperties
 {
     CloudType::checkParcelProperties(parcel, lagrangianDt, fullyDescribed);
     parcel.apiLoad() = apiLoad0(parcel.d());
+    parcel.apiHistory() = 0;    // a fresh carrier (WiQuery.history)
     pending_ = &parcel;
 }
 

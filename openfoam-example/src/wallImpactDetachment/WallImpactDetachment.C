@@ -507,7 +507,7 @@ void Foam::WallImpactDetachment<CloudType>::openImpactLog()
         << "spin_y_rad_s fraction deposited_fraction clamped "
         << "load_before_kg_per_carrier remaining_used rebound vx_out vy_out "
         << "vz_out spin_y_out reflected d_m Ux Uy Uz omegax omegay omegaz "
-        << "nwx nwy nwz diameter_outside" << nl
+        << "nwx nwy nwz diameter_outside history history_after" << nl
         << "# v*_out: velocity after the impact relative to the wall in the "
         << "impact frame (z: wall normal into the fluid); spin_y_out: angular "
         << "velocity after about the frame's y; d_m the carrier diameter "
@@ -774,7 +774,7 @@ bool Foam::WallImpactDetachment<CloudType>::correct
     wallImpact::impact
     (
         models_[k].get(), withRebound_[k], ps.dem,
-        U, omega0, nw, remaining, d, res
+        U, omega0, nw, remaining, d, p.apiHistory(), res
     );
 
     // Per carrier, then the parcel's nParticle carriers. The load left is
@@ -783,6 +783,8 @@ bool Foam::WallImpactDetachment<CloudType>::correct
     const scalar dDep = before*res.deposited;
     const scalar dRel = before*res.fraction - dDep;
     p.apiLoad() = before*(1 - res.fraction);
+    const scalar historyBefore = p.apiHistory();
+    p.apiHistory() = res.historyAfter;
 
     local(patchi, peReleased) += p.nParticle()*dRel;
     local(patchi, peDeposited) += p.nParticle()*dDep;
@@ -857,7 +859,8 @@ bool Foam::WallImpactDetachment<CloudType>::correct
             << U0.x() << ' ' << U0.y() << ' ' << U0.z() << ' '
             << omega0.x() << ' ' << omega0.y() << ' ' << omega0.z() << ' '
             << nw.x() << ' ' << nw.y() << ' ' << nw.z() << ' '
-            << label(res.diameterOutside) << nl;
+            << label(res.diameterOutside) << ' ' << historyBefore << ' '
+            << res.historyAfter << nl;
     }
 
     return true;

@@ -68,7 +68,9 @@ Description
     gets the remaining fraction apiLoad/apiLoad0(d) of the carrier in hand
     and its diameter d; nothing about a parcel is kept anywhere else, so a
     restart, any number of ranks and processor transfers need no
-    bookkeeping here.  A carrier outside the model's diameter range is
+    bookkeeping here.  The parcel's apiHistory goes to the library as
+    WiQuery.history and takes WiResult.history_after back, the same way.
+    A carrier outside the model's diameter range is
     answered at the nearest end of it (WI_CLAMPED) and counted per patch
     as diameterOutside (warned once).
 

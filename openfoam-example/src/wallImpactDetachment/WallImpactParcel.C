@@ -7,7 +7,8 @@ Foam::WallImpactParcel<ParcelType>::WallImpactParcel
 )
 :
     ParcelType(p),
-    apiLoad_(p.apiLoad_)
+    apiLoad_(p.apiLoad_),
+    apiHistory_(p.apiHistory_)
 {}
 
 
@@ -19,7 +20,8 @@ Foam::WallImpactParcel<ParcelType>::WallImpactParcel
 )
 :
     ParcelType(p, mesh),
-    apiLoad_(p.apiLoad_)
+    apiLoad_(p.apiLoad_),
+    apiHistory_(p.apiHistory_)
 {}
 
 

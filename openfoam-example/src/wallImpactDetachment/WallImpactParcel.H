@@ -8,6 +8,11 @@
     apiLoad_ is per carrier [kg], as KinematicParcel's mass() is per
     particle: a parcel of nParticle carriers holds nParticle*apiLoad.
 
+    apiHistory_ is the library's impact-history state of each carrier
+    (WiQuery.history, opaque: 0 for a fresh carrier, then the last
+    WiResult.history_after), field 'apiHistory', handled as apiLoad. No
+    model returns a non-zero history yet.
+
     Licence: GPL-3.0-or-later (includes OpenFOAM).
 \*---------------------------------------------------------------------------*/
 
@@ -46,12 +51,16 @@ protected:
     //- API (drug) still on each carrier of this parcel [kg]
     scalar apiLoad_;
 
+    //- The model's impact-history state of each carrier (WiQuery.history:
+    //  0 for a fresh carrier, then the last WiResult.history_after)
+    scalar apiHistory_;
+
 
 public:
 
     TypeName("WallImpactParcel");
 
-    AddToPropertyList(ParcelType, " apiLoad");
+    AddToPropertyList(ParcelType, " apiLoad apiHistory");
 
 
     // Constructors
@@ -125,6 +134,11 @@ public:
         inline scalar apiLoad() const;
 
         inline scalar& apiLoad();
+
+        //- Impact-history state of each carrier (opaque, the library's)
+        inline scalar apiHistory() const;
+
+        inline scalar& apiHistory();
 
 
         // I-O

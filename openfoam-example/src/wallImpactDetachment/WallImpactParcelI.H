@@ -9,7 +9,8 @@ inline Foam::WallImpactParcel<ParcelType>::WallImpactParcel
 )
 :
     ParcelType(mesh, coordinates, celli, tetFacei, tetPti),
-    apiLoad_(0)
+    apiLoad_(0),
+    apiHistory_(0)
 {}
 
 
@@ -22,7 +23,8 @@ inline Foam::WallImpactParcel<ParcelType>::WallImpactParcel
 )
 :
     ParcelType(mesh, position, celli),
-    apiLoad_(0)
+    apiLoad_(0),
+    apiHistory_(0)
 {}
 
 
@@ -37,4 +39,18 @@ template<class ParcelType>
 inline Foam::scalar& Foam::WallImpactParcel<ParcelType>::apiLoad()
 {
     return apiLoad_;
+}
+
+
+template<class ParcelType>
+inline Foam::scalar Foam::WallImpactParcel<ParcelType>::apiHistory() const
+{
+    return apiHistory_;
+}
+
+
+template<class ParcelType>
+inline Foam::scalar& Foam::WallImpactParcel<ParcelType>::apiHistory()
+{
+    return apiHistory_;
 }

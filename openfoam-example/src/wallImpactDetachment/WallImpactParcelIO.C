@@ -10,7 +10,7 @@ Foam::string Foam::WallImpactParcel<ParcelType>::propertyList_ =
 template<class ParcelType>
 const std::size_t Foam::WallImpactParcel<ParcelType>::sizeofFields
 (
-    sizeof(scalar)
+    sizeof(scalar)      // each of apiLoad_, apiHistory_ (read one by one)
 );
 
 
@@ -24,24 +24,27 @@ Foam::WallImpactParcel<ParcelType>::WallImpactParcel
 )
 :
     ParcelType(mesh, is, readFields, newFormat),
-    apiLoad_(0)
+    apiLoad_(0),
+    apiHistory_(0)
 {
     if (readFields)
     {
         if (is.format() == IOstream::ASCII)
         {
-            is >> apiLoad_;
+            is >> apiLoad_ >> apiHistory_;
         }
         else if (!is.checkScalarSize<>())
         {
             // Non-native scalar size
             is.beginRawRead();
             readRawScalar(is, &apiLoad_);
+            readRawScalar(is, &apiHistory_);
             is.endRawRead();
         }
         else
         {
             is.read(reinterpret_cast<char*>(&apiLoad_), sizeofFields);
+            is.read(reinterpret_cast<char*>(&apiHistory_), sizeofFields);
         }
     }
 
@@ -64,11 +67,18 @@ void Foam::WallImpactParcel<ParcelType>::readFields(CloudType& c)
         valid
     );
     c.checkFieldIOobject(c, apiLoad);
+    IOField<scalar> apiHistory
+    (
+        c.fieldIOobject("apiHistory", IOobject::MUST_READ),
+        valid
+    );
+    c.checkFieldIOobject(c, apiHistory);
 
     label i = 0;
     for (WallImpactParcel<ParcelType>& p : c)
     {
         p.apiLoad_ = apiLoad[i];
+        p.apiHistory_ = apiHistory[i];
         ++i;
     }
 }
@@ -84,15 +94,21 @@ void Foam::WallImpactParcel<ParcelType>::writeFields(const CloudType& c)
     const bool valid = np;
 
     IOField<scalar> apiLoad(c.fieldIOobject("apiLoad", IOobject::NO_READ), np);
+    IOField<scalar> apiHistory
+    (
+        c.fieldIOobject("apiHistory", IOobject::NO_READ), np
+    );
 
     label i = 0;
     for (const WallImpactParcel<ParcelType>& p : c)
     {
         apiLoad[i] = p.apiLoad_;
+        apiHistory[i] = p.apiHistory_;
         ++i;
     }
 
     apiLoad.write(valid);
+    apiHistory.write(valid);
 }
 
 
@@ -108,6 +124,10 @@ void Foam::WallImpactParcel<ParcelType>::writeProperties
     ParcelType::writeProperties(os, filters, delim, namesOnly);
 
     ParcelType::writeProperty(os, "apiLoad", apiLoad_, namesOnly, delim, filters);
+    ParcelType::writeProperty
+    (
+        os, "apiHistory", apiHistory_, namesOnly, delim, filters
+    );
 }
 
 
@@ -124,11 +144,13 @@ void Foam::WallImpactParcel<ParcelType>::readObjects
     if (!c.size()) return;
 
     const auto& apiLoad = cloud::lookupIOField<scalar>("apiLoad", obr);
+    const auto& apiHistory = cloud::lookupIOField<scalar>("apiHistory", obr);
 
     label i = 0;
     for (WallImpactParcel<ParcelType>& p : c)
     {
         p.apiLoad_ = apiLoad[i];
+        p.apiHistory_ = apiHistory[i];
         ++i;
     }
 }
@@ -147,11 +169,13 @@ void Foam::WallImpactParcel<ParcelType>::writeObjects
     const label np = c.size();
 
     auto& apiLoad = cloud::createIOField<scalar>("apiLoad", np, obr);
+    auto& apiHistory = cloud::createIOField<scalar>("apiHistory", np, obr);
 
     label i = 0;
     for (const WallImpactParcel<ParcelType>& p : c)
     {
         apiLoad[i] = p.apiLoad_;
+        apiHistory[i] = p.apiHistory_;
         ++i;
     }
 }
@@ -167,7 +191,8 @@ Foam::Ostream& Foam::operator<<
     if (os.format() == IOstream::ASCII)
     {
         os  << static_cast<const ParcelType&>(p)
-            << token::SPACE << p.apiLoad_;
+            << token::SPACE << p.apiLoad_
+            << token::SPACE << p.apiHistory_;
     }
     else
     {
@@ -175,6 +200,11 @@ Foam::Ostream& Foam::operator<<
         os.write
         (
             reinterpret_cast<const char*>(&p.apiLoad_),
+            WallImpactParcel<ParcelType>::sizeofFields
+        );
+        os.write
+        (
+            reinterpret_cast<const char*>(&p.apiHistory_),
             WallImpactParcel<ParcelType>::sizeofFields
         );
     }

@@ -146,6 +146,7 @@ void Foam::wallImpact::impact
     const vector& nw,
     const scalar remaining,
     const scalar carrierDiameter,
+    const scalar history,
     impactResult& out
 )
 {
@@ -165,10 +166,11 @@ void Foam::wallImpact::impact
     int32_t sDet = WI_OK;
     int32_t sWorld = WI_OK;
     WiImpact& imp = out.frame;
-    WiQuery q = {0, 0, 0, remaining, carrierDiameter, 0};
+    WiQuery q = {0, 0, 0, remaining, carrierDiameter, history};
     WiResult res;
     res.fraction = res.deposited = 0;
     res.remaining_after = remaining;
+    res.history_after = history;
     double vOut[3] = {0, 0, 0};
     double wOut[3] = {0, 0, 0};
     {
@@ -204,7 +206,7 @@ void Foam::wallImpact::impact
             << "    speed " << imp.speed_m_s << " m/s, angle "
             << imp.angle_rad << " rad, spin_y " << imp.spin_y_rad_s
             << " rad/s, remaining " << remaining << ", carrier diameter "
-            << carrierDiameter << " m" << nl
+            << carrierDiameter << " m, history " << history << nl
             << exit(FatalError);
     }
     if (sWorld != WI_OK)
@@ -227,7 +229,8 @@ void Foam::wallImpact::impact
     if
     (
         !(unitInterval(f) && dep >= 0 && dep <= f && after >= 0
-       && after <= remaining)
+       && after <= remaining && std::isfinite(res.history_after)
+       && res.history_after >= 0)
      || (rebound && !(finite3(vOut) && finite3(wOut)))
     )
     {
@@ -243,6 +246,7 @@ void Foam::wallImpact::impact
     out.fraction = f;
     out.deposited = dep;
     out.remainingAfter = after;
+    out.historyAfter = res.history_after;
     out.clamped = (sFrame == WI_CLAMPED || sDet == WI_CLAMPED);
     out.diameterOutside = false;
     if (sDet == WI_CLAMPED && carrierDiameter > 0)

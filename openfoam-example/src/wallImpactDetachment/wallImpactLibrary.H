@@ -43,6 +43,7 @@ struct impactResult
     scalar fraction = 0;        // detached fraction of the API on it now
     scalar deposited = 0;       // part of it deposited on the wall
     scalar remainingAfter = 1;  // remaining fraction of the full load after
+    scalar historyAfter = 0;    // the carrier's history state after
     bool clamped = false;       // an input (or remaining) clamped to the axes
     bool diameterOutside = false;   // the carrier's diameter is outside the
                                     // model's range (answered at its end)
@@ -81,6 +82,7 @@ void impact
     const vector& nw,           // OpenFOAM's outward patch normal
     const scalar remaining,     // remaining API fraction of the full load
     const scalar carrierDiameter,   // [m]; 0 = the model's own carrier
+    const scalar history,       // the carrier's history state (0 when fresh)
     impactResult& out
 );
 
