@@ -19,7 +19,10 @@ its own generator (seeded with its rank), so the 2-rank run's carriers take
 other paths than the serial run's: the totals must agree within the sampling
 noise of the carriers (each run's per-carrier spread / sqrt(carriers)), not
 to round-off. Injection is deterministic: the injected carriers and load
-agree exactly.
+agree exactly. The same pair with 'dispersionModel none' shows where the
+difference comes from: without the random draws serial = 2 ranks to 1e-6 of
+the injected load (the parallel flow solution differs at the solvers'
+tolerance only) and with the same number of impacts.
 
 Python 3 standard library only. Exit status 0 = pass.
 usage: check_dpm.py [--no-build] [--runs DIR]
@@ -47,6 +50,8 @@ WALLS = ("walls", "bendOuter")
 TOL_SELF = 1e-9
 # two random runs: their difference against the sampling noise, in sigmas
 N_SIGMA = 4.0
+# two runs without dispersion (rank splits), relative to the injected load
+TOL_RUNS = 1e-6
 
 failures = []
 
@@ -70,11 +75,17 @@ def allrun(d, args):
     return dt
 
 
-def new_case(runs, name):
+def new_case(runs, name, dispersion=True):
     d = os.path.join(runs, name)
     shutil.rmtree(d, ignore_errors=True)
     shutil.copytree(CASE, d, symlinks=True)
     subprocess.run([os.path.join(d, "Allclean")], check=True)
+    if not dispersion:
+        p = os.path.join(d, "constant", "kinematicCloudProperties")
+        s, n = re.subn(r"^(\s*dispersionModel\s+)stochasticDispersionRAS;", "\\1none;",
+                       open(p).read(), count=1, flags=re.M)
+        assert n == 1, "%s: no dispersionModel stochasticDispersionRAS entry" % p
+        open(p, "w").write(s)
     return d
 
 
@@ -212,7 +223,7 @@ def read_impacts(d):
 
 # ---------------------------------------------------------------- checks
 
-def check_run(name, d):
+def check_run(name, d, dispersion=True):
     """One run's books; returns its summary and the per-carrier outcomes."""
     print("%s: checks" % name)
     s = summary(d)
@@ -296,9 +307,14 @@ def check_run(name, d):
             uturb += sum(math.sqrt(x * x + y * y + z * z) for x, y, z in vs)
             nparc += len(vs)
     k = internal_scalars(os.path.join(d, tds[-1][1], "k.air"))
-    check(nparc > 0 and uturb / nparc > 0.1 and min(k) > 0,
-          "turbulent dispersion on: mean |UTurb| %.3g m/s over %d written parcels; k.air %.3g..%.3g m2/s2 "
-          "at t = %s" % (uturb / max(nparc, 1), nparc, min(k), max(k), tds[-1][1]))
+    if dispersion:
+        check(nparc > 0 and uturb / nparc > 0.1 and min(k) > 0,
+              "turbulent dispersion on: mean |UTurb| %.3g m/s over %d written parcels; k.air %.3g..%.3g "
+              "m2/s2 at t = %s" % (uturb / max(nparc, 1), nparc, min(k), max(k), tds[-1][1]))
+    else:
+        check(nparc > 0 and uturb == 0 and min(k) > 0,
+              "dispersion off: UTurb = 0 on all %d written parcels (k.air %.3g..%.3g m2/s2)"
+              % (nparc, min(k), max(k)))
     print("  totals: injected %.9e kg, released %.9e, deposited %.9e, on carriers %.9e, %d impacts, "
           "%g carriers escaped" % (inj, tot["released_kg"], tot["deposited_kg"], tot["onCarriers_kg"],
                                    tot["impacts"], tot["escapedCarriers"]))
@@ -340,6 +356,25 @@ def compare(a_name, a, b_name, b):
                  pa["deposited_kg"], pb["deposited_kg"]))
 
 
+def compare_exact(a_name, a, b_name, b):
+    """Without dispersion: b = a to TOL_RUNS of the injected load."""
+    ta, tb = a[0]["total"], b[0]["total"]
+    inj = ta["injected_kg"]
+    print("%s vs %s:" % (a_name, b_name))
+    check(ta["impacts"] == tb["impacts"] and ta["escapedCarriers"] == tb["escapedCarriers"],
+          "impacts %d = %d, escaped carriers %g = %g" % (ta["impacts"], tb["impacts"], ta["escapedCarriers"],
+                                                         tb["escapedCarriers"]))
+    worst = 0.0
+    for k in ("injected_kg", "released_kg", "deposited_kg", "onCarriers_kg"):
+        worst = max(worst, abs(ta[k] - tb[k]) / inj)
+    for patch in WALLS:
+        pa, pb = a[0]["patches"][patch], b[0]["patches"][patch]
+        worst = max(worst, abs(pa["released_kg"] - pb["released_kg"]) / inj,
+                    abs(pa["deposited_kg"] - pb["deposited_kg"]) / inj)
+    check(worst <= TOL_RUNS, "totals and per-patch released/deposited: max rel difference %.1e (bound %g)"
+          % (worst, TOL_RUNS))
+
+
 def main():
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--no-build", action="store_true", help="do not run Allwmake first")
@@ -358,7 +393,16 @@ def main():
     r2 = check_run("dpm-np2", d)
     compare("dpm-np1", r1, "dpm-np2", r2)
 
-    print("all runs and checks: %.1f s wall (Allrun serial %.1f s, 2 ranks %.1f s)"
+    # the same without the random draws: the rank split alone changes nothing
+    d = new_case(args.runs, "nodispersion-np1", dispersion=False)
+    allrun(d, [])
+    n1 = check_run("nodispersion-np1", d, dispersion=False)
+    d = new_case(args.runs, "nodispersion-np2", dispersion=False)
+    allrun(d, ["-np", "2", "-method", "simple"])
+    n2 = check_run("nodispersion-np2", d, dispersion=False)
+    compare_exact("nodispersion-np1", n1, "nodispersion-np2", n2)
+
+    print("all runs and checks: %.1f s wall (Allrun with dispersion: serial %.1f s, 2 ranks %.1f s)"
           % (time.monotonic() - t_all, t1, t2))
     if failures:
         print("openfoam dpm check: FAIL (%d)" % len(failures))
