@@ -208,16 +208,21 @@ def injector_carriers(text, nparticle=1):
 
 
 def read_impacts(d):
-    """The impact log (one file serial, one per rank in parallel), by time."""
+    """The impact log (one file serial, one per rank in parallel), by time;
+    columns by the names of its header line."""
     rows = []
     for f in glob.glob(os.path.join(d, PP, "*", "impacts*.dat")):
+        names = None
         for line in open(f):
+            if line.startswith("# time "):
+                names = line[1:].split()
             if line.startswith("#") or not line.strip():
                 continue
-            v = line.split()
-            rows.append(dict(t=float(v[0]), key=(int(v[1]), int(v[2])), patch=v[3], n=float(v[5]),
-                             speed=float(v[6]), angle=float(v[7]), frac=float(v[9]), dep=float(v[10]),
-                             before=float(v[12])))
+            v = dict(zip(names, line.split()))
+            rows.append(dict(t=float(v["time"]), key=(int(v["origProc"]), int(v["origId"])), patch=v["patch"],
+                             n=float(v["nParticle"]), speed=float(v["speed_m_s"]), angle=float(v["angle_rad"]),
+                             frac=float(v["fraction"]), dep=float(v["deposited_fraction"]),
+                             before=float(v["load_before_kg_per_carrier"])))
     return sorted(rows, key=lambda r: (r["t"], r["key"]))
 
 
