@@ -453,6 +453,13 @@ def check_run(name, d, nparticle=1, impact_log=True):
     check(sorted(added) == sorted(dia) and abs(inj - expect) <= 1e-12 * inj,
           "injected %.12g kg = sum over the %d pulses of carriers x apiLoad (d/apiLoadDiameter)^2 (%.12g kg; "
           "d %.1f-%.1f um)" % (inj, len(dia), expect, 1e6 * min(dia.values()), 1e6 * max(dia.values())))
+    # OpenFOAM's own count of parcels that left (KinematicParcel::hitPatch books them): the
+    # model must not add to it (it once did, counting every escape twice)
+    fates = [int(m.group(1)) for p in [os.path.join(d, "log." + APP + x) for x in ("", ".continue")]
+             if os.path.exists(p) for m in re.finditer(r"- escape\s+=\s+(\d+),", open(p).read())]
+    ours = sum(v["escapedParcels"] for v in s["patches"].values())
+    check(bool(fates) and fates[-1] == ours,
+          "OpenFOAM's 'Parcel fate: escape' %s = the model's escaped parcels %d" % (fates[-1:] or "missing", ours))
     check(tot["carriersInDomain"] + tot["escapedCarriers"] == tot["injectedCarriers"],
           "carriers in domain %g + escaped %g = injected" % (tot["carriersInDomain"], tot["escapedCarriers"]))
 
@@ -558,6 +565,12 @@ def check_run(name, d, nparticle=1, impact_log=True):
               "and the %d parcel values written at the %d write times = their last impact's (max diff %.1e; "
               "every history %s)" % (nh, len(tds), worst_h,
                                       "0" if all(r["hist_after"] == 0 for r in imp) else "not 0"))
+        ov = os.path.join(d, "constant", "wallImpactOverrides")
+        if os.path.exists(ov) and "table1-elastic-history.json" in open(ov).read():
+            walls_h = [r["hist_after"] for r in imp if r["patch"] == "walls"]
+            check(walls_h and min(walls_h) >= 0 and max(walls_h) <= 1 and max(walls_h) > 0,
+                  "history table on walls: %d impacts, history_after in [%.3f, %.3f] (the state moves)"
+                  % (len(walls_h), min(walls_h or [0]), max(walls_h or [0])))
         for patch, (rel, dep, n) in sorted(per.items()):
             sp = s["patches"][patch]
             check(n == sp["impacts"] and abs(rel - sp["released_kg"]) <= 1e-12 * inj
@@ -651,14 +664,14 @@ def main():
         dem[np_] = check_run(name, d)
     compare("dem-np1", dem[1], "dem-np2", dem[2])
     compare("dem-np1", dem[1], "dem-np4", dem[4])
-    # the coverage-aware elastic table is of 100 um carriers only: the others are flagged there, and
-    # nowhere on the sized sticky table
+    # the history table on the elastic walls is of 100 um carriers only: the others are flagged
+    # there, and nowhere on the sized sticky table
     p = dem[1]["patches"]
     log = open(os.path.join(args.runs, "dem-np1", "log." + APP)).read()
     check(log.count("FOAM Warning") == 1 and "diameter is outside the model's diameter range" in log,
           "dem-np1: one warning in the log about the carriers outside the diameter range")
     check(0 < p["walls"]["diameterOutside"] <= p["walls"]["impacts"] and p["bendOuter"]["diameterOutside"] == 0,
-          "dem-np1: the 100 um coverage-aware table flags %d of %d impacts on walls (no pulse is of 100 um), "
+          "dem-np1: the 100 um history table flags %d of %d impacts on walls (no pulse is of 100 um), "
           "the sized sticky table none of %d on bendOuter" % (p["walls"]["diameterOutside"], p["walls"]["impacts"],
                                                               p["bendOuter"]["impacts"]))
 

@@ -944,9 +944,13 @@ struct RepeatArgs {
     /// Wall kind: elastic, sticky or sticky-damping (the same wall at every impact).
     #[arg(long, default_value = "elastic")]
     wall: WallKind,
-    /// Impact speed of every impact [m/s].
+    /// Impact speed of every impact [m/s] (or give --sequence).
+    #[arg(long, allow_hyphen_values = true, required_unless_present = "sequence")]
+    speed: Option<f64>,
+    /// Changing conditions instead: SPEED:ANGLE_DEG:SPIN_Y per impact joined by `/`, e.g.
+    /// 10:90:0/5:45:0/20:20:0 (overrides --speed, --angle-deg, --spin-y and --impacts).
     #[arg(long, allow_hyphen_values = true)]
-    speed: f64,
+    sequence: Option<String>,
     /// Impact angle from the wall plane [degrees]: 0 = grazing, 90 = head-on.
     #[arg(long, default_value_t = 90.0)]
     angle_deg: f64,
@@ -987,22 +991,41 @@ fn repeat_cmd(a: &RepeatArgs) -> Result<(), String> {
     }
     // Only the main reading: each impact stops at t_off + settle.
     let settings = a.dem.settings(vec![], None, true)?;
-    let mut cfg = ImpactConfig::new(params, a.speed, a.angle_deg.to_radians());
+    let mut cfg = ImpactConfig::new(params, a.speed.unwrap_or(0.0), a.angle_deg.to_radians());
     cfg.spin_y_rad_s = a.spin_y;
     cfg.wall = a.wall;
     cfg.api_count = a.apis;
     cfg.coverage = a.coverage;
     cfg.settings = settings;
     let opts = dem::RepeatOptions { impacts: a.impacts, reorient: !a.no_reorient };
+    let total = a.sequence.as_ref().map_or(a.impacts, |s| s.split('/').count() as u32);
     let mut progress = |seed: u64, r: &dem::RepeatImpact| {
         if !a.quiet {
             eprintln!(
                 "repeat: seed {seed} impact {}/{}: {} APIs on, η {:.4}, {} left ({:.3} s)",
-                r.impact, opts.impacts, r.apis_before, r.detached_fraction, r.apis_after, r.outcome.wall_time_s
+                r.impact, total, r.apis_before, r.detached_fraction, r.apis_after, r.outcome.wall_time_s
             );
         }
     };
-    let series = repeat_series::run(&cfg, opts, a.angle_deg, &seeds, &mut progress).map_err(|e| e.to_string())?;
+    let series = match &a.sequence {
+        Some(text) => {
+            let seq = text
+                .split('/')
+                .map(|c| {
+                    let f: Vec<f64> = c.split(':').map(|x| x.trim().parse::<f64>()).collect::<Result<_, _>>().map_err(
+                        |_| format!("--sequence: `{c}` is not SPEED:ANGLE_DEG:SPIN_Y (three numbers, e.g. 10:45:0)"),
+                    )?;
+                    match f[..] {
+                        [v, a, w] => Ok((v, a, w)),
+                        _ => Err(format!("--sequence: `{c}` is not SPEED:ANGLE_DEG:SPIN_Y (three numbers, e.g. 10:45:0)")),
+                    }
+                })
+                .collect::<Result<Vec<_>, String>>()?;
+            repeat_series::run_sequence(&cfg, &seq, !a.no_reorient, &seeds, &mut progress)
+        }
+        None => repeat_series::run(&cfg, opts, a.angle_deg, &seeds, &mut progress),
+    }
+    .map_err(|e| e.to_string())?;
     println!("<!-- printed by: {} -->", command_line());
     print!("{}", series.markdown());
     if let Some(path) = &a.json {

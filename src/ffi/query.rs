@@ -29,7 +29,9 @@ pub struct WiQuery {
     /// answers for is answered at the nearest end of its range (WI_CLAMPED).
     pub carrier_diameter_m: f64,
     /// Impact-history state, opaque to the tracker: 0 for a fresh carrier, then the last
-    /// history_after. Finite and >= 0. No model uses it yet (history_after is 0).
+    /// history_after. Finite and >= 0. A history table (docs/repeated-impacts.md) reads it as
+    /// the carrier's bare share in [0, 1] (above 1: answered at 1, WI_CLAMPED); every other
+    /// model ignores it.
     pub history: f64,
 }
 
@@ -48,7 +50,8 @@ pub struct WiResult {
     pub deposited: f64,
     /// Remaining fraction of the full load after the impact: remaining * (1 - fraction).
     pub remaining_after: f64,
-    /// Impact-history state to pass back in the next query of this carrier (0 today).
+    /// Impact-history state to pass back in the next query of this carrier: a history table's
+    /// bare share after the impact (a bare carrier keeps its history); 0 from every other model.
     pub history_after: f64,
     /// With WI_RESULT_REBOUND: the carrier's velocity after the impact over the impact speed,
     /// (x, y, z) in the impact frame; otherwise 0.

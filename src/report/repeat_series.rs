@@ -17,6 +17,9 @@ pub struct RepeatSeries {
     pub opts: RepeatOptions,
     /// The impact angle as the user gave it [degrees] (the config holds radians).
     pub angle_deg: f64,
+    /// Changing conditions (speed m/s, angle °, w_y rad/s) per impact, when given (then `cfg`'s
+    /// speed, angle and spin are those of impact 1).
+    pub sequence: Vec<(f64, f64, f64)>,
     pub runs: Vec<(u64, Vec<RepeatImpact>)>,
 }
 
@@ -45,7 +48,35 @@ pub fn run(
             .map_err(|source| ReportError::Seed { seed, source })?;
         runs.push((seed, series));
     }
-    Ok(RepeatSeries { cfg, opts, angle_deg, runs })
+    Ok(RepeatSeries { cfg, opts, angle_deg, sequence: Vec::new(), runs })
+}
+
+/// A sequence of changing conditions (speed m/s, angle °, w_y rad/s per impact) for each seed
+/// ([`dem::sequence_impacts`], the reference sequence of docs/repeated-impacts.md); `cfg`
+/// gives everything else.
+pub fn run_sequence(
+    cfg: &ImpactConfig,
+    sequence: &[(f64, f64, f64)],
+    reorient: bool,
+    seeds: &[u64],
+    progress: &mut dyn FnMut(u64, &RepeatImpact),
+) -> Result<RepeatSeries, ReportError> {
+    let first = *sequence.first().ok_or(ReportError::Study("a sequence needs at least one impact".into()))?;
+    let mut runs = Vec::with_capacity(seeds.len());
+    let mut cfgs: Vec<ImpactConfig> = sequence
+        .iter()
+        .map(|&(v, a, w)| ImpactConfig { speed_m_s: v, angle_rad: a.to_radians(), spin_y_rad_s: w, ..cfg.clone() })
+        .collect();
+    for &seed in seeds {
+        for c in &mut cfgs {
+            c.seed = seed;
+        }
+        let series = dem::sequence_impacts(&cfgs, reorient, &mut |r| progress(seed, r))
+            .map_err(|source| ReportError::Seed { seed, source })?;
+        runs.push((seed, series));
+    }
+    let opts = RepeatOptions { impacts: sequence.len() as u32, reorient };
+    Ok(RepeatSeries { cfg: cfgs[0].clone(), opts, angle_deg: first.1, sequence: sequence.to_vec(), runs })
 }
 
 // η is no datum for a bare carrier: its 0 is a convention, left out of the mean and shown as
@@ -102,13 +133,16 @@ impl RepeatSeries {
         let fmt = |x: Option<f64>| x.map_or("n/a".to_string(), |v| format!("{v:.4}"));
         let mut s = String::new();
         // Writing to a String cannot fail.
+        let conditions = if self.sequence.is_empty() {
+            format!("{} m/s {}° w_y {} rad/s", cfg.speed_m_s, self.angle_deg, cfg.spin_y_rad_s)
+        } else {
+            let each: Vec<String> = self.sequence.iter().map(|(v, a, w)| format!("{v} m/s {a}° w_y {w}")).collect();
+            format!("impacts {}", each.join(" → "))
+        };
         let _ = writeln!(
             s,
-            "{} {} m/s {}° w_y {} rad/s, {} wall, full lattice {} APIs, coverage at impact 1 {}, {} between impacts; seeds {}\n",
+            "{} {conditions}, {} wall, full lattice {} APIs, coverage at impact 1 {}, {} between impacts; seeds {}\n",
             cfg.params.name,
-            cfg.speed_m_s,
-            self.angle_deg,
-            cfg.spin_y_rad_s,
             cfg.wall,
             self.full_api_count(),
             cfg.coverage,

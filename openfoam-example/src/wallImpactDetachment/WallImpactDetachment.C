@@ -737,7 +737,8 @@ bool Foam::WallImpactDetachment<CloudType>::correct
         local(patchi, peEscapedParcels) += 1;
         local(patchi, peEscapedCarriers) += p.nParticle();
         local(patchi, peEscapedLoad) += p.nParticle()*p.apiLoad();
-        this->addToEscapedParcels(p.nParticle()*p.mass());
+        // No addToEscapedParcels here: v1912's KinematicParcel::hitPatch books every escape
+        // through a non-wall patch itself (it was counted twice: 1080 for 540 carriers).
         return true;
     }
 
