@@ -86,7 +86,7 @@ pub enum Problem {
     #[error("incomplete: {missing} grid points never set, the first is {first}")]
     Incomplete { missing: usize, first: GridPoint },
     #[error("cannot write: {0}")]
-    Write(String),
+    Write(crate::fileio::WriteError),
 }
 
 /// A table could not be read, built or written: which file and what is wrong.

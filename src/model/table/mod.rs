@@ -20,6 +20,7 @@ mod interp;
 mod sized;
 pub mod synthetic;
 
+pub use crate::fileio::{WriteError, WriteStep};
 pub use crate::model::ReboundState;
 pub use builder::{utc_now_iso8601, Axes, TableBuilder, TableMeta};
 pub use error::{GridPoint, Problem, TableError};

@@ -19,6 +19,60 @@ pub const ENERGY_DEFINITION: &str = "E* = E_imp / E_adh; E_imp = 1/2 m_carrier (
      E_adh = N_API * W_adh; W_adh = Bradley work from the Eq. 12 overlap to the DEM adhesion cut-off \
      minus the Hertz energy stored at that overlap";
 
+/// What is wrong with a fit file (the file's name is in [`WeibullError::File`]). Text copied
+/// from the file or from the JSON parser is kept as text, shortened, so that the error stays
+/// `Clone` and `PartialEq` like the rest of the model errors.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum FileProblem {
+    #[error("file not found")]
+    NotFound,
+    #[error("cannot read the file: {0}")]
+    Unreadable(String),
+    #[error("file is {bytes} bytes, over the limit of {MAX_FILE_BYTES} bytes for a fit file")]
+    TooLarge { bytes: u64 },
+    #[error("file is empty")]
+    Empty,
+    #[error("not valid JSON: {0} (a number too large for f64: JSON cannot hold NaN or infinity)")]
+    NumberOutOfRange(String),
+    #[error("file is truncated: {0}")]
+    Truncated(String),
+    #[error("not valid JSON: {0}")]
+    NotJson(String),
+    #[error("not a Weibull fit file: the top level is not a JSON object")]
+    NotAnObject,
+    #[error("not a Weibull fit file: field `format` is {0}, expected \"{FORMAT_NAME}\"")]
+    WrongFormat(String),
+    #[error("not a Weibull fit file: no field `format` (expected \"{FORMAT_NAME}\")")]
+    NoFormat,
+    #[error("unsupported format_version {0} (this reader reads version {FORMAT_VERSION})")]
+    UnsupportedVersion(String),
+    #[error("missing field `format_version`")]
+    NoFormatVersion,
+    #[error("malformed fit file: {0}")]
+    Malformed(String),
+    #[error("unknown field `{0}`")]
+    UnknownField(String),
+    #[error("`energy_definition` is \"{0}\", but this reader's λ refers to \"{ENERGY_DEFINITION}\"")]
+    EnergyDefinition(String),
+    #[error("`{0}` is empty")]
+    EmptyField(&'static str),
+    #[error("`{name}` must lie in [0, 1], got {value}")]
+    NotAFraction { name: &'static str, value: f64 },
+    #[error("`fitted_to.nodes_used` is 0")]
+    NoNodesUsed,
+    #[error("`fitted_to.spin_y_rad_s` is not finite")]
+    SpinNotFinite,
+    /// The file's parameter set or λ, k are unusable (the reason as [`WeibullError::Invalid`] has it).
+    #[error("{0}")]
+    Invalid(String),
+    #[error("refusing to write an invalid fit: {0}")]
+    RefuseInvalidFile(Box<FileProblem>),
+    #[error("refusing to write an invalid fit: {0}")]
+    RefuseInvalidModel(Box<WeibullError>),
+    #[error("cannot write: {0}")]
+    Write(crate::fileio::WriteError),
+}
+
 /// What a fit was made from.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
@@ -81,79 +135,67 @@ fn unknown_key(input: &serde_json::Value, known: &serde_json::Value, at: &str) -
     }
 }
 
-/// Parse and check a fit file's bytes; the problem as text (the caller adds the file).
-pub(crate) fn parse(bytes: &[u8]) -> Result<WeibullFile, String> {
+/// Parse and check a fit file's bytes (the caller adds the file).
+pub(crate) fn parse(bytes: &[u8]) -> Result<WeibullFile, FileProblem> {
     if bytes.len() as u64 > MAX_FILE_BYTES {
-        return Err(format!("file is {} bytes, over the limit of {MAX_FILE_BYTES} bytes for a fit file", bytes.len()));
+        return Err(FileProblem::TooLarge { bytes: bytes.len() as u64 });
     }
     if bytes.iter().all(u8::is_ascii_whitespace) {
-        return Err("file is empty".into());
+        return Err(FileProblem::Empty);
     }
     let value: serde_json::Value = serde_json::from_slice(bytes).map_err(|e| {
         let s = e.to_string();
         if s.contains("number out of range") {
-            format!("not valid JSON: {s} (a number too large for f64: JSON cannot hold NaN or infinity)")
+            FileProblem::NumberOutOfRange(s)
         } else if e.is_eof() {
-            format!("file is truncated: {s}")
+            FileProblem::Truncated(s)
         } else {
-            format!("not valid JSON: {s}")
+            FileProblem::NotJson(s)
         }
     })?;
-    let obj = value.as_object().ok_or("not a Weibull fit file: the top level is not a JSON object")?;
+    let obj = value.as_object().ok_or(FileProblem::NotAnObject)?;
     match obj.get("format") {
         Some(serde_json::Value::String(s)) if s == FORMAT_NAME => {}
-        Some(v) => {
-            return Err(format!(
-                "not a Weibull fit file: field `format` is {}, expected \"{FORMAT_NAME}\"",
-                excerpt(&v.to_string())
-            ))
-        }
-        None => return Err(format!("not a Weibull fit file: no field `format` (expected \"{FORMAT_NAME}\")")),
+        Some(v) => return Err(FileProblem::WrongFormat(excerpt(&v.to_string()))),
+        None => return Err(FileProblem::NoFormat),
     }
     match obj.get("format_version") {
         Some(v) if v.as_u64() == Some(FORMAT_VERSION as u64) => {}
-        Some(v) => {
-            return Err(format!(
-                "unsupported format_version {} (this reader reads version {FORMAT_VERSION})",
-                excerpt(&v.to_string())
-            ))
-        }
-        None => return Err("missing field `format_version`".into()),
+        Some(v) => return Err(FileProblem::UnsupportedVersion(excerpt(&v.to_string()))),
+        None => return Err(FileProblem::NoFormatVersion),
     }
-    let f: WeibullFile = serde_json::from_value(value.clone()).map_err(|e| format!("malformed fit file: {e}"))?;
-    let again = serde_json::to_value(&f).map_err(|e| format!("malformed fit file: {e}"))?;
+    let malformed = |e: serde_json::Error| FileProblem::Malformed(e.to_string());
+    let f: WeibullFile = serde_json::from_value(value.clone()).map_err(malformed)?;
+    let again = serde_json::to_value(&f).map_err(malformed)?;
     if let Some(k) = unknown_key(&value, &again, "") {
-        return Err(format!("unknown field `{}`", excerpt(&k)));
+        return Err(FileProblem::UnknownField(excerpt(&k)));
     }
     check(&f)?;
     Ok(f)
 }
 
 /// Everything but the model constants (which [`super::Weibull::new`] checks).
-fn check(f: &WeibullFile) -> Result<(), String> {
+fn check(f: &WeibullFile) -> Result<(), FileProblem> {
     if f.energy_definition != ENERGY_DEFINITION {
-        return Err(format!(
-            "`energy_definition` is \"{}\", but this reader's λ refers to \"{ENERGY_DEFINITION}\"",
-            excerpt(&f.energy_definition)
-        ));
+        return Err(FileProblem::EnergyDefinition(excerpt(&f.energy_definition)));
     }
     if f.wall.trim().is_empty() {
-        return Err("`wall` is empty".into());
+        return Err(FileProblem::EmptyField("wall"));
     }
     if f.generator.name.trim().is_empty() {
-        return Err("`generator.name` is empty".into());
+        return Err(FileProblem::EmptyField("generator.name"));
     }
     let q = &f.fit;
     for (name, x) in [("fit.rmse", q.rmse), ("fit.max_abs_error", q.max_abs_error)] {
         if !(x.is_finite() && (0.0..=1.0).contains(&x)) {
-            return Err(format!("`{name}` must lie in [0, 1], got {x}"));
+            return Err(FileProblem::NotAFraction { name, value: x });
         }
     }
     if f.fitted_to.nodes_used == 0 {
-        return Err("`fitted_to.nodes_used` is 0".into());
+        return Err(FileProblem::NoNodesUsed);
     }
     if !f.fitted_to.spin_y_rad_s.is_finite() {
-        return Err("`fitted_to.spin_y_rad_s` is not finite".into());
+        return Err(FileProblem::SpinNotFinite);
     }
     Ok(())
 }
@@ -161,21 +203,18 @@ fn check(f: &WeibullFile) -> Result<(), String> {
 /// Read a fit file: bounded (never more than [`MAX_FILE_BYTES`] + 1 bytes), then [`parse`].
 pub(crate) fn read(path: &Path) -> Result<WeibullFile, WeibullError> {
     let file = path.display().to_string();
-    let err = |problem: String| WeibullError::File { file: file.clone(), problem };
+    let err = |problem: FileProblem| WeibullError::File { file: file.clone(), problem };
     let io = |e: std::io::Error| match e.kind() {
-        std::io::ErrorKind::NotFound => "file not found".to_string(),
-        _ => format!("cannot read the file: {e}"),
+        std::io::ErrorKind::NotFound => FileProblem::NotFound,
+        _ => FileProblem::Unreadable(e.to_string()),
     };
     let f = std::fs::File::open(path).map_err(|e| err(io(e)))?;
     if let Ok(m) = f.metadata() {
         if m.is_dir() {
-            return Err(err("cannot read the file: it is a directory".into()));
+            return Err(err(FileProblem::Unreadable("it is a directory".into())));
         }
         if m.len() > MAX_FILE_BYTES {
-            return Err(err(format!(
-                "file is {} bytes, over the limit of {MAX_FILE_BYTES} bytes for a fit file",
-                m.len()
-            )));
+            return Err(err(FileProblem::TooLarge { bytes: m.len() }));
         }
     }
     let mut bytes = Vec::new();
@@ -196,12 +235,12 @@ impl WeibullFile {
     pub fn write(&self, path: impl AsRef<Path>) -> Result<(), WeibullError> {
         let path = path.as_ref();
         let name = path.display().to_string();
-        let err = |problem: String| WeibullError::File { file: name.clone(), problem };
+        let err = |problem: FileProblem| WeibullError::File { file: name.clone(), problem };
         let bytes = self.to_json_vec();
         // What is written must read back: the same checks as `Weibull::load`.
-        parse(&bytes).map_err(|p| err(format!("refusing to write an invalid fit: {p}")))?;
+        parse(&bytes).map_err(|p| err(FileProblem::RefuseInvalidFile(Box::new(p))))?;
         super::Weibull::new(&self.params, self.scale_lambda, self.shape_k)
-            .map_err(|e| err(format!("refusing to write an invalid fit: {e}")))?;
-        crate::fileio::write_atomic(path, &bytes).map_err(|p| err(format!("cannot write: {p}")))
+            .map_err(|e| err(FileProblem::RefuseInvalidModel(Box::new(e))))?;
+        crate::fileio::write_atomic(path, &bytes).map_err(|p| err(FileProblem::Write(p)))
     }
 }

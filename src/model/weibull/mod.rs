@@ -35,7 +35,9 @@
 mod file;
 mod fit;
 
-pub use file::{FitSummary, FittedTo, WeibullFile, ENERGY_DEFINITION, FORMAT_NAME, FORMAT_VERSION, MAX_FILE_BYTES};
+pub use file::{
+    FileProblem, FitSummary, FittedTo, WeibullFile, ENERGY_DEFINITION, FORMAT_NAME, FORMAT_VERSION, MAX_FILE_BYTES,
+};
 pub use fit::{fit, fit_table, FitOutcome, TableFit, FIT_METHOD};
 
 use super::closed_form::sin_0_to_half_pi;
@@ -65,7 +67,7 @@ pub enum WeibullError {
     Invalid(String),
     /// A fit file could not be read or written, or is not a valid fit file.
     #[error("Weibull fit file `{file}`: {problem}")]
-    File { file: String, problem: String },
+    File { file: String, problem: FileProblem },
     /// The data do not determine a fit.
     #[error("Weibull fit: {0}")]
     Fit(String),
@@ -253,9 +255,9 @@ impl Weibull {
     }
 
     fn from_file(f: &WeibullFile, name: &str) -> Result<Weibull, WeibullError> {
-        let file_err = |problem: String| WeibullError::File { file: name.to_string(), problem };
+        let file_err = |problem: FileProblem| WeibullError::File { file: name.to_string(), problem };
         let mut m = Weibull::new(&f.params, f.scale_lambda, f.shape_k).map_err(|e| match e {
-            WeibullError::Invalid(s) => file_err(s),
+            WeibullError::Invalid(s) => file_err(FileProblem::Invalid(s)),
             other => other,
         })?;
         m.provenance = Some(Provenance {
