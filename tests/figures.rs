@@ -93,13 +93,13 @@ fn only_selects_and_unknown_names_are_refused() {
     let files = make_figures(&opts, &mut |_| {}).unwrap();
     assert_eq!(files.len(), 2);
     opts.only = Some(vec!["fig99".into()]);
-    let e = make_figures(&opts, &mut |_| {}).unwrap_err();
+    let e = make_figures(&opts, &mut |_| {}).unwrap_err().to_string();
     assert!(e.contains("fig99") && e.contains("fig03-eta-vs-angle"), "{e}");
     // A missing table is an error naming the file when the figure is asked for by name, and
     // skips that figure otherwise.
     std::fs::remove_file(t.join("table1-sticky.json")).unwrap();
     opts.only = Some(vec!["fig07-elastic-vs-sticky".into()]);
-    let e = make_figures(&opts, &mut |_| {}).unwrap_err();
+    let e = make_figures(&opts, &mut |_| {}).unwrap_err().to_string();
     assert!(e.contains("table1-sticky.json"), "{e}");
     opts.only = None;
     opts.out_dir = root.join("out2");

@@ -396,7 +396,7 @@ impl DemArgs {
             readings_after_off_s,
             max_time_s: max_time_us.map_or(defaults.max_time_s, |t| t * 1e-6),
             // Developer switches for measuring the skips (docs/dem-performance.md).
-            dev: if dev_from_env { dem::DevFlags::from_env()? } else { defaults.dev },
+            dev: if dev_from_env { dem::DevFlags::from_env().map_err(|e| e.to_string())? } else { defaults.dev },
             ..defaults
         })
     }
@@ -509,7 +509,7 @@ fn sweep_cmd(a: &SweepArgs) -> Result<(), String> {
         eprintln!("{}", sweep_summary::shard_done(shard, &a.out));
         return Ok(());
     }
-    let table = sweep::to_sized_table(&spec, &report.results, &command_line(), None)?;
+    let table = sweep::to_sized_table(&spec, &report.results, &command_line(), None).map_err(|e| e.to_string())?;
     write_table(&table, &a.out, &a.csv)
 }
 
@@ -635,7 +635,7 @@ fn plot_cmd(a: &PlotArgs) -> Result<(), String> {
         only: a.only.as_deref().map(|s| comma_list(s).map(str::to_string).collect()),
         quick: a.quick,
     };
-    let written = make_figures(&opts, &mut |msg| eprintln!("plot: {msg}"))?;
+    let written = make_figures(&opts, &mut |msg| eprintln!("plot: {msg}")).map_err(|e| e.to_string())?;
     for w in written {
         eprintln!("wrote {}", w.display());
     }
@@ -646,7 +646,8 @@ fn merge_cmd(a: &MergeArgs) -> Result<(), String> {
     let paths: Vec<&std::path::Path> = a.journals.iter().map(|p| p.as_path()).collect();
     let (spec, results) = wallimpact::sweep::merge_journals(&paths).map_err(|e| e.to_string())?;
     let notes = format!("merged from {} shard journals", paths.len());
-    let table = wallimpact::sweep::to_sized_table(&spec, &results, &command_line(), Some(notes))?;
+    let table =
+        wallimpact::sweep::to_sized_table(&spec, &results, &command_line(), Some(notes)).map_err(|e| e.to_string())?;
     write_table(&table, &a.out, &a.csv)
 }
 
@@ -803,7 +804,10 @@ fn rebound_accuracy_cmd(a: &ReboundAccuracyArgs) -> Result<(), String> {
     let mut rows = Vec::new();
     for name in comma_list(&a.tables) {
         let m = wallimpact::model::table::TableModel::load(name).map_err(|e| e.to_string())?;
-        rows.push(wallimpact::report::rebound::rebound_errors(&m, name, a.points, a.seed, &mut |s| eprintln!("{s}"))?);
+        rows.push(
+            wallimpact::report::rebound::rebound_errors(&m, name, a.points, a.seed, &mut |s| eprintln!("{s}"))
+                .map_err(|e| e.to_string())?,
+        );
     }
     println!("<!-- printed by: {} -->", command_line());
     print!("{}", wallimpact::report::rebound::markdown(&rows));
@@ -853,13 +857,15 @@ fn repeat_compare_cmd(a: &RepeatCompareArgs) -> Result<(), String> {
             eprintln!("{s}");
         }
     };
-    let rows = repeat::compare(&model, &cases, a.impacts, &seeds, &mut progress)?;
+    let rows = repeat::compare(&model, &cases, a.impacts, &seeds, &mut progress).map_err(|e| e.to_string())?;
     let name = a.table.display().to_string();
     println!("<!-- printed by: {} -->", command_line());
     print!("{}", repeat::markdown(&rows, &name));
     if let Some(base) = &a.figure {
         let source = vec![format!("table {name}; DEM seeds {}; made by: {}", a.seeds, command_line())];
-        for f in wallimpact::report::figures::write_line_figure(&repeat::figure(&rows, source), base)? {
+        for f in wallimpact::report::figures::write_line_figure(&repeat::figure(&rows, source), base)
+            .map_err(|e| e.to_string())?
+        {
             eprintln!("wrote {}", f.display());
         }
     }
@@ -1019,7 +1025,7 @@ fn dt_study_cmd(a: &DtStudyArgs) -> Result<(), String> {
     if let Some(t) = a.threads {
         rayon::ThreadPoolBuilder::new().num_threads(t).build_global().map_err(|e| e.to_string())?;
     }
-    let report = dt_study::run(&opts)?;
+    let report = dt_study::run(&opts).map_err(|e| e.to_string())?;
     println!("<!-- printed by: {} -->", command_line());
     print!("{}", dt_study::markdown(&report));
     if let Some(path) = &a.json {
@@ -1052,8 +1058,8 @@ struct ReadingStudyArgs {
 
 fn reading_study_cmd(a: &ReadingStudyArgs) -> Result<(), String> {
     use wallimpact::report::reading::{self, ReadingSweep};
-    let e = ReadingSweep::load(&a.elastic)?;
-    let s = a.sticky.as_deref().map(ReadingSweep::load).transpose()?;
+    let e = ReadingSweep::load(&a.elastic).map_err(|e| e.to_string())?;
+    let s = a.sticky.as_deref().map(ReadingSweep::load).transpose().map_err(|e| e.to_string())?;
     let cf = wallimpact::model::closed_form::ClosedForm::new(e.spec.params.clone()).map_err(|e| e.to_string())?;
     let t_star = a.t_star_us.map(|t| t * 1e-6);
     println!("<!-- printed by: {} -->", command_line());
@@ -1117,7 +1123,8 @@ fn cascade_cmd(a: &CascadeArgs) -> Result<(), String> {
             eprintln!("{s}");
         }
     };
-    let rows = cascade::study(&params, a.wall, &points, &seeds, a.until_us * 1e-6, a.every_us * 1e-6, &mut progress)?;
+    let rows = cascade::study(&params, a.wall, &points, &seeds, a.until_us * 1e-6, a.every_us * 1e-6, &mut progress)
+        .map_err(|e| e.to_string())?;
     println!("<!-- printed by: {} -->", command_line());
     print!("{}", cascade::markdown(&params, &rows, &at));
     if let Some(base) = &a.figure {

@@ -58,14 +58,23 @@ pub enum WallKind {
     StickyDamping,
 }
 
+/// A name the DEM settings do not know: a wall kind or a developer flag.
+#[derive(Debug, Clone, PartialEq, Eq, thiserror::Error)]
+pub enum NameError {
+    #[error("unknown wall kind `{0}` (known: elastic, sticky, sticky-damping)")]
+    WallKind(String),
+    #[error("unknown {env} flag `{0}` (known: {known}, all)", env = DevFlags::ENV, known = DevFlags::NAMES.join(", "))]
+    DevFlag(String),
+}
+
 impl std::str::FromStr for WallKind {
-    type Err = String;
-    fn from_str(s: &str) -> Result<Self, String> {
+    type Err = NameError;
+    fn from_str(s: &str) -> Result<Self, NameError> {
         match s {
             "elastic" => Ok(WallKind::Elastic),
             "sticky" => Ok(WallKind::Sticky),
             "sticky-damping" => Ok(WallKind::StickyDamping),
-            o => Err(format!("unknown wall kind `{o}` (known: elastic, sticky, sticky-damping)")),
+            o => Err(NameError::WallKind(o.to_string())),
         }
     }
 }
@@ -114,7 +123,7 @@ pub struct DemSettings {
 /// binary, through the environment variable `WALLIMPACT_DEM_DEV` (comma-separated flag names,
 /// e.g. `WALLIMPACT_DEM_DEV=all_api_pairs,fixed_end`; `all` sets every one), which the
 /// `wallimpact-dem` binary reads ([`DevFlags::from_env`]) and OR-s into these fields; the
-/// library itself never reads the environment. An unknown name is a `DemError::Config`.
+/// library itself never reads the environment. An unknown name is a [`NameError::DevFlag`].
 #[derive(Debug, Clone, Copy, Default, PartialEq, Eq, Serialize, Deserialize)]
 #[serde(default)]
 pub struct DevFlags {
@@ -150,7 +159,7 @@ impl DevFlags {
     }
 
     /// Parse a comma-separated list of flag names (`all` = every flag).
-    pub fn parse(list: &str) -> Result<Self, String> {
+    pub fn parse(list: &str) -> Result<Self, NameError> {
         let mut f = DevFlags::default();
         for name in list.split(',').map(str::trim).filter(|s| !s.is_empty()) {
             match name {
@@ -172,14 +181,14 @@ impl DevFlags {
                         no_avx2: true,
                     };
                 }
-                o => return Err(format!("unknown {} flag `{o}` (known: {}, all)", Self::ENV, Self::NAMES.join(", "))),
+                o => return Err(NameError::DevFlag(o.to_string())),
             }
         }
         Ok(f)
     }
 
     /// The flags in `WALLIMPACT_DEM_DEV` (none when it is unset or empty).
-    pub fn from_env() -> Result<Self, String> {
+    pub fn from_env() -> Result<Self, NameError> {
         match std::env::var(Self::ENV) {
             Ok(s) => Self::parse(&s),
             Err(_) => Ok(DevFlags::default()),
@@ -641,7 +650,9 @@ mod dev_flag_tests {
         assert!(f.all_wall && f.fixed_end && !f.all_api_pairs && !f.beyond_cutoff && !f.always_spin);
         let all = DevFlags::parse("all").unwrap();
         assert!(all.all_api_pairs && all.all_wall && all.beyond_cutoff && all.always_spin && all.fixed_end);
-        assert!(DevFlags::parse("all_walls").unwrap_err().contains("unknown"));
+        let e = DevFlags::parse("all_walls").unwrap_err();
+        assert_eq!(e, NameError::DevFlag("all_walls".into()));
+        assert!(e.to_string().contains("unknown WALLIMPACT_DEM_DEV flag `all_walls`"), "{e}");
     }
 
     #[test]

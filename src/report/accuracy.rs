@@ -185,7 +185,7 @@ pub fn coarsen(table: &Table) -> Result<Table, ReportError> {
     for (js, &i_s) in is.iter().enumerate().skip(1) {
         for (ja, &i_a) in ia.iter().enumerate().skip(1) {
             for w in 0..nw {
-                let v = table.values_at(i_s, i_a, w).ok_or_else(|| "coarsen: node outside the table".to_string())?;
+                let v = table.values_at(i_s, i_a, w).ok_or(ReportError::Coarsen)?;
                 b.set(js, ja, w, v)?;
             }
         }

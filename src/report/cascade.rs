@@ -125,8 +125,17 @@ fn ke_relative(s: &Snapshot, api_mass_kg: f64) -> f64 {
     ke
 }
 
+/// Why a cascade trace could not be made.
+#[derive(Debug, thiserror::Error)]
+pub enum CascadeError {
+    #[error(transparent)]
+    Dem(#[from] dem::DemError),
+    #[error("the carrier never left the wall")]
+    NeverLeftWall,
+}
+
 /// Simulate `cfg` to t_off + `until_s`, sampling every `every_s` after t_off.
-pub fn trace(cfg: &ImpactConfig, until_s: f64, every_s: f64) -> Result<Trace, String> {
+pub fn trace(cfg: &ImpactConfig, until_s: f64, every_s: f64) -> Result<Trace, CascadeError> {
     let mut cfg = cfg.clone();
     let n = (until_s / every_s).round() as usize;
     cfg.settings.readings_after_off_s = (0..=n).map(|k| k as f64 * every_s).collect();
@@ -137,9 +146,8 @@ pub fn trace(cfg: &ImpactConfig, until_s: f64, every_s: f64) -> Result<Trace, St
     let mut snaps: Vec<(f64, f64, u64, u64)> = Vec::new(); // time, ke, api_api, steps
     let o = dem::simulate_with_dump(&cfg, every_s / 4.0, &mut |s: &Snapshot| {
         snaps.push((s.time_s, ke_relative(s, api_mass), s.counters.api_api_interactions, s.counters.steps));
-    })
-    .map_err(|e| e.to_string())?;
-    let t_off = o.t_off_s.ok_or("the carrier never left the wall")?;
+    })?;
+    let t_off = o.t_off_s.ok_or(CascadeError::NeverLeftWall)?;
     let mut t = Trace {
         after_off_s: vec![],
         eta: vec![],
@@ -192,7 +200,7 @@ pub fn study(
     until_s: f64,
     every_s: f64,
     progress: &mut (dyn FnMut(&str) + Send),
-) -> Result<Vec<CascadeRow>, String> {
+) -> Result<Vec<CascadeRow>, CascadeError> {
     use rayon::prelude::*;
     let mut jobs = Vec::new();
     for v in variants(p) {
@@ -206,7 +214,7 @@ pub fn study(
         seeds.len(),
         until_s * 1e6
     ));
-    let rows: Vec<Result<CascadeRow, String>> = jobs
+    let rows: Vec<Result<CascadeRow, CascadeError>> = jobs
         .par_iter()
         .map(|(v, speed, angle)| {
             let mut params = p.clone();

@@ -413,10 +413,38 @@ fn cache_key(cfg: &ImpactConfig) -> String {
     format!("{}|{}", env!("CARGO_PKG_VERSION"), serde_json::to_string(cfg).unwrap_or_default())
 }
 
+/// Why the study could not be run.
+#[derive(Debug, thiserror::Error)]
+pub enum DtStudyError {
+    #[error("--candidates: give positive safety factors, e.g. 1,0.5")]
+    Candidates,
+    #[error("Hertz check at safety {safety}, {speed_m_s} m/s, {angle_deg}°: {source}")]
+    Hertz { safety: f64, speed_m_s: f64, angle_deg: f64, source: DemError },
+    #[error("--spread-safety {0} is not accepted by the engine")]
+    SpreadSafety(f64),
+    #[error("cannot create {}: {source}", path.display())]
+    CreateDir { path: PathBuf, source: std::io::Error },
+    #[error("cannot open the cache {}: {source}", path.display())]
+    OpenCache { path: PathBuf, source: std::io::Error },
+    /// One grid impact failed.
+    #[error("{speed_m_s} m/s {angle_deg}° w_y {spin_y_rad_s} safety {safety} seed {seed}: {source}")]
+    Run { speed_m_s: f64, angle_deg: f64, spin_y_rad_s: f64, safety: f64, seed: u64, source: DemError },
+    #[error(transparent)]
+    Json(#[from] serde_json::Error),
+    #[error("cache writer poisoned")]
+    CachePoisoned,
+    #[error("writing the cache: {0}")]
+    WriteCache(std::io::Error),
+    #[error("the spread safety must be one of the studied safety values")]
+    SpreadNotStudied,
+    #[error("spread seed runs missing")]
+    SpreadRunsMissing,
+}
+
 /// Run the study.
-pub fn run(o: &StudyOptions) -> Result<Report, String> {
+pub fn run(o: &StudyOptions) -> Result<Report, DtStudyError> {
     if o.candidates.is_empty() || o.candidates.iter().any(|s| !(s.is_finite() && *s > 0.0)) {
-        return Err("--candidates: give positive safety factors, e.g. 1,0.5".into());
+        return Err(DtStudyError::Candidates);
     }
     let wanted = safety_values(&o.candidates);
 
@@ -435,7 +463,9 @@ pub fn run(o: &StudyOptions) -> Result<Report, String> {
                         ok = false;
                         break;
                     }
-                    Err(e) => return Err(format!("Hertz check at safety {s}, {v} m/s, {}°: {e}", a.to_degrees())),
+                    Err(source) => {
+                        return Err(DtStudyError::Hertz { safety: s, speed_m_s: v, angle_deg: a.to_degrees(), source })
+                    }
                 }
             }
             if !ok {
@@ -447,7 +477,7 @@ pub fn run(o: &StudyOptions) -> Result<Report, String> {
         }
     }
     if !o.spread_seeds.is_empty() && find(&safeties, o.spread_safety).is_none() && o.spread_safety > 1.0 {
-        return Err(format!("--spread-safety {} is not accepted by the engine", o.spread_safety));
+        return Err(DtStudyError::SpreadSafety(o.spread_safety));
     }
 
     let mut nodes = Vec::new();
@@ -488,13 +518,14 @@ pub fn run(o: &StudyOptions) -> Result<Report, String> {
     let writer = match &o.cache {
         Some(path) => {
             if let Some(dir) = path.parent().filter(|d| !d.as_os_str().is_empty()) {
-                std::fs::create_dir_all(dir).map_err(|e| format!("cannot create {}: {e}", dir.display()))?;
+                std::fs::create_dir_all(dir)
+                    .map_err(|source| DtStudyError::CreateDir { path: dir.to_path_buf(), source })?;
             }
             let f = std::fs::OpenOptions::new()
                 .create(true)
                 .append(true)
                 .open(path)
-                .map_err(|e| format!("cannot open the cache {}: {e}", path.display()))?;
+                .map_err(|source| DtStudyError::OpenCache { path: path.clone(), source })?;
             Some(Mutex::new(std::io::BufWriter::new(f)))
         }
         None => None,
@@ -514,7 +545,7 @@ pub fn run(o: &StudyOptions) -> Result<Report, String> {
         indicatif::ProgressBar::hidden()
     };
     let clock = Instant::now();
-    let results: Vec<Result<Run, String>> = jobs
+    let results: Vec<Result<Run, DtStudyError>> = jobs
         .par_iter()
         .map(|&(i, s, seed)| {
             let cfg = grid_config(o, &nodes[i], s, seed);
@@ -523,11 +554,13 @@ pub fn run(o: &StudyOptions) -> Result<Report, String> {
                 bar.inc(1);
                 return Ok(Run { node: i, ..r.clone() });
             }
-            let out = dem::simulate(&cfg).map_err(|e| {
-                format!(
-                    "{} m/s {}° w_y {} safety {s} seed {seed}: {e}",
-                    nodes[i].speed_m_s, nodes[i].angle_deg, nodes[i].spin_y_rad_s
-                )
+            let out = dem::simulate(&cfg).map_err(|source| DtStudyError::Run {
+                speed_m_s: nodes[i].speed_m_s,
+                angle_deg: nodes[i].angle_deg,
+                spin_y_rad_s: nodes[i].spin_y_rad_s,
+                safety: s,
+                seed,
+                source,
             })?;
             let run = Run {
                 node: i,
@@ -544,9 +577,9 @@ pub fn run(o: &StudyOptions) -> Result<Report, String> {
                 hit_time_cap: out.hit_time_cap,
             };
             if let Some(w) = &writer {
-                let line = serde_json::to_string(&CacheLine { key, run: run.clone() }).map_err(|e| e.to_string())?;
-                let mut w = w.lock().map_err(|_| "cache writer poisoned".to_string())?;
-                writeln!(w, "{line}").and_then(|_| w.flush()).map_err(|e| format!("writing the cache: {e}"))?;
+                let line = serde_json::to_string(&CacheLine { key, run: run.clone() })?;
+                let mut w = w.lock().map_err(|_| DtStudyError::CachePoisoned)?;
+                writeln!(w, "{line}").and_then(|_| w.flush()).map_err(DtStudyError::WriteCache)?;
             }
             bar.inc(1);
             Ok(run)
@@ -571,11 +604,10 @@ pub fn run(o: &StudyOptions) -> Result<Report, String> {
     let spread = if o.spread_seeds.is_empty() || o.skip_grid {
         None
     } else {
-        let base =
-            eta_of(o.spread_safety, o.seed).ok_or("the spread safety must be one of the studied safety values")?;
+        let base = eta_of(o.spread_safety, o.seed).ok_or(DtStudyError::SpreadNotStudied)?;
         let mut sp = vec![0.0f64; nodes.len()];
         for &k in &o.spread_seeds {
-            let other = eta_of(o.spread_safety, k).ok_or("spread seed runs missing")?;
+            let other = eta_of(o.spread_safety, k).ok_or(DtStudyError::SpreadRunsMissing)?;
             for i in 0..nodes.len() {
                 sp[i] = sp[i].max((base[i] - other[i]).abs());
             }

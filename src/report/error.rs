@@ -3,11 +3,17 @@
 
 use std::path::PathBuf;
 
-use crate::dem::DemError;
+use super::cascade::CascadeError;
+use super::dt_study::DtStudyError;
+use super::figures::{FigureError, PlotError};
+use super::reading::ReadingError;
+use super::rebound::ReboundError;
+use crate::dem::{DemError, NameError};
 use crate::model::table::TableError;
 use crate::model::weibull::WeibullError;
 use crate::model::InputError;
 use crate::params::ParamError;
+use crate::sweep::JobError;
 
 #[derive(Debug, thiserror::Error)]
 pub enum ReportError {
@@ -37,13 +43,26 @@ pub enum ReportError {
     /// The options of a report do not describe one (e.g. no seed given).
     #[error("{0}")]
     Options(String),
-    /// A failure reported by a study whose functions give their reasons as text.
-    #[error("{0}")]
-    Study(String),
-}
-
-impl From<String> for ReportError {
-    fn from(reason: String) -> Self {
-        ReportError::Study(reason)
-    }
+    /// The snapshots of `wallimpact-dem run` could not be written.
+    #[error("writing {}: {source}", path.display())]
+    Dump { path: PathBuf, source: serde_json::Error },
+    /// A coarsened table's node is not a node of its source (a bug, not an input error).
+    #[error("coarsen: node outside the table")]
+    Coarsen,
+    #[error(transparent)]
+    Name(#[from] NameError),
+    #[error(transparent)]
+    Job(#[from] JobError),
+    #[error(transparent)]
+    Figure(#[from] FigureError),
+    #[error(transparent)]
+    Plot(#[from] PlotError),
+    #[error(transparent)]
+    Reading(#[from] ReadingError),
+    #[error(transparent)]
+    Rebound(#[from] ReboundError),
+    #[error(transparent)]
+    Cascade(#[from] CascadeError),
+    #[error(transparent)]
+    DtStudy(#[from] DtStudyError),
 }

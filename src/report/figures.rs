@@ -11,14 +11,48 @@
 
 pub(crate) mod plot;
 
-use crate::dem::{simulate, simulate_with_dump, ImpactConfig, Outcome, Snapshot, WallKind};
+use crate::dem::{simulate, simulate_with_dump, DemError, ImpactConfig, Outcome, Snapshot, WallKind};
 use crate::model::closed_form::ClosedForm;
 use crate::model::table::synthetic::SYNTHETIC_GENERATOR;
-use crate::model::table::Table;
-use crate::params::ParamSet;
+use crate::model::table::{Table, TableError};
+use crate::params::{ParamError, ParamSet};
 use crate::physics::adhesion::Bradley;
+pub use plot::PlotError;
 use plot::{speed_color, spin_color, ApiClass, Line, LineFigure, Marker, Panel, Series, SnapPanel, SnapshotFigure};
 use std::path::PathBuf;
+
+/// Why the figures could not be made.
+#[derive(Debug, thiserror::Error)]
+pub enum FigureError {
+    #[error("unknown figure `{0}` (known: {known})", known = FIGURE_NAMES.join(", "))]
+    UnknownName(String),
+    #[error("figure `{0}` has no drawing code")]
+    NoDrawingCode(String),
+    #[error("{}: {source}", path.display())]
+    OutDir { path: PathBuf, source: std::io::Error },
+    /// A table the figure is drawn from cannot be loaded.
+    #[error("cannot draw without {}: {source}", path.display())]
+    Table { path: PathBuf, source: Box<TableError> },
+    /// A sized table of the diameter figure cannot be loaded.
+    #[error("cannot draw {}: {source}", super::figures_sizes::NAME)]
+    SizedTable { source: Box<TableError> },
+    /// The diameter figure's speed, angle or w_y = 0 is not a node of a slice.
+    #[error("no node at {0}")]
+    NoNode(f64),
+    #[error("outside the grid")]
+    OutsideGrid,
+    #[error("closed form for the parameters of {table:?}: {source}")]
+    ClosedForm { table: Option<PathBuf>, source: ParamError },
+    /// A DEM run a figure needs failed (`what`: which run).
+    #[error("DEM run for {what}: {source}")]
+    Dem { what: String, source: DemError },
+    #[error("fig16: no positive energy change in the DEM runs")]
+    NoEnergyChange,
+    #[error("fig02: the DEM run produced no snapshot")]
+    NoSnapshot,
+    #[error(transparent)]
+    Plot(#[from] PlotError),
+}
 
 /// What to draw and where.
 #[derive(Debug, Clone)]
@@ -80,14 +114,14 @@ pub fn with_suffix(base: &std::path::Path, suffix: &str) -> PathBuf {
 }
 
 /// Write a line figure made elsewhere in `report` to BASE.png and BASE.svg.
-pub fn write_line_figure(fig: &LineFigure, base: &std::path::Path) -> Result<Vec<PathBuf>, String> {
+pub fn write_line_figure(fig: &LineFigure, base: &std::path::Path) -> Result<Vec<PathBuf>, PlotError> {
     plot::write_both(fig, base)
 }
 
 /// Draw the figures; `progress` gets one line per step. Returns the files written. With
 /// `only: None`, figures whose table file is missing are skipped (with a progress line); a
 /// figure named in `only` whose table is missing or invalid is an error naming the file.
-pub fn make_figures(opts: &FigureOptions, progress: &mut dyn FnMut(&str)) -> Result<Vec<PathBuf>, String> {
+pub fn make_figures(opts: &FigureOptions, progress: &mut dyn FnMut(&str)) -> Result<Vec<PathBuf>, FigureError> {
     let names: Vec<&str> = match &opts.only {
         None => FIGURE_NAMES.to_vec(),
         Some(list) => {
@@ -95,13 +129,14 @@ pub fn make_figures(opts: &FigureOptions, progress: &mut dyn FnMut(&str)) -> Res
             for n in list {
                 match FIGURE_NAMES.iter().find(|k| **k == n.as_str()) {
                     Some(k) => v.push(*k),
-                    None => return Err(format!("unknown figure `{n}` (known: {})", FIGURE_NAMES.join(", "))),
+                    None => return Err(FigureError::UnknownName(n.clone())),
                 }
             }
             v
         }
     };
-    std::fs::create_dir_all(&opts.out_dir).map_err(|e| format!("{}: {e}", opts.out_dir.display()))?;
+    std::fs::create_dir_all(&opts.out_dir)
+        .map_err(|source| FigureError::OutDir { path: opts.out_dir.clone(), source })?;
     let mut tables = Tables { dir: opts.tables_dir.clone(), t1e: None, t1s: None, t2e: None };
     let mut written = Vec::new();
     for name in names {
@@ -138,7 +173,7 @@ pub fn make_figures(opts: &FigureOptions, progress: &mut dyn FnMut(&str)) -> Res
                 plot::write_both(&restitution(&e, s.as_ref())?, &base)?
             }
             super::figures_sizes::NAME => plot::write_both(&super::figures_sizes::figure(&opts.tables_dir)?, &base)?,
-            other => return Err(format!("figure `{other}` has no drawing code")),
+            other => return Err(FigureError::NoDrawingCode(other.to_string())),
         };
         for f in &files {
             progress(&format!("  wrote {}", f.display()));
@@ -168,7 +203,7 @@ struct Tables {
 }
 
 impl Tables {
-    fn get(&mut self, file: &str) -> Result<&Table, String> {
+    fn get(&mut self, file: &str) -> Result<&Table, FigureError> {
         let slot = match file {
             TABLE1_ELASTIC => &mut self.t1e,
             TABLE1_STICKY => &mut self.t1s,
@@ -176,7 +211,8 @@ impl Tables {
         };
         if slot.is_none() {
             let path = self.dir.join(file);
-            let t = Table::load(&path).map_err(|e| format!("cannot draw without {}: {e}", path.display()))?;
+            let t = Table::load(&path)
+                .map_err(|source| FigureError::Table { path: path.clone(), source: Box::new(source) })?;
             *slot = Some(t);
         }
         Ok(slot.as_ref().expect("just loaded"))
@@ -322,7 +358,7 @@ fn zero_spin(t: &Table) -> usize {
 // ---------------------------------------------------------------------------------------
 // The figures
 
-fn fig03(t: &Table) -> Result<LineFigure, String> {
+fn fig03(t: &Table) -> Result<LineFigure, FigureError> {
     let iw = zero_spin(t);
     let series = pick_speeds(t, SPEEDS_FIG03)
         .into_iter()
@@ -341,7 +377,7 @@ fn fig03(t: &Table) -> Result<LineFigure, String> {
     })
 }
 
-fn fig04(t: &Table) -> Result<LineFigure, String> {
+fn fig04(t: &Table) -> Result<LineFigure, FigureError> {
     let is = nearest(t.speed_m_s(), SPEED_FIG04);
     let v = t.speed_m_s()[is];
     let spins = t.spin_y_rad_s();
@@ -387,7 +423,7 @@ fn fig04(t: &Table) -> Result<LineFigure, String> {
     })
 }
 
-fn fig07(e: &Table, s: &Table) -> Result<LineFigure, String> {
+fn fig07(e: &Table, s: &Table) -> Result<LineFigure, FigureError> {
     let mut series = Vec::new();
     let (iwe, iws) = (zero_spin(e), zero_spin(s));
     for i in pick_speeds(e, SPEEDS_FIG07) {
@@ -442,8 +478,9 @@ fn y_top(series: &[Series]) -> f64 {
     ((m * 10.0).floor() / 10.0 + 0.1).min(1.0)
 }
 
-fn closed_form_for(t: &Table) -> Result<ClosedForm, String> {
-    ClosedForm::new(t.params().clone()).map_err(|e| format!("closed form for the parameters of {:?}: {e}", t.source()))
+fn closed_form_for(t: &Table) -> Result<ClosedForm, FigureError> {
+    ClosedForm::new(t.params().clone())
+        .map_err(|source| FigureError::ClosedForm { table: t.source().map(PathBuf::from), source })
 }
 
 /// Fine angle grid for closed-form curves [rad] (0.25° steps).
@@ -455,7 +492,7 @@ fn fine_angles() -> Vec<f64> {
 /// puts the slower speeds in a left panel and the rest in a right one.
 const FIG13_SPLIT_M_S: f64 = 7.0;
 
-fn fig13(t: &Table) -> Result<LineFigure, String> {
+fn fig13(t: &Table) -> Result<LineFigure, FigureError> {
     let cf = closed_form_for(t)?;
     let iw = zero_spin(t);
     let (mut slow, mut fast) = (Vec::new(), Vec::new());
@@ -494,7 +531,7 @@ fn fig13(t: &Table) -> Result<LineFigure, String> {
     })
 }
 
-fn fig14(t: &Table) -> Result<LineFigure, String> {
+fn fig14(t: &Table) -> Result<LineFigure, FigureError> {
     let cf = closed_form_for(t)?;
     let iw = zero_spin(t);
     let speeds = pick_speeds(t, SPEEDS_FIG14);
@@ -545,7 +582,7 @@ fn dem_fig16_config(v: f64, w: f64) -> ImpactConfig {
     c
 }
 
-fn fig16(quick: bool, progress: &mut dyn FnMut(&str)) -> Result<LineFigure, String> {
+fn fig16(quick: bool, progress: &mut dyn FnMut(&str)) -> Result<LineFigure, FigureError> {
     let speeds = if quick { SPEEDS_FIG16_QUICK } else { SPEEDS_FIG16 };
     let w_max = SPINS_FIG16.iter().fold(0.0_f64, |m, w| m.max(w.abs()));
     let mut series = Vec::new();
@@ -557,7 +594,8 @@ fn fig16(quick: bool, progress: &mut dyn FnMut(&str)) -> Result<LineFigure, Stri
         let mut da = Vec::new();
         for &v in speeds {
             let cfg = dem_fig16_config(v, w);
-            let o: Outcome = simulate(&cfg).map_err(|e| format!("DEM run for fig16 ({v} m/s, w_y {w}): {e}"))?;
+            let o: Outcome = simulate(&cfg)
+                .map_err(|source| FigureError::Dem { what: format!("fig16 ({v} m/s, w_y {w})"), source })?;
             progress(&format!(
                 "  DEM {v} m/s 45° w_y {w:e}: ΔK {:.3e} J, ΔA {:.3e} J, η {:.3} ({:.2} s)",
                 o.delta_k_j, o.delta_a_j, o.detached_fraction, o.wall_time_s
@@ -582,7 +620,7 @@ fn fig16(quick: bool, progress: &mut dyn FnMut(&str)) -> Result<LineFigure, Stri
         series.push(Series::new(format!("ΔA, {tag}"), da, c).marker(Marker::Triangle).width(2));
     }
     if !(lo.is_finite() && hi > 0.0) {
-        return Err("fig16: no positive energy change in the DEM runs".into());
+        return Err(FigureError::NoEnergyChange);
     }
     let y_range = (10f64.powf(lo.log10().floor()), 10f64.powf(hi.log10().ceil()));
     let vmax = speeds.iter().fold(0.0_f64, |m, v| m.max(*v));
@@ -618,7 +656,7 @@ fn fig16(quick: bool, progress: &mut dyn FnMut(&str)) -> Result<LineFigure, Stri
     })
 }
 
-fn fig02(quick: bool, progress: &mut dyn FnMut(&str)) -> Result<SnapshotFigure, String> {
+fn fig02(quick: bool, progress: &mut dyn FnMut(&str)) -> Result<SnapshotFigure, FigureError> {
     let params = ParamSet::table1();
     let mut cfg = ImpactConfig::new(params.clone(), SNAP_SPEED, SNAP_ANGLE_DEG.to_radians());
     cfg.wall = WallKind::Elastic;
@@ -628,14 +666,14 @@ fn fig02(quick: bool, progress: &mut dyn FnMut(&str)) -> Result<SnapshotFigure, 
     }
     let mut snaps: Vec<Snapshot> = Vec::new();
     let o = simulate_with_dump(&cfg, SNAP_EVERY_S, &mut |s: &Snapshot| snaps.push(s.clone()))
-        .map_err(|e| format!("DEM run for fig02: {e}"))?;
+        .map_err(|source| FigureError::Dem { what: "fig02".into(), source })?;
     progress(&format!(
         "  DEM {SNAP_SPEED} m/s {SNAP_ANGLE_DEG}°: η {:.3}, {} snapshots, {:.2} s",
         o.detached_fraction,
         snaps.len(),
         o.wall_time_s
     ));
-    let first = snaps.first().ok_or("fig02: the DEM run produced no snapshot")?.clone();
+    let first = snaps.first().ok_or(FigureError::NoSnapshot)?.clone();
     let last = snaps.last().expect("non-empty").clone();
     let t_contact = o.first_contact_s.unwrap_or(0.0);
     let t_off = o.t_off_s.unwrap_or(last.time_s);
@@ -721,13 +759,13 @@ fn fig02(quick: bool, progress: &mut dyn FnMut(&str)) -> Result<SnapshotFigure, 
     })
 }
 
-fn tong2015(t: &Table) -> Result<LineFigure, String> {
+fn tong2015(t: &Table) -> Result<LineFigure, FigureError> {
     let mut f = fig03(t)?;
     f.title = format!("η against impact angle, tong2015 parameters (paper Sec. 3) — DEM, {}", wall_source_note(t));
     Ok(f)
 }
 
-fn restitution(e: &Table, s: Option<&Table>) -> Result<LineFigure, String> {
+fn restitution(e: &Table, s: Option<&Table>) -> Result<LineFigure, FigureError> {
     let mut panels = Vec::new();
     for normal in [true, false] {
         let mut series = Vec::new();

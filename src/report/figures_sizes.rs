@@ -3,6 +3,7 @@
 //! tables' diameter nodes at speed, angle and w_y = 0 nodes (no interpolation).
 
 use super::figures::plot::{speed_color, Line, LineFigure, Panel, Series};
+use super::figures::FigureError;
 use crate::model::table::{SizedTable, Table};
 use std::path::Path;
 
@@ -13,25 +14,26 @@ pub const STICKY: &str = "table1-sticky-sizes.json";
 const SPEEDS: [f64; 3] = [5.0, 10.0, 20.0];
 const ANGLES_DEG: [f64; 2] = [45.0, 90.0];
 
-fn node(axis: &[f64], x: f64) -> Result<usize, String> {
-    axis.iter().position(|&a| (a - x).abs() <= 1e-9 * x.abs().max(1.0)).ok_or_else(|| format!("no node at {x}"))
+fn node(axis: &[f64], x: f64) -> Result<usize, FigureError> {
+    axis.iter().position(|&a| (a - x).abs() <= 1e-9 * x.abs().max(1.0)).ok_or(FigureError::NoNode(x))
 }
 
 /// η at (v, θ, w_y = 0) on each diameter slice: (d [µm], η).
-fn along_diameter(slices: &[Table], v: f64, theta_rad: f64) -> Result<Vec<(f64, f64)>, String> {
+fn along_diameter(slices: &[Table], v: f64, theta_rad: f64) -> Result<Vec<(f64, f64)>, FigureError> {
     slices
         .iter()
         .map(|s| {
             let (i, j, k) = (node(s.speed_m_s(), v)?, node(s.angle_rad(), theta_rad)?, node(s.spin_y_rad_s(), 0.0)?);
-            let eta = s.values_at(i, j, k).ok_or("outside the grid")?.detached_fraction;
+            let eta = s.values_at(i, j, k).ok_or(FigureError::OutsideGrid)?.detached_fraction;
             Ok((s.carrier_diameter_m() * 1e6, eta))
         })
         .collect()
 }
 
 /// The figure from the sized tables in `dir` (the sticky one is drawn when present).
-pub fn figure(dir: &Path) -> Result<LineFigure, String> {
-    let load = |f: &str| SizedTable::load(dir.join(f)).map_err(|e| format!("cannot draw {NAME}: {e}"));
+pub fn figure(dir: &Path) -> Result<LineFigure, FigureError> {
+    let load =
+        |f: &str| SizedTable::load(dir.join(f)).map_err(|source| FigureError::SizedTable { source: Box::new(source) });
     let elastic = load(ELASTIC)?;
     let sticky = if dir.join(STICKY).exists() { Some(load(STICKY)?) } else { None };
     let mut walls = vec![("elastic", Line::Solid, elastic.slices())];

@@ -13,20 +13,17 @@ pub fn simulate_to_dump_file(cfg: &ImpactConfig, path: &Path, every_s: f64) -> R
     let f = std::fs::File::create(path).map_err(|source| ReportError::Create { path: path.to_path_buf(), source })?;
     let mut w = std::io::BufWriter::new(f);
     // The sink cannot fail the run: the first write error is kept and reported after it.
-    let mut err: Option<String> = None;
+    let mut err: Option<serde_json::Error> = None;
     let mut sink = |s: &dem::Snapshot| {
         if err.is_none() {
-            if let Err(e) = serde_json::to_writer(&mut w, s)
-                .map_err(|e| e.to_string())
-                .and_then(|_| writeln!(w).map_err(|e| e.to_string()))
-            {
+            if let Err(e) = serde_json::to_writer(&mut w, s).and_then(|_| writeln!(w).map_err(serde_json::Error::io)) {
                 err = Some(e);
             }
         }
     };
     let out = dem::simulate_with_dump(cfg, every_s, &mut sink)?;
-    if let Some(e) = err {
-        return Err(ReportError::Study(format!("writing {}: {e}", path.display())));
+    if let Some(source) = err {
+        return Err(ReportError::Dump { path: path.to_path_buf(), source });
     }
     w.flush().map_err(|source| ReportError::Write { path: path.to_path_buf(), source })?;
     Ok(out)

@@ -8,10 +8,11 @@ use super::figures::plot::{Line, LineFigure, Marker, Panel, Series};
 use crate::dem::Reading;
 use crate::model::closed_form::ClosedForm;
 use crate::model::{DetachmentModel, Impact};
-use crate::sweep::{journal, SweepSpec};
+use crate::sweep::journal::{self, JournalError};
+use crate::sweep::SweepSpec;
 use plotters::style::RGBColor;
 use std::fmt::Write;
-use std::path::Path;
+use std::path::{Path, PathBuf};
 
 /// The part of a journal's outcome the study reads (journals leave run-dependent fields out).
 #[derive(serde::Deserialize)]
@@ -36,26 +37,39 @@ pub struct ReadingSweep {
     pub incomplete: usize,
 }
 
+/// Why a sweep's journal does not make a reading study.
+#[derive(Debug, thiserror::Error)]
+pub enum ReadingError {
+    #[error(transparent)]
+    Journal(#[from] JournalError),
+    #[error("{}: a coverage sweep; the reading study takes full-load sweeps", path.display())]
+    CoverageSweep { path: PathBuf },
+    #[error("{}: {finished} of {jobs} impacts finished; finish the sweep first", path.display())]
+    Unfinished { path: PathBuf, finished: usize, jobs: usize },
+    /// A job's outcome record lacks what the study reads.
+    #[error("job {job}: {source}")]
+    Outcome { job: usize, source: serde_json::Error },
+    #[error("{}: the sweep recorded fewer than 2 readings (use --readings-us)", path.display())]
+    FewReadings { path: PathBuf },
+}
+
 impl ReadingSweep {
     /// Read a finished sweep's journal (every job done, every job with the same readings).
-    pub fn load(path: &Path) -> Result<ReadingSweep, String> {
-        let (spec, results) = journal::read(path).map_err(|e| e.to_string())?;
+    pub fn load(path: &Path) -> Result<ReadingSweep, ReadingError> {
+        let (spec, results) = journal::read(path)?;
         if spec.coverages.len() > 1 {
-            return Err(format!("{}: a coverage sweep; the reading study takes full-load sweeps", path.display()));
+            return Err(ReadingError::CoverageSweep { path: path.to_path_buf() });
         }
         let (ns, na, nw, nseed) =
             (spec.speeds_m_s.len(), spec.angles_rad.len(), spec.spins_y_rad_s.len(), spec.seeds.len());
         let jobs = ns * na * nw * nseed;
         if results.len() < jobs {
-            return Err(format!(
-                "{}: {} of {jobs} impacts finished; finish the sweep first",
-                path.display(),
-                results.len()
-            ));
+            return Err(ReadingError::Unfinished { path: path.to_path_buf(), finished: results.len(), jobs });
         }
         let mut recorded = Vec::with_capacity(results.len());
         for (&index, r) in &results {
-            let o: Recorded = serde_json::from_value(r.outcome.clone()).map_err(|e| format!("job {index}: {e}"))?;
+            let o: Recorded = serde_json::from_value(r.outcome.clone())
+                .map_err(|source| ReadingError::Outcome { job: index, source })?;
             recorded.push((index, o));
         }
         // The reading times: the longest list (an impact that hit the time cap before its last
@@ -79,7 +93,7 @@ impl ReadingSweep {
             contact[i][j][k].push(o.contact_duration_s);
         }
         if readings_s.len() < 2 {
-            return Err(format!("{}: the sweep recorded fewer than 2 readings (use --readings-us)", path.display()));
+            return Err(ReadingError::FewReadings { path: path.to_path_buf() });
         }
         let over_seeds = |v: &Vec<Vec<f64>>, f: &dyn Fn(&[f64]) -> f64| -> Vec<f64> {
             (0..readings_s.len()).map(|r| f(&v.iter().map(|s| s[r]).collect::<Vec<_>>())).collect()

@@ -4,11 +4,24 @@
 
 use super::accuracy::{error_stats, ErrorStats};
 use crate::dem::scene::SplitMix64;
-use crate::dem::{self, ImpactConfig};
+use crate::dem::{self, DemError, ImpactConfig};
 use crate::model::table::TableModel;
 use crate::model::{DetachmentModel, Impact};
-use crate::sweep::dem_runner::table_impact_config;
+use crate::sweep::dem_runner::{table_impact_config, JobError};
 use std::fmt::Write;
+
+/// Why a table's rebound could not be checked against the DEM.
+#[derive(Debug, thiserror::Error)]
+pub enum ReboundError {
+    #[error("{table}: the table has no rebound grids (format 1?)")]
+    NoReboundGrids { table: String },
+    #[error(transparent)]
+    Job(#[from] JobError),
+    #[error(transparent)]
+    Dem(#[from] DemError),
+    #[error("DEM outcome without a velocity ratio")]
+    NoVelocityRatio,
+}
 
 /// Errors of one table at its random points.
 #[derive(Debug, Clone, PartialEq)]
@@ -36,11 +49,11 @@ pub fn rebound_errors(
     n: usize,
     seed: u64,
     progress: &mut dyn FnMut(&str),
-) -> Result<ReboundErrors, String> {
+) -> Result<ReboundErrors, ReboundError> {
     use rayon::prelude::*;
     let t = table.table();
     if !t.has_rebound() {
-        return Err(format!("{name}: the table has no rebound grids (format 1?)"));
+        return Err(ReboundError::NoReboundGrids { table: name.to_string() });
     }
     let (s, a, w, c) = (&t.speed_m_s()[1..], &t.angle_rad()[1..], t.spin_y_rad_s(), t.coverage());
     let span = |v: &[f64], u: f64| v[0] + u * (v[v.len() - 1] - v[0]);
@@ -56,7 +69,7 @@ pub fn rebound_errors(
     let seeds = t.orientation_seeds().to_vec();
     progress(&format!("rebound-accuracy {name}: {} DEM impacts", n * seeds.len()));
     // Per point: DEM mean of [v'_x/V, v'_z/V, ω'_y, η].
-    let dem: Vec<Result<[f64; 4], String>> = pts
+    let dem: Vec<Result<[f64; 4], ReboundError>> = pts
         .par_iter()
         .map(|p| {
             let mut acc = [0.0; 4];
@@ -69,8 +82,8 @@ pub fn rebound_errors(
                     seed: sd,
                     ..base.clone()
                 };
-                let o = dem::simulate(&cfg).map_err(|e| e.to_string())?;
-                let u = o.velocity_over_speed.ok_or("DEM outcome without a velocity ratio")?;
+                let o = dem::simulate(&cfg)?;
+                let u = o.velocity_over_speed.ok_or(ReboundError::NoVelocityRatio)?;
                 for (a, x) in acc.iter_mut().zip([u[0], u[2], o.carrier_spin_rad_s[1], o.detached_fraction]) {
                     *a += x / seeds.len() as f64;
                 }

@@ -5,10 +5,11 @@
 //! `wallimpact-dem repeat-compare` prints it; `docs/repeated-impacts.md` shows it.
 
 use super::figures::plot::{Line, LineFigure, Marker, Panel, Series};
+use super::ReportError;
 use crate::dem::{self, ImpactConfig, RepeatOptions};
 use crate::model::table::TableModel;
 use crate::model::{DetachmentModel, Impact};
-use crate::sweep::dem_runner::table_impact_config;
+use crate::sweep::dem_runner::{table_impact_config, JobError};
 use plotters::style::RGBColor;
 use std::fmt::Write;
 
@@ -38,7 +39,7 @@ pub struct RepeatRow {
 }
 
 /// The DEM configuration a table was made with, at one condition.
-fn config_of(table: &TableModel, case: &RepeatCase, seed: u64) -> Result<ImpactConfig, String> {
+fn config_of(table: &TableModel, case: &RepeatCase, seed: u64) -> Result<ImpactConfig, JobError> {
     table_impact_config(table.table(), case.speed_m_s, case.angle_rad, case.spin_y_rad_s, 1.0, seed)
 }
 
@@ -63,9 +64,9 @@ pub fn compare(
     impacts: u32,
     seeds: &[u64],
     progress: &mut dyn FnMut(&str),
-) -> Result<Vec<RepeatRow>, String> {
+) -> Result<Vec<RepeatRow>, ReportError> {
     if seeds.is_empty() {
-        return Err("give at least one seed".into());
+        return Err(ReportError::Options("give at least one seed".into()));
     }
     let mut rows = Vec::new();
     for case in cases {
@@ -74,7 +75,7 @@ pub fn compare(
             for &seed in seeds {
                 let cfg = config_of(table, case, seed)?;
                 let opts = RepeatOptions { impacts, reorient };
-                let run = dem::repeat_impacts(&cfg, &opts, &mut |_| {}).map_err(|e| e.to_string())?;
+                let run = dem::repeat_impacts(&cfg, &opts, &mut |_| {})?;
                 let mut rem = vec![1.0];
                 rem.extend(run.iter().map(|r| r.remaining_fraction.unwrap_or(0.0)));
                 progress(&format!(

@@ -46,8 +46,8 @@ pub fn sized_points(table: &SizedTable, n: usize, seed: u64) -> Vec<(f64, f64, f
 /// The DEM impact of a sized table at diameter `d` (its wall, settings, fixed w_par / w_per).
 fn impact_config(table: &SizedTable, d: f64, v: f64, th: f64, w: f64, seed: u64) -> Result<ImpactConfig, ReportError> {
     let extra = table.dem_settings();
-    let settings: DemSettings =
-        serde_json::from_value(extra.clone()).map_err(|e| format!("the table's DEM settings: {e}"))?;
+    let settings: DemSettings = serde_json::from_value(extra.clone())
+        .map_err(|source| crate::sweep::JobError::Settings { whose: "the table's", source })?;
     let get = |key: &str| extra.get(key).and_then(|x| x.as_f64()).unwrap_or(0.0);
     Ok(ImpactConfig {
         params: table.params().with_carrier_diameter(d)?,

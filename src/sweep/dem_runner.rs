@@ -1,9 +1,40 @@
 //! The glue between a sweep job and the DEM engine, and from sweep results to a table.
 
-use super::{aggregate, Job, JobResult, SweepSpec};
-use crate::dem::{self, DemSettings, ImpactConfig, WallKind};
-use crate::model::table::{utc_now_iso8601, Axes, Generator, SizedTable, Table, TableBuilder, TableMeta};
+use super::{aggregate, Job, JobResult, MissingResult, SweepSpec};
+use crate::dem::{self, DemError, DemSettings, ImpactConfig, NameError, WallKind};
+use crate::model::table::{utc_now_iso8601, Axes, Generator, SizedTable, Table, TableBuilder, TableError, TableMeta};
+use crate::params::ParamError;
 use std::collections::BTreeMap;
+
+/// Why the DEM impact of a sweep job (or of a table's point) could not be set up or run.
+#[derive(Debug, thiserror::Error)]
+pub enum JobError {
+    #[error(transparent)]
+    Wall(#[from] NameError),
+    /// The DEM settings recorded in a sweep spec or a table do not parse.
+    #[error("{whose} DEM settings: {source}")]
+    Settings { whose: &'static str, source: serde_json::Error },
+    #[error(transparent)]
+    Params(#[from] ParamError),
+    #[error(transparent)]
+    Dem(#[from] DemError),
+    /// The outcome could not be turned into the journal's JSON record.
+    #[error(transparent)]
+    Outcome(#[from] serde_json::Error),
+}
+
+/// Why a sweep's results do not make a table.
+#[derive(Debug, thiserror::Error)]
+pub enum ToTableError {
+    #[error("the sweep has a carrier-diameter axis: make its table with to_sized_table")]
+    DiameterAxis,
+    #[error(transparent)]
+    Missing(#[from] MissingResult),
+    #[error(transparent)]
+    Params(#[from] ParamError),
+    #[error(transparent)]
+    Table(#[from] TableError),
+}
 
 /// The generator version tables record (the crate version).
 pub fn generator_version() -> String {
@@ -11,12 +42,12 @@ pub fn generator_version() -> String {
 }
 
 /// The DEM impact of one job.
-pub fn impact_config(spec: &SweepSpec, job: &Job) -> Result<ImpactConfig, String> {
+pub fn impact_config(spec: &SweepSpec, job: &Job) -> Result<ImpactConfig, JobError> {
     let wall: WallKind = spec.wall.parse()?;
-    let settings: DemSettings =
-        serde_json::from_value(spec.dem_settings.clone()).map_err(|e| format!("sweep DEM settings: {e}"))?;
+    let settings: DemSettings = serde_json::from_value(spec.dem_settings.clone())
+        .map_err(|source| JobError::Settings { whose: "sweep", source })?;
     Ok(ImpactConfig {
-        params: spec.params_at(job.i_diameter).map_err(|e| e.to_string())?,
+        params: spec.params_at(job.i_diameter)?,
         speed_m_s: job.speed_m_s,
         angle_rad: job.angle_rad,
         spin_y_rad_s: job.spin_y_rad_s,
@@ -40,10 +71,10 @@ pub fn table_impact_config(
     spin_y_rad_s: f64,
     coverage: f64,
     seed: u64,
-) -> Result<ImpactConfig, String> {
+) -> Result<ImpactConfig, JobError> {
     let extra = table.dem_settings();
     let settings: DemSettings =
-        serde_json::from_value(extra.clone()).map_err(|e| format!("the table's DEM settings: {e}"))?;
+        serde_json::from_value(extra.clone()).map_err(|source| JobError::Settings { whose: "the table's", source })?;
     let get = |key: &str| extra.get(key).and_then(|v| v.as_f64()).unwrap_or(0.0);
     Ok(ImpactConfig {
         params: table.params().clone(),
@@ -61,11 +92,11 @@ pub fn table_impact_config(
 }
 
 /// A runner for [`super::run`] that simulates each job with the DEM engine.
-pub fn dem_runner(spec: &SweepSpec) -> impl Fn(&Job) -> Result<JobResult, String> + Sync + '_ {
+pub fn dem_runner(spec: &SweepSpec) -> impl Fn(&Job) -> Result<JobResult, JobError> + Sync + '_ {
     move |job: &Job| {
         let cfg = impact_config(spec, job)?;
-        let out = dem::simulate(&cfg).map_err(|e| e.to_string())?;
-        let mut outcome = serde_json::to_value(&out).map_err(|e| e.to_string())?;
+        let out = dem::simulate(&cfg)?;
+        let mut outcome = serde_json::to_value(&out)?;
         // Keep the journal a function of the spec alone (wall time is in the progress bar).
         if let Some(o) = outcome.as_object_mut() {
             o.remove("wall_time_s");
@@ -91,16 +122,16 @@ pub fn to_table(
     results: &BTreeMap<usize, JobResult>,
     command_line: &str,
     notes: Option<String>,
-) -> Result<Table, String> {
+) -> Result<Table, ToTableError> {
     if !spec.carrier_diameters_m.is_empty() {
-        return Err("the sweep has a carrier-diameter axis: make its table with to_sized_table".into());
+        return Err(ToTableError::DiameterAxis);
     }
     let stats = aggregate(spec, results)?;
     let mut settings = spec.dem_settings.clone();
     if let Some(o) = settings.as_object_mut() {
         o.insert("api_count".into(), spec.api_count.unwrap_or(spec.params.api_count).into());
     }
-    slice_table(spec, &spec.params, settings, stats, command_line, notes)
+    Ok(slice_table(spec, &spec.params, settings, stats, command_line, notes)?)
 }
 
 /// The table of any complete sweep: one slice per carrier diameter (each built from
@@ -111,7 +142,7 @@ pub fn to_sized_table(
     results: &BTreeMap<usize, JobResult>,
     command_line: &str,
     notes: Option<String>,
-) -> Result<SizedTable, String> {
+) -> Result<SizedTable, ToTableError> {
     if spec.carrier_diameters_m.is_empty() {
         return to_table(spec, results, command_line, notes).map(SizedTable::from);
     }
@@ -121,13 +152,13 @@ pub fn to_sized_table(
     let mut slices = Vec::with_capacity(spec.carrier_diameters_m.len());
     for i in 0..spec.carrier_diameters_m.len() {
         let rest = stats.split_off(per);
-        let params = spec.params_at(i).map_err(|e| e.to_string())?;
+        let params = spec.params_at(i)?;
         // No `api_count` in the shared settings: it follows each slice's params (Eq. 8).
         let settings = spec.dem_settings.clone();
         slices.push(slice_table(spec, &params, settings, stats, command_line, notes.clone())?);
         stats = rest;
     }
-    SizedTable::from_slices(spec.params.clone(), &slices).map_err(|e| e.to_string())
+    Ok(SizedTable::from_slices(spec.params.clone(), &slices)?)
 }
 
 /// One carrier's table from its aggregated points (coverage, speed, angle, spin row-major).
@@ -138,7 +169,7 @@ fn slice_table(
     stats: Vec<crate::model::table::PointValues>,
     command_line: &str,
     notes: Option<String>,
-) -> Result<Table, String> {
+) -> Result<Table, TableError> {
     let mut speeds = vec![0.0];
     speeds.extend(&spec.speeds_m_s);
     let mut angles = vec![0.0];
@@ -166,12 +197,12 @@ fn slice_table(
         orientation_seeds: spec.seeds.clone(),
         notes,
     };
-    let mut b = TableBuilder::new(axes, meta).map_err(|e| e.to_string())?;
+    let mut b = TableBuilder::new(axes, meta)?;
     let [ns, na, nw, _] = spec.grid_shape();
     for (p, v) in stats.into_iter().enumerate() {
         let (i_c, r) = (p / (ns * na * nw), p % (ns * na * nw));
         let (i_s, i_a, i_w) = (r / (na * nw), (r / nw) % na, r % nw);
-        b.set_at(i_c, i_s + 1, i_a + 1, i_w, v).map_err(|e| e.to_string())?;
+        b.set_at(i_c, i_s + 1, i_a + 1, i_w, v)?;
     }
-    b.finish().map_err(|e| e.to_string())
+    b.finish()
 }

@@ -10,7 +10,7 @@ pub mod axis;
 pub mod dem_runner;
 pub mod journal;
 
-pub use dem_runner::{dem_runner, to_sized_table, to_table};
+pub use dem_runner::{dem_runner, to_sized_table, to_table, JobError, ToTableError};
 
 use serde::{Deserialize, Serialize};
 use std::collections::BTreeMap;
@@ -276,8 +276,20 @@ pub enum SweepError {
     Spec(#[from] SpecError),
     #[error(transparent)]
     Journal(#[from] JournalError),
-    #[error("{failed} impact(s) failed (first: job {first_job}: {first_message}); finished ones are kept in the journal, rerun the same command to retry")]
-    Jobs { failed: usize, first_job: usize, first_message: String },
+    /// Some jobs' runner failed; `first_error` is the runner's error of the lowest such job.
+    #[error("{failed} impact(s) failed (first: job {first_job}: {first_error}); finished ones are kept in the journal, rerun the same command to retry")]
+    Jobs { failed: usize, first_job: usize, first_error: Box<dyn std::error::Error + Send + Sync> },
+}
+
+/// A job of a complete sweep without a result (what [`aggregate`] needs is missing).
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+#[error("job {job} (speed {speed_m_s} m/s, angle {angle_deg:.2} deg, spin_y {spin_y_rad_s} rad/s, seed {seed}) has no result")]
+pub struct MissingResult {
+    pub job: usize,
+    pub speed_m_s: f64,
+    pub angle_deg: f64,
+    pub spin_y_rad_s: f64,
+    pub seed: u64,
 }
 
 /// Why the journals of a sharded sweep do not make one table.
@@ -309,7 +321,7 @@ pub struct SweepReport {
 
 /// Run the jobs of `shard` not yet in the journal, in parallel (rayon's pool), appending each
 /// result as it finishes. `progress` shows a bar with rate and ETA on stderr.
-pub fn run<R>(
+pub fn run<R, E>(
     spec: &SweepSpec,
     journal_path: &Path,
     shard: Shard,
@@ -317,7 +329,8 @@ pub fn run<R>(
     progress: bool,
 ) -> Result<SweepReport, SweepError>
 where
-    R: Fn(&Job) -> Result<JobResult, String> + Sync,
+    R: Fn(&Job) -> Result<JobResult, E> + Sync,
+    E: std::error::Error + Send + Sync + 'static,
 {
     use rayon::prelude::*;
     spec.validate()?;
@@ -343,8 +356,8 @@ where
         indicatif::ProgressBar::hidden()
     };
 
-    let (tx, rx) = mpsc::channel::<(usize, Result<JobResult, String>)>();
-    let mut failures: Vec<(usize, String)> = Vec::new();
+    let (tx, rx) = mpsc::channel::<(usize, Result<JobResult, E>)>();
+    let mut failures: Vec<(usize, E)> = Vec::new();
     let mut journal_error: Option<JournalError> = None;
     std::thread::scope(|scope| {
         let runner = &runner;
@@ -365,7 +378,7 @@ where
                         }
                     }
                 }
-                Err(msg) => failures.push((j, msg)),
+                Err(e) => failures.push((j, e)),
             }
             bar.inc(1);
         }
@@ -374,8 +387,9 @@ where
     if let Some(e) = journal_error {
         return Err(e.into());
     }
-    if let Some((first_job, first_message)) = failures.iter().min_by_key(|f| f.0).cloned() {
-        return Err(SweepError::Jobs { failed: failures.len(), first_job, first_message });
+    let failed = failures.len();
+    if let Some((first_job, first)) = failures.into_iter().min_by_key(|f| f.0) {
+        return Err(SweepError::Jobs { failed, first_job, first_error: Box::new(first) });
     }
     let results = journal.done().iter().filter(|(j, _)| shard.owns(**j)).map(|(j, r)| (*j, r.clone())).collect();
     Ok(SweepReport { resumed, ran: pending.len(), results, wall_time_s: start.elapsed().as_secs_f64() })
@@ -393,7 +407,7 @@ fn rebound_of(r: &JobResult) -> Option<NodeRebound> {
 /// (0 for one seed), restitution averaged over the seeds where it is defined, the rebound
 /// (velocity and spin after the impact) averaged when every seed has it.
 /// Errors name the first missing job.
-pub fn aggregate(spec: &SweepSpec, results: &BTreeMap<usize, JobResult>) -> Result<Vec<PointValues>, String> {
+pub fn aggregate(spec: &SweepSpec, results: &BTreeMap<usize, JobResult>) -> Result<Vec<PointValues>, MissingResult> {
     let [ns, na, nw, nk] = spec.grid_shape();
     let points = ns * na * nw * spec.coverages.len() * spec.diameters_m().len();
     let mut out = Vec::with_capacity(points);
@@ -403,13 +417,13 @@ pub fn aggregate(spec: &SweepSpec, results: &BTreeMap<usize, JobResult>) -> Resu
             let j = p * nk + k;
             let r = results.get(&j).ok_or_else(|| {
                 let job = spec.job(j);
-                format!(
-                    "job {j} (speed {} m/s, angle {:.2} deg, spin_y {} rad/s, seed {}) has no result",
-                    job.speed_m_s,
-                    job.angle_rad.to_degrees(),
-                    job.spin_y_rad_s,
-                    job.seed
-                )
+                MissingResult {
+                    job: j,
+                    speed_m_s: job.speed_m_s,
+                    angle_deg: job.angle_rad.to_degrees(),
+                    spin_y_rad_s: job.spin_y_rad_s,
+                    seed: job.seed,
+                }
             })?;
             rs.push(r);
         }
@@ -494,7 +508,7 @@ mod tests {
     }
 
     /// A stand-in runner for testing the bookkeeping only: a smooth formula of the job.
-    fn formula(job: &Job) -> Result<JobResult, String> {
+    fn formula(job: &Job) -> Result<JobResult, std::convert::Infallible> {
         let e = (job.speed_m_s * job.angle_rad.sin() / 4.0 + job.seed as f64 * 1e-3).min(1.0);
         Ok(JobResult {
             detached_fraction: e,
@@ -583,7 +597,9 @@ mod tests {
         assert!((a[0].detached_spread - 1e-3).abs() < 1e-12);
         let mut partial = results.clone();
         partial.remove(&5);
-        assert!(aggregate(&s, &partial).unwrap_err().contains("job 5"));
+        let e = aggregate(&s, &partial).unwrap_err();
+        assert_eq!(e.job, 5);
+        assert!(e.to_string().starts_with("job 5 (speed "), "{e}");
     }
 
     #[test]
@@ -668,9 +684,9 @@ mod tests {
         let s = spec();
         let flaky = |j: &Job| {
             if j.index == 7 {
-                Err("boom".to_string())
+                Err(std::io::Error::other("boom"))
             } else {
-                formula(j)
+                formula(j).map_err(|never| match never {})
             }
         };
         let e = run(&s, &path, Shard::ALL, flaky, false).unwrap_err().to_string();

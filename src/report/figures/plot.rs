@@ -84,32 +84,54 @@ pub struct LineFigure {
 /// A picture that can be drawn onto any backend.
 pub trait Figure {
     fn size(&self) -> (u32, u32);
-    fn draw<DB: DrawingBackend>(&self, root: &DrawingArea<DB, Shift>) -> Result<(), String>;
+    fn draw<DB: DrawingBackend>(&self, root: &DrawingArea<DB, Shift>) -> Result<(), PlotError>
+    where
+        DB::ErrorType: 'static;
 }
 
-fn err<E: std::fmt::Display>(e: E) -> String {
-    e.to_string()
+/// Why a figure could not be drawn or written.
+#[derive(Debug, thiserror::Error)]
+pub enum PlotError {
+    /// plotters could not draw an element (the backend's own error, boxed: the drawing code is
+    /// generic over the backend).
+    #[error(transparent)]
+    Draw(Box<dyn std::error::Error + Send + Sync>),
+    /// Drawing or writing one of the two files failed.
+    #[error("{}: {source}", path.display())]
+    File { path: PathBuf, source: Box<PlotError> },
+    #[error("{}: {source}", path.display())]
+    Stat { path: PathBuf, source: std::io::Error },
+    #[error("{}: written empty", path.display())]
+    Empty { path: PathBuf },
+}
+
+fn err<E: std::error::Error + Send + Sync + 'static>(e: E) -> PlotError {
+    PlotError::Draw(Box::new(e))
 }
 
 /// Write `base.png` and `base.svg`; returns both paths.
-pub fn write_both<F: Figure>(fig: &F, base: &Path) -> Result<Vec<PathBuf>, String> {
+pub fn write_both<F: Figure>(fig: &F, base: &Path) -> Result<Vec<PathBuf>, PlotError> {
     let (w, h) = fig.size();
     let png = base.with_extension("png");
     let svg = base.with_extension("svg");
+    let at = |path: &Path| {
+        let path = path.to_path_buf();
+        move |e: PlotError| PlotError::File { path, source: Box::new(e) }
+    };
     {
         let root = BitMapBackend::new(&png, (w, h)).into_drawing_area();
-        fig.draw(&root).map_err(|e| format!("{}: {e}", png.display()))?;
-        root.present().map_err(|e| format!("{}: {e}", png.display()))?;
+        fig.draw(&root).map_err(at(&png))?;
+        root.present().map_err(err).map_err(at(&png))?;
     }
     {
         let root = SVGBackend::new(&svg, (w, h)).into_drawing_area();
-        fig.draw(&root).map_err(|e| format!("{}: {e}", svg.display()))?;
-        root.present().map_err(|e| format!("{}: {e}", svg.display()))?;
+        fig.draw(&root).map_err(at(&svg))?;
+        root.present().map_err(err).map_err(at(&svg))?;
     }
     for p in [&png, &svg] {
-        let len = std::fs::metadata(p).map_err(|e| format!("{}: {e}", p.display()))?.len();
+        let len = std::fs::metadata(p).map_err(|source| PlotError::Stat { path: p.clone(), source })?.len();
         if len == 0 {
-            return Err(format!("{}: written empty", p.display()));
+            return Err(PlotError::Empty { path: p.clone() });
         }
     }
     Ok(vec![png, svg])
@@ -123,7 +145,10 @@ pub fn draw_header<DB: DrawingBackend>(
     root: &DrawingArea<DB, Shift>,
     title: &str,
     source: &[String],
-) -> Result<DrawingArea<DB, Shift>, String> {
+) -> Result<DrawingArea<DB, Shift>, PlotError>
+where
+    DB::ErrorType: 'static,
+{
     root.fill(&WHITE).map_err(err)?;
     let h = 40 + 18 * source.len() as u32;
     let (top, rest) = root.split_vertically(h);
@@ -144,7 +169,10 @@ fn marker_at<DB: DrawingBackend>(
     m: Marker,
     c: RGBColor,
     p: (i32, i32),
-) -> Result<(), String> {
+) -> Result<(), PlotError>
+where
+    DB::ErrorType: 'static,
+{
     let fill = ShapeStyle { color: c.to_rgba(), filled: true, stroke_width: 1 };
     let line = style(c, 2);
     match m {
@@ -159,7 +187,10 @@ fn marker_at<DB: DrawingBackend>(
     }
 }
 
-fn draw_panel<DB: DrawingBackend>(area: &DrawingArea<DB, Shift>, p: &Panel) -> Result<(), String> {
+fn draw_panel<DB: DrawingBackend>(area: &DrawingArea<DB, Shift>, p: &Panel) -> Result<(), PlotError>
+where
+    DB::ErrorType: 'static,
+{
     let mut b = ChartBuilder::on(area);
     b.margin(12).x_label_area_size(48).y_label_area_size(78);
     if let Some(t) = &p.title {
@@ -190,8 +221,9 @@ fn fill_panel<DB: DrawingBackend, Y>(
     mut chart: ChartContext<'_, DB, Cartesian2d<RangedCoordf64, Y>>,
     p: &Panel,
     y_fmt: &dyn Fn(&f64) -> String,
-) -> Result<(), String>
+) -> Result<(), PlotError>
 where
+    DB::ErrorType: 'static,
     Y: Ranged<ValueType = f64> + ValueFormatter<f64>,
 {
     chart
@@ -272,7 +304,10 @@ pub fn draw_legend<DB: DrawingBackend>(
     area: &DrawingArea<DB, Shift>,
     entries: &[(String, Series)],
     notes: &[String],
-) -> Result<(), String> {
+) -> Result<(), PlotError>
+where
+    DB::ErrorType: 'static,
+{
     let mut y = 30;
     for (label, s) in entries {
         let st = style(s.color, s.width);
@@ -301,7 +336,10 @@ impl Figure for LineFigure {
     fn size(&self) -> (u32, u32) {
         (self.width, self.height)
     }
-    fn draw<DB: DrawingBackend>(&self, root: &DrawingArea<DB, Shift>) -> Result<(), String> {
+    fn draw<DB: DrawingBackend>(&self, root: &DrawingArea<DB, Shift>) -> Result<(), PlotError>
+    where
+        DB::ErrorType: 'static,
+    {
         let rest = draw_header(root, &self.title, &self.source)?;
         let (w, _) = rest.dim_in_pixel();
         let (plots, legend) = rest.split_horizontally(w.saturating_sub(LEGEND_WIDTH));
@@ -432,7 +470,10 @@ impl Figure for SnapshotFigure {
     fn size(&self) -> (u32, u32) {
         (1700, 480)
     }
-    fn draw<DB: DrawingBackend>(&self, root: &DrawingArea<DB, Shift>) -> Result<(), String> {
+    fn draw<DB: DrawingBackend>(&self, root: &DrawingArea<DB, Shift>) -> Result<(), PlotError>
+    where
+        DB::ErrorType: 'static,
+    {
         let rest = draw_header(root, &self.title, &self.source)?;
         let (w, _) = rest.dim_in_pixel();
         let (plots, legend) = rest.split_horizontally(w.saturating_sub(LEGEND_WIDTH));
@@ -482,7 +523,7 @@ impl Figure for SnapshotFigure {
             let api_px = |r: f64| ((r * um * ppu).round() as i32).max(2);
             let draw_apis = |chart: &mut ChartContext<'_, DB, Cartesian2d<RangedCoordf64, RangedCoordf64>>,
                              behind: bool|
-             -> Result<(), String> {
+             -> Result<(), PlotError> {
                 let mut list: Vec<_> = p.apis.iter().filter(|a| (a.0[1] > c[1]) == behind).collect();
                 // Far ones first (painter's order along −y: the viewer looks along +y).
                 list.sort_by(|a, b| b.0[1].partial_cmp(&a.0[1]).unwrap_or(std::cmp::Ordering::Equal));
