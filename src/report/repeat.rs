@@ -5,6 +5,7 @@
 //! `wallimpact-dem repeat-compare` prints it; `docs/repeated-impacts.md` shows it.
 
 use super::figures::plot::{Line, LineFigure, Marker, Panel, Series};
+use super::ReportError;
 use crate::dem::{self, ImpactConfig};
 use crate::model::table::{HistoryTableModel, TableModel};
 use rayon::prelude::*;
@@ -104,19 +105,19 @@ pub fn compare(
     sequences: &[Vec<RepeatCase>],
     seeds: &[u64],
     progress: &mut dyn FnMut(&str),
-) -> Result<Vec<RepeatRow>, String> {
+) -> Result<Vec<RepeatRow>, ReportError> {
     if seeds.is_empty() {
-        return Err("give at least one seed".into());
+        return Err(ReportError::Options("give at least one seed".into()));
     }
     let mut rows = Vec::new();
     for seq in sequences {
         if seq.is_empty() {
-            return Err("a sequence needs at least one impact".into());
+            return Err(ReportError::Options("a sequence needs at least one impact".into()));
         }
         let impacts = seq.len();
         let mut series = [Vec::new(), Vec::new()];
         for (m, reorient) in [true, false].into_iter().enumerate() {
-            let runs: Vec<Result<Vec<f64>, String>> = seeds
+            let runs: Vec<Result<Vec<f64>, ReportError>> = seeds
                 .par_iter()
                 .map(|&seed| {
                     let cfgs = seq
@@ -124,8 +125,9 @@ pub fn compare(
                         .map(|c| {
                             table_impact_config(table.table(), c.speed_m_s, c.angle_rad, c.spin_y_rad_s, 1.0, seed)
                         })
-                        .collect::<Result<Vec<ImpactConfig>, String>>()?;
-                    let run = dem::sequence_impacts(&cfgs, reorient, &mut |_| {}).map_err(|e| e.to_string())?;
+                        .collect::<Result<Vec<ImpactConfig>, _>>()?;
+                    let run = dem::sequence_impacts(&cfgs, reorient, &mut |_| {})
+                        .map_err(|source| ReportError::Seed { seed, source })?;
                     let mut rem = vec![1.0];
                     rem.extend(run.iter().map(|r| r.remaining_fraction.unwrap_or(0.0)));
                     Ok(rem)

@@ -61,7 +61,7 @@ pub fn run_sequence(
     seeds: &[u64],
     progress: &mut dyn FnMut(u64, &RepeatImpact),
 ) -> Result<RepeatSeries, ReportError> {
-    let first = *sequence.first().ok_or(ReportError::Study("a sequence needs at least one impact".into()))?;
+    let first = *sequence.first().ok_or(ReportError::Options("a sequence needs at least one impact".into()))?;
     let mut runs = Vec::with_capacity(seeds.len());
     let mut cfgs: Vec<ImpactConfig> = sequence
         .iter()
