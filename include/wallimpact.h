@@ -233,7 +233,9 @@ typedef struct WiQuery {
   double carrier_diameter_m;
   /**
    * Impact-history state, opaque to the tracker: 0 for a fresh carrier, then the last
-   * history_after. Finite and >= 0. No model uses it yet (history_after is 0).
+   * history_after. Finite and >= 0. A history table (docs/repeated-impacts.md) reads it as
+   * the carrier's bare share in [0, 1] (above 1: answered at 1, WI_CLAMPED); every other
+   * model ignores it.
    */
   double history;
 } WiQuery;
@@ -264,7 +266,8 @@ typedef struct WiResult {
    */
   double remaining_after;
   /**
-   * Impact-history state to pass back in the next query of this carrier (0 today).
+   * Impact-history state to pass back in the next query of this carrier: a history table's
+   * bare share after the impact (a bare carrier keeps its history); 0 from every other model.
    */
   double history_after;
   /**

@@ -29,7 +29,7 @@ fn query(imp: &Impact, remaining: f64, history: f64) -> ffi::WiQuery {
 #[test]
 fn history_table_loads_and_describes_itself() {
     let t = HistoryTable::load(path()).unwrap_or_else(|e| panic!("{e}"));
-    assert_eq!(t.bare_share(), [0.0, 0.5, 1.0]);
+    assert_eq!(t.bare_share(), [0.0, 0.25, 0.5, 0.75, 1.0]);
     for (s, h) in t.slices().iter().zip(t.bare_share()) {
         assert_eq!(s.bare_share(), *h);
         assert_eq!(s.speed_m_s().len(), 21, "the paper's speeds");
@@ -52,13 +52,13 @@ fn history_changes_what_a_thinned_carrier_loses() {
     let m = HistoryTableModel::load(path()).unwrap();
     let imp = Impact { speed_m_s: 10.0, angle_rad: 45f64.to_radians(), spin_y_rad_s: 0.0 };
     let fresh: Vec<f64> =
-        [0.0, 0.5, 1.0].iter().map(|&h| m.evaluate_history(&imp, 1.0, h).evaluation.detachment.fraction).collect();
+        [0.0, 0.3, 0.5, 0.8, 1.0].iter().map(|&h| m.evaluate_history(&imp, 1.0, h).evaluation.detachment.fraction).collect();
     assert!(fresh.windows(2).all(|w| (w[0] - w[1]).abs() < 1e-12), "{fresh:?}");
     let at = |h: f64| m.evaluate_history(&imp, 0.4, h);
     let (u, c) = (at(0.0).evaluation.detachment.fraction, at(1.0).evaluation.detachment.fraction);
     assert!(c > u + 0.03, "bare cap {c} vs uniform {u}");
-    let mid = at(0.25);
-    let (a, b) = (at(0.0), at(0.5));
+    let mid = at(0.125);
+    let (a, b) = (at(0.0), at(0.25));
     let lin = 0.5 * (a.evaluation.detachment.fraction + b.evaluation.detachment.fraction);
     assert!((mid.evaluation.detachment.fraction - lin).abs() < 1e-12);
     assert!((mid.history_after - 0.5 * (a.history_after + b.history_after)).abs() < 1e-12);
@@ -117,7 +117,7 @@ fn corrupt_history_tables_are_refused() {
     let dir = std::env::temp_dir().join(format!("wallimpact-history-{}", std::process::id()));
     std::fs::create_dir_all(&dir).unwrap();
     let flip = text.replacen("\"history_after\": [\n", "\"history_after\": [\n      0.123456789,\n", 1);
-    let nodes = text.replacen("\"bare_share\": [\n    0.0,\n    0.5,", "\"bare_share\": [\n    0.0,\n    0.6,", 1);
+    let nodes = text.replacen("\"bare_share\": [\n    0.0,\n    0.25,", "\"bare_share\": [\n    0.0,\n    0.3,", 1);
     assert_ne!(flip, text);
     assert_ne!(nodes, text);
     for (name, bad, says) in [("flip", flip, "history_after"), ("nodes", nodes, "bare share")] {
@@ -142,7 +142,7 @@ fn corrupt_history_tables_are_refused() {
 fn history_nodes_are_what_the_dem_gives_now() {
     use wallimpact::dem::{self, history, DemSettings, ImpactConfig};
     let t = HistoryTable::load(path()).unwrap();
-    let s = &t.slices()[2];
+    let s = &t.slices()[4];
     let settings: DemSettings = serde_json::from_value(s.dem_settings().clone()).unwrap();
     assert_eq!(settings.bare_share, 1.0);
     let p = s.params();
