@@ -51,8 +51,10 @@ fn history_table_loads_and_describes_itself() {
 fn history_changes_what_a_thinned_carrier_loses() {
     let m = HistoryTableModel::load(path()).unwrap();
     let imp = Impact { speed_m_s: 10.0, angle_rad: 45f64.to_radians(), spin_y_rad_s: 0.0 };
-    let fresh: Vec<f64> =
-        [0.0, 0.3, 0.5, 0.8, 1.0].iter().map(|&h| m.evaluate_history(&imp, 1.0, h).evaluation.detachment.fraction).collect();
+    let fresh: Vec<f64> = [0.0, 0.3, 0.5, 0.8, 1.0]
+        .iter()
+        .map(|&h| m.evaluate_history(&imp, 1.0, h).evaluation.detachment.fraction)
+        .collect();
     assert!(fresh.windows(2).all(|w| (w[0] - w[1]).abs() < 1e-12), "{fresh:?}");
     let at = |h: f64| m.evaluate_history(&imp, 0.4, h);
     let (u, c) = (at(0.0).evaluation.detachment.fraction, at(1.0).evaluation.detachment.fraction);

@@ -1019,12 +1019,15 @@ fn repeat_cmd(a: &RepeatArgs) -> Result<(), String> {
             let seq = text
                 .split('/')
                 .map(|c| {
-                    let f: Vec<f64> = c.split(':').map(|x| x.trim().parse::<f64>()).collect::<Result<_, _>>().map_err(
-                        |_| format!("--sequence: `{c}` is not SPEED:ANGLE_DEG:SPIN_Y (three numbers, e.g. 10:45:0)"),
-                    )?;
+                    let f: Vec<f64> =
+                        c.split(':').map(|x| x.trim().parse::<f64>()).collect::<Result<_, _>>().map_err(|_| {
+                            format!("--sequence: `{c}` is not SPEED:ANGLE_DEG:SPIN_Y (three numbers, e.g. 10:45:0)")
+                        })?;
                     match f[..] {
                         [v, a, w] => Ok((v, a, w)),
-                        _ => Err(format!("--sequence: `{c}` is not SPEED:ANGLE_DEG:SPIN_Y (three numbers, e.g. 10:45:0)")),
+                        _ => Err(format!(
+                            "--sequence: `{c}` is not SPEED:ANGLE_DEG:SPIN_Y (three numbers, e.g. 10:45:0)"
+                        )),
                     }
                 })
                 .collect::<Result<Vec<_>, String>>()?;

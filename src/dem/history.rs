@@ -87,12 +87,8 @@ pub fn capped_indices(n: usize, keep: usize, h: f64, seed: u64) -> Vec<u32> {
     };
     // A cap of area fraction q around the axis: u·axis > 1 − 2q.
     let edge = 1.0 - 2.0 * cap_area;
-    let outside: Vec<u32> = fibonacci_sphere(n)
-        .iter()
-        .enumerate()
-        .filter(|(_, u)| u.dot(&axis) <= edge)
-        .map(|(i, _)| i as u32)
-        .collect();
+    let outside: Vec<u32> =
+        fibonacci_sphere(n).iter().enumerate().filter(|(_, u)| u.dot(&axis) <= edge).map(|(i, _)| i as u32).collect();
     // The rest thinned to `keep` (a cap rounding up to fewer than `keep` points keeps them all).
     let picks = thinned_indices(outside.len(), keep.min(outside.len()), derived_seed(seed, TAG_CAP_THIN, 0));
     picks.iter().map(|&k| outside[k as usize]).collect()

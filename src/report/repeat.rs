@@ -8,10 +8,10 @@ use super::figures::plot::{Line, LineFigure, Marker, Panel, Series};
 use super::ReportError;
 use crate::dem::{self, ImpactConfig};
 use crate::model::table::{HistoryTableModel, TableModel};
-use rayon::prelude::*;
 use crate::model::{DetachmentModel, Impact};
 use crate::sweep::dem_runner::table_impact_config;
 use plotters::style::RGBColor;
+use rayon::prelude::*;
 use std::fmt::Write;
 
 /// One impact condition of a series.

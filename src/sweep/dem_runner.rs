@@ -168,8 +168,7 @@ fn history_after(
     results: &BTreeMap<usize, JobResult>,
     stats: &[crate::model::table::PointValues],
 ) -> Result<Vec<f64>, ToTableError> {
-    let settings: DemSettings =
-        serde_json::from_value(spec.dem_settings.clone()).map_err(ToTableError::Settings)?;
+    let settings: DemSettings = serde_json::from_value(spec.dem_settings.clone()).map_err(ToTableError::Settings)?;
     let p = &spec.params;
     let n = spec.api_count.unwrap_or(p.api_count) as usize;
     let map = history::BareShareMap::new(n, p.carrier.radius_m(), p.api.radius_m());

@@ -9,7 +9,7 @@
 
 use super::format::{self, TableData};
 use super::{read_file, write_atomic, Problem, Table, TableError, TableModel, MEMORY};
-use crate::model::{DetachmentModel, Detachment, Evaluation, Impact, ReboundState};
+use crate::model::{Detachment, DetachmentModel, Evaluation, Impact, ReboundState};
 use serde::{Deserialize, Serialize};
 use std::path::{Path, PathBuf};
 
@@ -69,7 +69,10 @@ fn checksum(d: &HistoryData) -> String {
 /// Everything but the checksum; the slices must already be valid tables.
 fn validate_structure(d: &HistoryData) -> Result<(), Problem> {
     if d.format != HISTORY_FORMAT_NAME {
-        return Err(Problem::NotATable(format!("field `format` is \"{}\", expected \"{HISTORY_FORMAT_NAME}\"", d.format)));
+        return Err(Problem::NotATable(format!(
+            "field `format` is \"{}\", expected \"{HISTORY_FORMAT_NAME}\"",
+            d.format
+        )));
     }
     if d.format_version != HISTORY_FORMAT_VERSION {
         return Err(Problem::UnsupportedVersion {
@@ -89,10 +92,7 @@ fn validate_structure(d: &HistoryData) -> Result<(), Problem> {
         || d.bare_share.windows(2).any(|w| !(w[0] < w[1]))
         || d.bare_share.iter().any(|h| !(h.is_finite() && (0.0..=1.0).contains(h)))
     {
-        return Err(problem(format!(
-            "`bare_share` must rise strictly within [0, 1] from 0, got {:?}",
-            d.bare_share
-        )));
+        return Err(problem(format!("`bare_share` must rise strictly within [0, 1] from 0, got {:?}", d.bare_share)));
     }
     let first = &d.slices[0];
     for (i, (t, &h)) in d.slices.iter().zip(&d.bare_share).enumerate() {
@@ -292,7 +292,9 @@ impl HistoryTableModel {
         let clamped = e0.clamped | e1.clamped | clamped_h;
         let rebound = match (r0, r1) {
             (Some(a), Some(b)) => Some(ReboundState {
-                velocity_over_speed: std::array::from_fn(|k| lerp(a.velocity_over_speed[k], b.velocity_over_speed[k], t)),
+                velocity_over_speed: std::array::from_fn(|k| {
+                    lerp(a.velocity_over_speed[k], b.velocity_over_speed[k], t)
+                }),
                 spin_rad_s: std::array::from_fn(|k| lerp(a.spin_rad_s[k], b.spin_rad_s[k], t)),
                 clamped: a.clamped | b.clamped | clamped_h,
             }),

@@ -30,8 +30,8 @@ pub use format::{
     Generator, NodeRebound, PointValues, FORMAT_NAME, FORMAT_VERSION, FRACTION_SUM_TOL, MAX_FILE_BYTES,
     MAX_GRID_POINTS, SUPPORTED_VERSIONS,
 };
-pub use interp::{Bracketing, Rebound, TableModel};
 pub use history::{HistoryEvaluation, HistoryTable, HistoryTableModel};
+pub use interp::{Bracketing, Rebound, TableModel};
 pub use sized::{load_model, SizedTable, SizedTableModel};
 
 use format::TableData;
