@@ -74,7 +74,7 @@ pub fn cushion_free_fraction(apis: &[[f64; 3]], carrier_radius_m: f64, api_radiu
 pub fn capped_indices(n: usize, keep: usize, h: f64, seed: u64) -> Vec<u32> {
     let missing = 1.0 - keep as f64 / n.max(1) as f64;
     let cap_area = h.clamp(0.0, 1.0) * missing;
-    if !(cap_area > 0.0) || keep >= n {
+    if cap_area.is_nan() || cap_area <= 0.0 || keep >= n {
         return thinned_indices(n, keep, seed);
     }
     let mut rng = SplitMix64::new(derived_seed(seed, TAG_CAP_AXIS, 0));

@@ -89,7 +89,7 @@ fn validate_structure(d: &HistoryData) -> Result<(), Problem> {
         )));
     }
     if d.bare_share[0] != 0.0
-        || d.bare_share.windows(2).any(|w| !(w[0] < w[1]))
+        || d.bare_share.windows(2).any(|w| w[0].partial_cmp(&w[1]) != Some(std::cmp::Ordering::Less))
         || d.bare_share.iter().any(|h| !(h.is_finite() && (0.0..=1.0).contains(h)))
     {
         return Err(problem(format!("`bare_share` must rise strictly within [0, 1] from 0, got {:?}", d.bare_share)));
