@@ -228,12 +228,16 @@ def read_impacts(d):
 
 # ---------------------------------------------------------------- checks
 
+CARRIER_D_M = 100e-6   # case-dpm's fixedValue size distribution
+
+
 def check_run(name, d, dispersion=True):
     """One run's books; returns its summary and the per-carrier outcomes."""
     print("%s: checks" % name)
     s = summary(d)
     tot = s["total"]
-    api = s["apiLoad_kg_per_carrier"]
+    # the load of a carrier of d is apiLoadPerD2 d^2; the case injects 100 um carriers only
+    api = s["apiLoadPerD2_kg_m2"] * CARRIER_D_M * CARRIER_D_M
     inj = tot["injected_kg"]
     rows = read_dat(d)
     text = log_text(d)
