@@ -4,8 +4,10 @@
 # installs Debian's OpenFOAM v1912, the build tools and libscotch-dev (Debian's
 # scotchDecomp is a stub; Allwmake builds the real one), fetches the matching
 # source tree (headers + wmake), builds libwallimpact, the parcel library and
-# icoUncoupledWallImpactParcelFoam (Allwmake, timed apart), then runs the
-# cases and their checks (check.py: serial, 2 and 4 ranks, restart).
+# icoUncoupledWallImpactParcelFoam and DPMWallImpactFoam (Allwmake, timed
+# apart); the cases and their checks (check.py: serial, 2 and 4 ranks,
+# restart; check_dpm.py: the transient case serial and on 2 ranks) run in
+# cargo test (tests/openfoam_case.rs, tests/openfoam_dpm_case.rs).
 set -euo pipefail
 repo=$(cd "$(dirname "$0")/.." && pwd)
 export DEBIAN_FRONTEND=noninteractive
