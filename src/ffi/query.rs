@@ -162,7 +162,7 @@ fn bare<M: DetachmentModel>(m: &M, impact: &Impact, carrier_diameter_m: f64) -> 
 
 /// A history model's answer: one carrier size (another diameter is answered at its own and
 /// flagged clamped), the carrier's history state in and out.
-#[cold]
+#[inline]
 fn history_answer<M: DetachmentModel>(m: &M, impact: &Impact, q: &WiQuery) -> (Evaluation, Option<ReboundState>, f64) {
     let Some(h) = m.evaluate_history(impact, q.remaining, q.history) else {
         let (e, r) = ask(m, impact, q.remaining, q.carrier_diameter_m);
