@@ -270,8 +270,8 @@ pub fn figure(rows: &[RepeatRow], source: Vec<String>) -> LineFigure {
         title: "Repeated wall impacts: remaining API load, table chains against the direct DEM".into(),
         source,
         panels,
-        width: 1800,
-        height: 1200,
+        width: 2000,
+        height: 1100,
         legend_notes: vec!["DEM: mean over seeds".into()],
     }
 }

@@ -343,8 +343,10 @@ impl Figure for LineFigure {
         let rest = draw_header(root, &self.title, &self.source)?;
         let (w, _) = rest.dim_in_pixel();
         let (plots, legend) = rest.split_horizontally(w.saturating_sub(LEGEND_WIDTH));
+        // One row of up to 5 panels; more wrap onto further rows.
         let n = self.panels.len().max(1);
-        let areas = plots.split_evenly((1, n));
+        let rows = n.div_ceil(5);
+        let areas = plots.split_evenly((rows, n.div_ceil(rows)));
         for (a, p) in areas.iter().zip(&self.panels) {
             draw_panel(a, p)?;
         }
