@@ -460,6 +460,16 @@ fn parse_readings_us(s: &str) -> Result<Vec<f64>, String> {
 }
 
 /// `--seeds`: a comma list of integers.
+/// One impact condition SPEED:ANGLE_DEG:SPIN_Y (m/s, degrees, rad/s) of option `what`.
+fn parse_condition(c: &str, what: &str) -> Result<(f64, f64, f64), String> {
+    let bad = || format!("{what}: `{c}` is not SPEED:ANGLE_DEG:SPIN_Y (three numbers, e.g. 10:45:0)");
+    let f: Vec<f64> = c.split(':').map(|x| x.trim().parse::<f64>()).collect::<Result<_, _>>().map_err(|_| bad())?;
+    match f[..] {
+        [v, a, w] => Ok((v, a, w)),
+        _ => Err(bad()),
+    }
+}
+
 fn parse_seeds(list: &str) -> Result<Vec<u64>, String> {
     comma_list(list).map(|s| s.parse::<u64>().map_err(|_| format!("--seeds: `{s}` is not an integer"))).collect()
 }
@@ -898,12 +908,8 @@ fn repeat_compare_cmd(a: &RepeatCompareArgs) -> Result<(), String> {
     };
     let seeds = parse_seeds(&a.seeds)?;
     let case = |c: &str, what: &str| -> Result<RepeatCase, String> {
-        let bad = || format!("{what}: `{c}` is not SPEED:ANGLE_DEG:SPIN_Y (three numbers, e.g. 10:45:0)");
-        let f: Vec<f64> = c.split(':').map(|x| x.trim().parse::<f64>()).collect::<Result<_, _>>().map_err(|_| bad())?;
-        match f[..] {
-            [v, a, w] => Ok(RepeatCase { speed_m_s: v, angle_rad: a.to_radians(), spin_y_rad_s: w }),
-            _ => Err(bad()),
-        }
+        let (v, a, w) = parse_condition(c, what)?;
+        Ok(RepeatCase { speed_m_s: v, angle_rad: a.to_radians(), spin_y_rad_s: w })
     };
     if a.impacts == 0 {
         return Err("--impacts must be at least 1".into());
@@ -1016,21 +1022,7 @@ fn repeat_cmd(a: &RepeatArgs) -> Result<(), String> {
     };
     let series = match &a.sequence {
         Some(text) => {
-            let seq = text
-                .split('/')
-                .map(|c| {
-                    let f: Vec<f64> =
-                        c.split(':').map(|x| x.trim().parse::<f64>()).collect::<Result<_, _>>().map_err(|_| {
-                            format!("--sequence: `{c}` is not SPEED:ANGLE_DEG:SPIN_Y (three numbers, e.g. 10:45:0)")
-                        })?;
-                    match f[..] {
-                        [v, a, w] => Ok((v, a, w)),
-                        _ => Err(format!(
-                            "--sequence: `{c}` is not SPEED:ANGLE_DEG:SPIN_Y (three numbers, e.g. 10:45:0)"
-                        )),
-                    }
-                })
-                .collect::<Result<Vec<_>, String>>()?;
+            let seq = text.split('/').map(|c| parse_condition(c, "--sequence")).collect::<Result<Vec<_>, _>>()?;
             repeat_series::run_sequence(&cfg, &seq, !a.no_reorient, &seeds, &mut progress)
         }
         None => repeat_series::run(&cfg, opts, a.angle_deg, &seeds, &mut progress),

@@ -40,7 +40,7 @@ impl WiModel {
             ModelKind::ClosedForm(m) => (m.describe(), m.params().api.diameter_m),
             ModelKind::Table(m) => (m.describe(), m.table().params().api.diameter_m),
             ModelKind::SizedTable(m) => (m.describe(), m.table().params().api.diameter_m),
-            ModelKind::HistoryTable(m) => (m.describe(), m.table().slices()[0].params().api.diameter_m),
+            ModelKind::HistoryTable(m) => (m.describe(), m.params().api.diameter_m),
             ModelKind::Weibull(m) => (m.describe(), m.params().api.diameter_m),
         };
         WiModel { kind, description: CString::new(text.replace('\0', " ")).unwrap_or_default(), api_diameter_m }

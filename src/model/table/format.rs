@@ -738,14 +738,14 @@ impl TableData {
 // (see docs/table-format.md). It catches a bit flip that leaves valid JSON and in-range
 // values behind; it is an integrity check, not a signature.
 
-const FNV_OFFSET: u64 = 0xcbf2_9ce4_8422_2325;
+pub(crate) const FNV_OFFSET: u64 = 0xcbf2_9ce4_8422_2325;
 const FNV_PRIME: u64 = 0x0000_0100_0000_01b3;
 /// Stands for `null` in the checksum stream: a NaN bit pattern, never a valid value.
 const NULL_BITS: u64 = u64::MAX;
 
-struct Fnv(u64);
+pub(crate) struct Fnv(pub(crate) u64);
 impl Fnv {
-    fn bytes(&mut self, b: &[u8]) {
+    pub(crate) fn bytes(&mut self, b: &[u8]) {
         for &x in b {
             self.0 ^= x as u64;
             self.0 = self.0.wrapping_mul(FNV_PRIME);

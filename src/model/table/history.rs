@@ -58,12 +58,9 @@ fn checksum(d: &HistoryData) -> String {
         s.push_str(&t.checksum);
         s.push(';');
     }
-    let mut x: u64 = 0xcbf2_9ce4_8422_2325;
-    for b in s.bytes() {
-        x ^= b as u64;
-        x = x.wrapping_mul(0x0000_0100_0000_01b3);
-    }
-    format!("fnv1a64:{x:016x}")
+    let mut h = format::Fnv(format::FNV_OFFSET);
+    h.bytes(s.as_bytes());
+    format!("fnv1a64:{:016x}", h.0)
 }
 
 /// Everything but the checksum; the slices must already be valid tables.
@@ -257,6 +254,11 @@ impl HistoryTableModel {
 
     pub fn table(&self) -> &HistoryTable {
         &self.table
+    }
+
+    /// The parameter set every slice shares (validated on load).
+    pub fn params(&self) -> &crate::params::ParamSet {
+        self.slices[0].table().params()
     }
 
     /// The lower slice, the weight of the upper one, and whether `history` lay outside [0, 1].

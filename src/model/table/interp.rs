@@ -526,7 +526,14 @@ impl TableModel {
     /// `detachment_between`, so the same bits).
     #[inline(always)]
     fn fraction_between(&self, k: &SliceCorners) -> f64 {
-        let one = |b: usize| tri1(&self.fraction, b, k.t, k.d);
+        self.scalar_between(&self.fraction, k)
+    }
+
+    /// One per-node scalar (η, the bare share after) between two coverage slices, clamped to
+    /// [0, 1].
+    #[inline(always)]
+    fn scalar_between(&self, v: &[f64], k: &SliceCorners) -> f64 {
+        let one = |b: usize| tri1(v, b, k.t, k.d);
         let f = if self.one_coverage { one(k.base) } else { lerp(one(k.base), one(k.base + k.dc), k.tc) };
         clamp_to(f, 0.0, 1.0)
     }
@@ -626,10 +633,7 @@ impl TableModel {
         if self.history_after.is_empty() {
             return None;
         }
-        let k = self.corners_at(impact, remaining);
-        let one = |b: usize| tri1(&self.history_after, b, k.t, k.d);
-        let h = if self.one_coverage { one(k.base) } else { lerp(one(k.base), one(k.base + k.dc), k.tc) };
-        Some(clamp_to(h, 0.0, 1.0))
+        Some(self.scalar_between(&self.history_after, &self.corners_at(impact, remaining)))
     }
 
     pub fn coverage_nodes(&self) -> &[f64] {
