@@ -1,4 +1,4 @@
-// Scratch (not committed): table answer vs direct DEM of the family state, 8 seeds.
+// Probe for docs/repeated-impacts.md: the history table against the DEM of the family state, 8 seeds. Run: scripts/history-probe/README.md
 use rayon::prelude::*;
 use wallimpact::dem;
 use wallimpact::model::table::{HistoryTableModel, Table};

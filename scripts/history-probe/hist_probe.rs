@@ -1,4 +1,4 @@
-// Scratch experiment for issue #16 (not committed): does (r, h) predict the next impact?
+// Probe for docs/repeated-impacts.md ("What was tried"): does (r, h) predict the next impact? Run: scripts/history-probe/README.md
 use nalgebra::Vector3;
 use rayon::prelude::*;
 use wallimpact::dem::{self, Agglomerate};
