@@ -2,7 +2,8 @@
 //! (docs/design.md §6, §8): the closed form at its own carrier (the precomputed path) and at
 //! other diameters (R1, R_eff, F_c and Eq. 12 δ computed per call), Weibull likewise, the
 //! coverage table with its rebound, the shipped sized table (carrier-diameter axis, 50–200 µm,
-//! with its rebound; docs/design.md §7 target ≤ 25 ns) and the batch. Run: `cargo bench --bench evaluate_call`.
+//! with its rebound; docs/design.md §7 target ≤ 25 ns), the shipped history table (history state in
+//! and out, docs/repeated-impacts.md) and the batch. Run: `cargo bench --bench evaluate_call`.
 //! The inputs cycle through 1024 pre-generated impacts so that nothing is constant-folded.
 
 use criterion::{black_box, criterion_group, criterion_main, Criterion, Throughput};
@@ -69,6 +70,36 @@ fn one_model(c: &mut Criterion, group: &str, m: *const ffi::WiModel) {
     g.finish();
 }
 
+/// The history table: a carrier in any state, (remaining, history) both drawn, as a tracker
+/// chains them; the single call and the batch.
+fn history_model(c: &mut Criterion, group: &str, m: *const ffi::WiModel) {
+    let mut qs = queries(|_| 0.0);
+    let mut s: u64 = 7;
+    for q in qs.iter_mut() {
+        s = s.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
+        q.history = (s >> 11) as f64 / (1u64 << 53) as f64;
+    }
+    let mut g = c.benchmark_group(group);
+    g.throughput(Throughput::Elements(1));
+    let mut i = 0usize;
+    let mut r = WiResult::default();
+    g.bench_function("wi_evaluate_with_history", |b| {
+        b.iter(|| {
+            i = (i + 1) & (N - 1);
+            unsafe { ffi::wi_evaluate(black_box(m), &qs[i], &mut r) };
+            black_box(r.history_after)
+        })
+    });
+    g.finish();
+    let mut g = c.benchmark_group(format!("{group}_batch"));
+    g.throughput(Throughput::Elements(N as u64));
+    let mut out = vec![WiResult::default(); N];
+    g.bench_function("wi_evaluate_batch_history_1024", |b| {
+        b.iter(|| unsafe { ffi::wi_evaluate_batch(black_box(m), N, qs.as_ptr(), out.as_mut_ptr()) })
+    });
+    g.finish();
+}
+
 fn bench(c: &mut Criterion) {
     let root = env!("CARGO_MANIFEST_DIR");
     let cf = ffi::wi_model_closed_form();
@@ -85,7 +116,12 @@ fn bench(c: &mut Criterion) {
     let s = unsafe { ffi::wi_model_from_table(sz.as_ptr()) };
     assert!(!s.is_null());
     one_model(c, "evaluate_sized_table", s);
+    let hi = CString::new(format!("{root}/tables/table1-elastic-history.json")).unwrap();
+    let h = unsafe { ffi::wi_model_from_table(hi.as_ptr()) };
+    assert!(!h.is_null());
+    history_model(c, "evaluate_history_table", h);
     unsafe {
+        ffi::wi_model_free(h);
         ffi::wi_model_free(cf);
         ffi::wi_model_free(w);
         ffi::wi_model_free(t);

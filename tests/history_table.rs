@@ -179,3 +179,44 @@ fn history_nodes_are_what_the_dem_gives_now() {
         assert!((h - s.history_after()[k]).abs() < 1e-12, "history_after {h} vs {}", s.history_after()[k]);
     }
 }
+
+/// The model brackets an impact once for both slices around the history; its answer is,
+/// bit for bit, each slice's own answer (`evaluate_rebound`, `history_after`) lerped in h —
+/// on and off the grid, inside and outside every axis.
+#[test]
+fn one_bracketing_is_each_slices_own_answer() {
+    use wallimpact::model::table::TableModel;
+    let t = HistoryTable::load(path()).unwrap();
+    let nodes = t.bare_share().to_vec();
+    let slices: Vec<TableModel> = t.slices().into_iter().map(TableModel::new).collect();
+    let m = HistoryTableModel::new(t);
+    let lerp = |a: f64, b: f64, w: f64| a + w * (b - a);
+    let mut s: u64 = 99;
+    let mut next = || {
+        s = s.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
+        (s >> 11) as f64 / (1u64 << 53) as f64
+    };
+    for _ in 0..4000 {
+        let imp = Impact { speed_m_s: 30.0 * next(), angle_rad: 1.8 * next(), spin_y_rad_s: 3e5 * (next() - 0.5) };
+        let (r, h) = (0.05 + next(), 1.1 * next());
+        let hc = h.clamp(0.0, 1.0);
+        let i = (0..nodes.len() - 1).rposition(|i| hc >= nodes[i]).unwrap().min(nodes.len() - 2);
+        let w = ((hc - nodes[i]) / (nodes[i + 1] - nodes[i])).clamp(0.0, 1.0);
+        let (lo, hi) = (&slices[i], &slices[i + 1]);
+        let ((e0, r0), (e1, r1)) = (lo.evaluate_rebound(&imp, r).unwrap(), hi.evaluate_rebound(&imp, r).unwrap());
+        let got = m.evaluate_history(&imp, r, h);
+        let d = got.evaluation.detachment;
+        assert_eq!(d.fraction, lerp(e0.detachment.fraction, e1.detachment.fraction, w));
+        assert_eq!(d.north, lerp(e0.detachment.north, e1.detachment.north, w));
+        assert_eq!(d.south, lerp(e0.detachment.south, e1.detachment.south, w));
+        assert_eq!(d.deposited, lerp(e0.detachment.deposited, e1.detachment.deposited, w));
+        assert_eq!(got.evaluation.clamped, e0.clamped | e1.clamped | (h > 1.0));
+        let rb = got.rebound.unwrap();
+        for k in 0..3 {
+            assert_eq!(rb.velocity_over_speed[k], lerp(r0.velocity_over_speed[k], r1.velocity_over_speed[k], w));
+            assert_eq!(rb.spin_rad_s[k], lerp(r0.spin_rad_s[k], r1.spin_rad_s[k], w));
+        }
+        let ha = lerp(lo.history_after(&imp, r).unwrap(), hi.history_after(&imp, r).unwrap(), w).clamp(0.0, 1.0);
+        assert_eq!(got.history_after, ha);
+    }
+}

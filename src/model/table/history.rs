@@ -279,11 +279,9 @@ impl HistoryTableModel {
     pub fn evaluate_history(&self, impact: &Impact, remaining: f64, history: f64) -> HistoryEvaluation {
         let (i, t, clamped_h) = self.locate(history);
         let (lo, hi) = (&self.slices[i], &self.slices[i + 1]);
-        let at = |m: &TableModel| match m.evaluate_rebound(impact, remaining) {
-            Some((e, r)) => (e, Some(r)),
-            None => (m.evaluate_remaining(impact, remaining), None),
-        };
-        let ((e0, r0), (e1, r1)) = (at(lo), at(hi));
+        // The slices share their axes (validated): one bracketing serves both.
+        let k = lo.corners_of(impact, remaining);
+        let ((e0, r0, h0), (e1, r1, h1)) = (lo.answer_at(&k), hi.answer_at(&k));
         let (d0, d1) = (e0.detachment, e1.detachment);
         let detachment = Detachment {
             fraction: lerp(d0.fraction, d1.fraction, t),
@@ -302,11 +300,11 @@ impl HistoryTableModel {
             }),
             _ => None,
         };
-        let h = |m: &TableModel| m.history_after(impact, remaining).expect("validated history slice");
+        let h = |x: Option<f64>| x.expect("validated history slice");
         HistoryEvaluation {
             evaluation: Evaluation { detachment, clamped },
             rebound,
-            history_after: lerp(h(lo), h(hi), t).clamp(0.0, 1.0),
+            history_after: lerp(h(h0), h(h1), t).clamp(0.0, 1.0),
         }
     }
 }

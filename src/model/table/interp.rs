@@ -240,8 +240,9 @@ pub struct Rebound {
 
 /// The corners of an impact in two neighbouring coverage slices: base of the lower slice,
 /// offset to the upper one and its weight, the three in-slice weights and steps, and whether
-/// any input (remaining fraction included) was clamped.
-struct SliceCorners {
+/// any input (remaining fraction included) was clamped. Valid in every table on the same
+/// axes (the slices of a history table share them: one bracketing serves them all).
+pub(super) struct SliceCorners {
     base: usize,
     dc: usize,
     tc: f64,
@@ -624,6 +625,35 @@ impl TableModel {
     #[target_feature(enable = "avx2")]
     fn evaluate_rebound_avx2(&self, impact: &Impact, remaining: f64) -> (Evaluation, ReboundState) {
         self.evaluate_rebound_portable(impact, remaining)
+    }
+
+    /// Where an impact of a carrier holding `remaining` sits in the grid; [`TableModel::answer_at`]
+    /// of any table on the same axes reads it.
+    #[inline]
+    pub(super) fn corners_of(&self, impact: &Impact, remaining: f64) -> SliceCorners {
+        self.corners_at(impact, remaining)
+    }
+
+    /// Detachment, rebound (when the table has it) and bare share after (when it is a
+    /// history slice) at corners located in a table on the same axes: the same arithmetic as
+    /// `evaluate_rebound` / `evaluate_remaining` and `history_after`, so the same bits.
+    #[inline]
+    pub(super) fn answer_at(&self, k: &SliceCorners) -> (Evaluation, Option<ReboundState>, Option<f64>) {
+        wide!(self, answer_at_portable, answer_at_avx2(k))
+    }
+
+    #[inline(always)]
+    fn answer_at_portable(&self, k: &SliceCorners) -> (Evaluation, Option<ReboundState>, Option<f64>) {
+        let e = Evaluation { detachment: self.detachment_between(k), clamped: k.clamped };
+        let r = (!self.state.is_empty()).then(|| self.state_between(k));
+        let h = (!self.history_after.is_empty()).then(|| self.scalar_between(&self.history_after, k));
+        (e, r, h)
+    }
+
+    #[cfg(target_arch = "x86_64")]
+    #[target_feature(enable = "avx2")]
+    fn answer_at_avx2(&self, k: &SliceCorners) -> (Evaluation, Option<ReboundState>, Option<f64>) {
+        self.answer_at_portable(k)
     }
 
     /// Remaining-fraction nodes of the table (`[1.0]` without a coverage axis).
