@@ -64,7 +64,7 @@ pub struct WiResult {
 }
 
 /// The impact of a query, or why the query is refused. Cheap: one branch on the fast path.
-#[inline]
+#[inline(always)]
 // `&` instead of `RangeInclusive::contains` (`&&`): one branch instead of several.
 #[allow(clippy::manual_range_contains)]
 fn validate_query(q: &WiQuery, api_diameter_m: f64) -> Result<Impact, InputError> {
@@ -133,7 +133,7 @@ fn refuse_query(q: &WiQuery, e: InputError, api_diameter_m: f64, element: Option
 
 /// The model's answer for a loaded carrier: diameter 0 is the model's own carrier (exactly
 /// the older calls' path), any other goes through `evaluate_sized`.
-#[inline]
+#[inline(always)]
 fn ask<M: DetachmentModel>(
     m: &M,
     impact: &Impact,
@@ -176,7 +176,7 @@ fn history_answer<M: DetachmentModel>(m: &M, impact: &Impact, q: &WiQuery) -> (E
 }
 
 /// The result of a validated query on one model (monomorphised: the model's call inlines).
-#[inline]
+#[inline(always)]
 fn answer<M: DetachmentModel>(m: &M, impact: &Impact, q: &WiQuery) -> WiResult {
     let (e, rebound, history_after) = if q.remaining == 0.0 {
         // A bare carrier keeps its state (nothing on it to change).
@@ -239,19 +239,19 @@ fn status_of(r: &WiResult) -> i32 {
 pub unsafe extern "C" fn wi_evaluate(model: *const WiModel, query: *const WiQuery, out: *mut WiResult) -> i32 {
     guard(|| {
         let (m, q, out) = match (try_ref(model, "model"), try_ref(query, "query"), try_mut(out, "out")) {
-            (Ok(m), Ok(q), Ok(o)) => (m, *q, o),
+            (Ok(m), Ok(q), Ok(o)) => (m, q, o),
             (Err(s), _, _) | (_, Err(s), _) | (_, _, Err(s)) => return s,
         };
-        let impact = match validate_query(&q, m.api_diameter_m) {
+        let impact = match validate_query(q, m.api_diameter_m) {
             Ok(i) => i,
-            Err(e) => return refuse_query(&q, e, m.api_diameter_m, None),
+            Err(e) => return refuse_query(q, e, m.api_diameter_m, None),
         };
         let r = match &m.kind {
-            ModelKind::ClosedForm(cf) => answer(cf, &impact, &q),
-            ModelKind::Table(t) => answer(t, &impact, &q),
-            ModelKind::SizedTable(t) => answer(t, &impact, &q),
-            ModelKind::HistoryTable(t) => answer(t, &impact, &q),
-            ModelKind::Weibull(w) => answer(w, &impact, &q),
+            ModelKind::ClosedForm(cf) => answer(cf, &impact, q),
+            ModelKind::Table(t) => answer(t, &impact, q),
+            ModelKind::SizedTable(t) => answer(t, &impact, q),
+            ModelKind::HistoryTable(t) => answer(t, &impact, q),
+            ModelKind::Weibull(w) => answer(w, &impact, q),
         };
         *out = r;
         status_of(&r)
