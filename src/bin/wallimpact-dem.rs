@@ -244,8 +244,9 @@ struct AccuracyArgs {
 
 #[derive(Args, Debug)]
 struct EvalArgs {
-    /// `closed-form` (paper Eq. 25-32, no file needed), the path of a table file, or of a
-    /// Weibull fit file (a name ending in `.weibull.json`, made by `fit`).
+    /// `closed-form` (paper Eq. 25-32, no file needed), the path of a table file (any kind: one
+    /// carrier; a diameter axis, answered at its reference carrier; a history table, answered
+    /// for a fresh carrier), or of a Weibull fit file (a name ending in `.weibull.json`, made by `fit`).
     #[arg(long, default_value = "closed-form")]
     model: String,
     /// Parameter preset of the closed form: table1 or tong2015.

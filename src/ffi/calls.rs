@@ -6,7 +6,7 @@ use super::panic::{guard, guard_ptr};
 use super::ptr::{try_mut, try_ref, try_slice, try_slice_mut, try_vec3};
 use crate::frame;
 use crate::model::closed_form::ClosedForm;
-use crate::model::table::{HistoryTable, HistoryTableModel, SizedTable, SizedTableModel, TableModel};
+use crate::model::table::{AnyTableModel, HistoryTableModel, SizedTableModel, TableModel};
 use crate::model::weibull::Weibull;
 use crate::model::{validate_remaining, Detachment, DetachmentModel, Evaluation, Impact, ReboundState};
 use crate::params::ParamSet;
@@ -239,19 +239,11 @@ unsafe fn model_from_arg(
 #[no_mangle]
 pub unsafe extern "C" fn wi_model_from_table(path: *const c_char) -> *mut WiModel {
     model_from_arg(path, "path", |p| {
-        // A history table (bare-share slices), or a table of one carrier (formats 1–3) or with
-        // a carrier-diameter axis.
-        let bytes = crate::model::table::read_table_file(p).map_err(|e| (WI_ERR_TABLE, e.to_string()))?;
-        if HistoryTable::declared_in(&bytes) {
-            let t = HistoryTable::from_slice(&bytes)
-                .map_err(|e| (WI_ERR_TABLE, e.to_string().replacen("<memory>", p, 1)))?;
-            return Ok(ModelKind::HistoryTable(HistoryTableModel::new(t.with_source(p))));
-        }
-        let t = SizedTable::load(p).map_err(|e| (WI_ERR_TABLE, e.to_string()))?;
-        Ok(if t.is_one_carrier() {
-            ModelKind::Table(TableModel::new(t.slices().remove(0)))
-        } else {
-            ModelKind::SizedTable(SizedTableModel::new(t))
+        // A history table, a table of one carrier (formats 1–3) or one with a diameter axis.
+        Ok(match AnyTableModel::load(p).map_err(|e| (WI_ERR_TABLE, e.to_string()))? {
+            AnyTableModel::One(m) => ModelKind::Table(m),
+            AnyTableModel::Sized(m) => ModelKind::SizedTable(m),
+            AnyTableModel::History(m) => ModelKind::HistoryTable(m),
         })
     })
 }

@@ -5,20 +5,21 @@ use std::fmt::Write;
 
 use super::error::ReportError;
 use crate::model::closed_form::ClosedForm;
-use crate::model::table::TableModel;
 use crate::model::weibull::Weibull;
 use crate::model::{DetachmentModel, Impact};
 use crate::params::ParamSet;
 
 /// `closed-form` (of the parameter preset `preset`), a Weibull fit file (a name ending in
-/// `.weibull.json`) or a table file.
+/// `.weibull.json`) or any table file (one carrier, a diameter axis, a history table).
 pub fn load_model(name: &str, preset: &str) -> Result<Box<dyn DetachmentModel>, ReportError> {
     Ok(if name == "closed-form" {
         Box::new(ClosedForm::new(ParamSet::preset(preset)?)?)
     } else if name.ends_with(".weibull.json") {
         Box::new(Weibull::load(name)?)
     } else {
-        Box::new(TableModel::load(name)?)
+        // any table file: one carrier, a diameter axis (answered at its reference carrier) or a
+        // history table (a fresh carrier)
+        crate::model::table::load_model(name)?
     })
 }
 
@@ -106,5 +107,20 @@ mod tests {
         let e = load_model("no-such-table.json", "table1").err().unwrap();
         assert!(matches!(e, ReportError::Table(_)) && e.to_string().contains("no-such-table.json"), "{e}");
         assert!(matches!(load_model("none.weibull.json", "table1"), Err(ReportError::Weibull(_))));
+    }
+
+    /// Every kind of shipped table file loads: one carrier, a diameter axis, a history table.
+    #[test]
+    fn any_table_kind_loads() {
+        let root = env!("CARGO_MANIFEST_DIR");
+        for (name, history) in [
+            ("table1-elastic.json", false),
+            ("table1-elastic-sizes.json", false),
+            ("table1-elastic-history.json", true),
+        ] {
+            let m = load_model(&format!("{root}/tables/{name}"), "table1").unwrap_or_else(|e| panic!("{name}: {e}"));
+            assert_eq!(m.has_history(), history, "{name}");
+            assert!(markdown(m.as_ref(), None, &[10.0], &[45.0], 0.0).is_ok(), "{name}");
+        }
     }
 }

@@ -150,8 +150,12 @@ impl HistoryTable {
     /// Read and validate a history table file (the size limits of every table file).
     pub fn load(path: impl AsRef<Path>) -> Result<HistoryTable, TableError> {
         let path = path.as_ref();
-        let bytes = read_file(path)?;
-        let mut t = Self::parse(&bytes).map_err(|p| TableError::new(path.display().to_string(), p))?;
+        Self::from_file_bytes(&read_file(path)?, path)
+    }
+
+    /// Parse and validate the bytes of the history table file `path` (errors name it).
+    pub fn from_file_bytes(bytes: &[u8], path: &Path) -> Result<HistoryTable, TableError> {
+        let mut t = Self::parse(bytes).map_err(|p| TableError::new(path.display().to_string(), p))?;
         t.source = Some(path.to_path_buf());
         Ok(t)
     }

@@ -8,7 +8,8 @@
 //!   coverage slices, a [`DetachmentModel`].
 //! - [`SizedTable`], [`SizedTableModel`]: a table with a carrier-diameter axis (format 3), one
 //!   `Table` / `TableModel` per diameter node, linear between them.
-//! - [`load_model`]: the right model for any table file.
+//! - [`AnyTableModel::load`], [`load_model`]: the right model for any table file (history
+//!   tables included), read once.
 //!
 //! [`DetachmentModel`]: crate::model::DetachmentModel
 
@@ -32,7 +33,7 @@ pub use format::{
 };
 pub use history::{HistoryEvaluation, HistoryTable, HistoryTableModel};
 pub use interp::{Bracketing, Rebound, TableModel};
-pub use sized::{load_model, SizedTable, SizedTableModel};
+pub use sized::{load_model, AnyTableModel, SizedTable, SizedTableModel};
 
 use format::TableData;
 use std::io::Read;
@@ -76,9 +77,14 @@ impl Table {
 
 /// Read and validate any table file (every format version, any diameter axis).
 pub(crate) fn load_data(path: &Path) -> Result<TableData, TableError> {
-    let name = path.display().to_string();
-    let bytes = read_file(path)?;
-    format::parse(&bytes).and_then(|d| format::validate(&d).map(|()| d)).map_err(|p| TableError::new(name, p))
+    parse_file_bytes(&read_file(path)?, path)
+}
+
+/// Parse and validate the bytes of the table file `path` (errors name it).
+pub(crate) fn parse_file_bytes(bytes: &[u8], path: &Path) -> Result<TableData, TableError> {
+    format::parse(bytes)
+        .and_then(|d| format::validate(&d).map(|()| d))
+        .map_err(|p| TableError::new(path.display().to_string(), p))
 }
 
 /// A table file's bytes (any kind: tables, history tables), with the size limits of

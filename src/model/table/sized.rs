@@ -7,7 +7,11 @@
 //! the queried diameter. [`load_model`] returns the right model for any table file.
 
 use super::format::{self, TableData, FORMAT_VERSION};
-use super::{csv, load_data, parse_data, write_atomic, Problem, Table, TableError, TableModel, MEMORY};
+use super::history::{HistoryTable, HistoryTableModel};
+use super::{
+    csv, load_data, parse_data, parse_file_bytes, read_file, write_atomic, Problem, Table, TableError, TableModel,
+    MEMORY,
+};
 use crate::model::{DetachmentModel, Evaluation, Impact, ReboundState, DIAMETER_MATCH};
 use crate::params::ParamSet;
 use std::path::{Path, PathBuf};
@@ -221,15 +225,48 @@ impl SizedTable {
     }
 }
 
+/// The model of any table file, as the file declares it.
+#[derive(Debug, Clone)]
+pub enum AnyTableModel {
+    /// A table of one carrier (formats 1–3).
+    One(TableModel),
+    /// A table with a carrier-diameter axis (format 3).
+    Sized(SizedTableModel),
+    /// A history table (bare-share slices, `docs/repeated-impacts.md`).
+    History(HistoryTableModel),
+}
+
+impl AnyTableModel {
+    /// Read a table file once and build the model it declares; errors name the file.
+    pub fn load(path: impl AsRef<Path>) -> Result<AnyTableModel, TableError> {
+        let path = path.as_ref();
+        let bytes = read_file(path)?;
+        if HistoryTable::declared_in(&bytes) {
+            return Ok(AnyTableModel::History(HistoryTableModel::new(HistoryTable::from_file_bytes(&bytes, path)?)));
+        }
+        let t = SizedTable { data: parse_file_bytes(&bytes, path)?, source: Some(path.to_path_buf()) };
+        Ok(if t.is_one_carrier() {
+            AnyTableModel::One(TableModel::new(t.slices().remove(0)))
+        } else {
+            AnyTableModel::Sized(SizedTableModel::new(t))
+        })
+    }
+
+    /// The model behind the trait.
+    pub fn boxed(self) -> Box<dyn DetachmentModel> {
+        match self {
+            AnyTableModel::One(m) => Box::new(m),
+            AnyTableModel::Sized(m) => Box::new(m),
+            AnyTableModel::History(m) => Box::new(m),
+        }
+    }
+}
+
 /// The model of any table file: a [`TableModel`] for a one-carrier table, a
-/// [`SizedTableModel`] for one with a carrier-diameter axis.
+/// [`SizedTableModel`] for one with a carrier-diameter axis, a [`HistoryTableModel`] for a
+/// history table ([`AnyTableModel::load`]).
 pub fn load_model(path: impl AsRef<Path>) -> Result<Box<dyn DetachmentModel>, TableError> {
-    let t = SizedTable::load(path)?;
-    Ok(if t.is_one_carrier() {
-        Box::new(TableModel::new(t.slices().remove(0)))
-    } else {
-        Box::new(SizedTableModel::new(t))
-    })
+    AnyTableModel::load(path).map(AnyTableModel::boxed)
 }
 
 /// Linear interpolation between diameter slices: the one-diameter calls go to the reference
