@@ -226,6 +226,9 @@ impl SizedTable {
 }
 
 /// The model of any table file, as the file declares it.
+// Held once per process, moved into its final home (a Box or the C ABI's model): the
+// variants' sizes do not matter.
+#[allow(clippy::large_enum_variant)]
 #[derive(Debug, Clone)]
 pub enum AnyTableModel {
     /// A table of one carrier (formats 1–3).
