@@ -1,74 +1,42 @@
 //! wi_evaluate and wi_evaluate_batch allocate nothing on the success path, counted as in
-//! tests/no_alloc.rs: every model kind, the own carrier and other diameters (the closed form's
-//! and Weibull's sized path builds no parameter set), a bare carrier, clamped answers. A
+//! tests/no_alloc.rs: every model kind (closed form, coverage, sized and history tables,
+//! Weibull), the own carrier and other diameters (the closed form's and Weibull's sized path
+//! builds no parameter set), a bare carrier, histories inside and above [0, 1], clamped answers. A
 //! refused query (its message allocates) is the control that the counter counts.
 
-use std::alloc::{GlobalAlloc, Layout, System};
-use std::cell::Cell;
 use std::ffi::CString;
-use std::sync::atomic::{AtomicUsize, Ordering};
 use wallimpact::ffi::{self, WiQuery, WiResult, WI_CLAMPED, WI_OK};
 
-struct Counting;
-static ALLOCATIONS: AtomicUsize = AtomicUsize::new(0);
-thread_local! {
-    static COUNTING: Cell<bool> = const { Cell::new(false) };
-}
-fn note() {
-    if COUNTING.try_with(|c| c.get()).unwrap_or(false) {
-        ALLOCATIONS.fetch_add(1, Ordering::Relaxed);
-    }
-}
-unsafe impl GlobalAlloc for Counting {
-    unsafe fn alloc(&self, layout: Layout) -> *mut u8 {
-        note();
-        System.alloc(layout)
-    }
-    unsafe fn alloc_zeroed(&self, layout: Layout) -> *mut u8 {
-        note();
-        System.alloc_zeroed(layout)
-    }
-    unsafe fn realloc(&self, ptr: *mut u8, layout: Layout, new_size: usize) -> *mut u8 {
-        note();
-        System.realloc(ptr, layout, new_size)
-    }
-    unsafe fn dealloc(&self, ptr: *mut u8, layout: Layout) {
-        System.dealloc(ptr, layout)
-    }
-}
-#[global_allocator]
-static GLOBAL: Counting = Counting;
-
-fn allocations_in(f: impl FnOnce()) -> usize {
-    let before = ALLOCATIONS.load(Ordering::Relaxed);
-    COUNTING.with(|c| c.set(true));
-    f();
-    COUNTING.with(|c| c.set(false));
-    ALLOCATIONS.load(Ordering::Relaxed) - before
-}
+mod alloc_support;
+use alloc_support::allocations_in;
 
 #[test]
 fn evaluate_allocates_nothing_on_success() {
     let root = env!("CARGO_MANIFEST_DIR");
     let path = |f: &str| CString::new(format!("{root}/tables/{f}")).unwrap();
     let (cov, wb) = (path("table1-elastic-coverage.json"), path("table1-elastic.weibull.json"));
+    let (sized, hist) = (path("table1-elastic-sizes.json"), path("table1-elastic-history.json"));
     let models = [
         ("closed form", ffi::wi_model_closed_form()),
         ("coverage table", unsafe { ffi::wi_model_from_table(cov.as_ptr()) }),
+        ("sized table", unsafe { ffi::wi_model_from_table(sized.as_ptr()) }),
+        ("history table", unsafe { ffi::wi_model_from_table(hist.as_ptr()) }),
         ("weibull", unsafe { ffi::wi_model_weibull(wb.as_ptr()) }),
     ];
     let mut queries = Vec::new();
     for d in [0.0, 60e-6, 100e-6, 140e-6, 1e-2] {
         for rem in [0.0, 0.3, 1.0] {
             for v in [0.0, 3.0, 15.0, 40.0] {
-                queries.push(WiQuery {
-                    speed_m_s: v,
-                    angle_rad: 0.9,
-                    spin_y_rad_s: 3e4,
-                    remaining: rem,
-                    carrier_diameter_m: d,
-                    history: 0.0,
-                });
+                for history in [0.0, 0.6, 1.5] {
+                    queries.push(WiQuery {
+                        speed_m_s: v,
+                        angle_rad: 0.9,
+                        spin_y_rad_s: 3e4,
+                        remaining: rem,
+                        carrier_diameter_m: d,
+                        history,
+                    });
+                }
             }
         }
     }
