@@ -332,6 +332,21 @@ where
 
 pub const LEGEND_WIDTH: u32 = 250;
 
+/// The legend's width: [`LEGEND_WIDTH`], or wider where a label or note needs it (measured
+/// with the font it is drawn in), never more than half the figure.
+fn legend_width<DB: DrawingBackend>(
+    area: &DrawingArea<DB, Shift>,
+    entries: &[(String, Series)],
+    notes: &[String],
+) -> u32 {
+    let (w, _) = area.dim_in_pixel();
+    let text =
+        |t: &str, size: u32| area.estimate_text_size(t, &(FONT, size).into_font().into()).map_or(0, |(tw, _)| tw);
+    let labels = entries.iter().map(|(l, _)| 56 + text(l, 15) + 12);
+    let lines = notes.iter().map(|n| 8 + text(n, 13) + 12);
+    labels.chain(lines).fold(LEGEND_WIDTH, u32::max).min(w / 2)
+}
+
 impl Figure for LineFigure {
     fn size(&self) -> (u32, u32) {
         (self.width, self.height)
@@ -342,7 +357,9 @@ impl Figure for LineFigure {
     {
         let rest = draw_header(root, &self.title, &self.source)?;
         let (w, _) = rest.dim_in_pixel();
-        let (plots, legend) = rest.split_horizontally(w.saturating_sub(LEGEND_WIDTH));
+        let entries = legend_entries(&self.panels);
+        let (plots, legend) =
+            rest.split_horizontally(w.saturating_sub(legend_width(&rest, &entries, &self.legend_notes)));
         // One row of up to 5 panels; more wrap onto further rows.
         let n = self.panels.len().max(1);
         let rows = n.div_ceil(5);
@@ -350,7 +367,7 @@ impl Figure for LineFigure {
         for (a, p) in areas.iter().zip(&self.panels) {
             draw_panel(a, p)?;
         }
-        draw_legend(&legend, &legend_entries(&self.panels), &self.legend_notes)
+        draw_legend(&legend, &entries, &self.legend_notes)
     }
 }
 
