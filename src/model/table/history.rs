@@ -284,7 +284,7 @@ impl HistoryTableModel {
         let (i, t, clamped_h) = self.locate(history);
         let (lo, hi) = (&self.slices[i], &self.slices[i + 1]);
         // The slices share their axes (validated): one bracketing serves both.
-        let k = lo.corners_of(impact, remaining);
+        let k = lo.corners_at(impact, remaining);
         let ((e0, r0, h0), (e1, r1, h1)) = (lo.answer_at(&k), hi.answer_at(&k));
         let (d0, d1) = (e0.detachment, e1.detachment);
         let detachment = Detachment {

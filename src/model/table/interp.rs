@@ -452,9 +452,10 @@ impl TableModel {
         (s.offset + a.offset + w.offset, [s.t, a.t, w.t], [s.step, a.step, w.step], s.clamped | a.clamped | w.clamped)
     }
 
-    /// Corners of both coverage slices around `remaining`, in the one-diameter block.
+    /// Corners of both coverage slices around `remaining`, in the one-diameter block;
+    /// [`TableModel::answer_at`] of any table on the same axes reads them.
     #[inline(always)]
-    fn corners_at(&self, impact: &Impact, remaining: f64) -> SliceCorners {
+    pub(super) fn corners_at(&self, impact: &Impact, remaining: f64) -> SliceCorners {
         self.corners_in_block(impact, remaining, self.block)
     }
 
@@ -625,13 +626,6 @@ impl TableModel {
     #[target_feature(enable = "avx2")]
     fn evaluate_rebound_avx2(&self, impact: &Impact, remaining: f64) -> (Evaluation, ReboundState) {
         self.evaluate_rebound_portable(impact, remaining)
-    }
-
-    /// Where an impact of a carrier holding `remaining` sits in the grid; [`TableModel::answer_at`]
-    /// of any table on the same axes reads it.
-    #[inline]
-    pub(super) fn corners_of(&self, impact: &Impact, remaining: f64) -> SliceCorners {
-        self.corners_at(impact, remaining)
     }
 
     /// Detachment, rebound (when the table has it) and bare share after (when it is a

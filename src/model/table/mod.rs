@@ -82,15 +82,12 @@ pub(crate) fn load_data(path: &Path) -> Result<TableData, TableError> {
 
 /// Parse and validate the bytes of the table file `path` (errors name it).
 pub(crate) fn parse_file_bytes(bytes: &[u8], path: &Path) -> Result<TableData, TableError> {
-    format::parse(bytes)
-        .and_then(|d| format::validate(&d).map(|()| d))
-        .map_err(|p| TableError::new(path.display().to_string(), p))
+    parse_named(bytes, path.display().to_string())
 }
 
-/// A table file's bytes (any kind: tables, history tables), with the size limits of
-/// [`Table::load`]; errors name the file.
-pub fn read_table_file(path: impl AsRef<Path>) -> Result<Vec<u8>, TableError> {
-    read_file(path.as_ref())
+/// Parse and validate table bytes; errors name them `name`.
+fn parse_named(bytes: &[u8], name: String) -> Result<TableData, TableError> {
+    format::parse(bytes).and_then(|d| format::validate(&d).map(|()| d)).map_err(|p| TableError::new(name, p))
 }
 
 /// A table file's bytes, refused over [`MAX_FILE_BYTES`] before and while reading.
@@ -121,7 +118,7 @@ pub(crate) fn read_file(path: &Path) -> Result<Vec<u8>, TableError> {
 
 /// Parse and validate any table from bytes (errors name the file `<memory>`).
 pub(crate) fn parse_data(bytes: &[u8]) -> Result<TableData, TableError> {
-    format::parse(bytes).and_then(|d| format::validate(&d).map(|()| d)).map_err(|p| TableError::new(MEMORY, p))
+    parse_named(bytes, MEMORY.to_string())
 }
 
 /// A [`Table`] is one carrier: no diameter axis, or one node that is its params' carrier.
