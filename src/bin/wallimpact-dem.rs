@@ -90,6 +90,14 @@ enum Commands {
     ///
     /// Example: wallimpact-dem history-join --out tables/table1-elastic-history.json h0.json h0.5.json h1.json
     HistoryJoin(HistoryJoinArgs),
+    /// Name a table's band in it: the same sweep at the low and the high end of one
+    /// parameter's measured range (default: the rolling resistance μ_r, docs/physics.md).
+    /// Each end is checked to be the same grid, parameters, wall, seeds and DEM settings with
+    /// only that parameter changed, and must sit in the table's folder; the table is rewritten
+    /// with a `band` field (file names and checksums), which `wi_model_describe` reports.
+    ///
+    /// Example: wallimpact-dem band --table tables/table1-elastic.json --low tables/table1-elastic-mur0.005.json --high tables/table1-elastic-mur0.02.json
+    Band(BandArgs),
     /// The tables' rebound (carrier velocity and spin after the impact) and, on a
     /// coverage-aware table, η at a remaining fraction, against fresh DEM impacts at uniform
     /// random points on no grid node (the table's own parameters, wall, settings and seeds).
@@ -916,6 +924,31 @@ struct HistoryJoinArgs {
     slices: Vec<std::path::PathBuf>,
 }
 
+#[derive(Args, Debug)]
+struct BandArgs {
+    /// The table to name its band in (rewritten in place, its CSV export untouched).
+    #[arg(long, value_name = "FILE")]
+    table: std::path::PathBuf,
+    /// The same sweep at the low end of the range.
+    #[arg(long, value_name = "FILE")]
+    low: std::path::PathBuf,
+    /// The same sweep at the high end of the range.
+    #[arg(long, value_name = "FILE")]
+    high: std::path::PathBuf,
+    /// The `dem_settings` key the ends differ in.
+    #[arg(long, default_value = "rolling_resistance")]
+    parameter: String,
+}
+
+fn band_cmd(a: &BandArgs) -> Result<(), String> {
+    let t = wallimpact::model::table::band::attach_band(&a.table, &a.low, &a.high, &a.parameter)
+        .map_err(|e| e.to_string())?;
+    t.write_json(&a.table).map_err(|e| e.to_string())?;
+    let b = t.band().expect("attached");
+    eprintln!("wrote {}: band of {} = {} ({}) … {} ({})", a.table.display(), b.parameter, b.low.value, b.low.file, b.high.value, b.high.file);
+    Ok(())
+}
+
 fn history_join_cmd(a: &HistoryJoinArgs) -> Result<(), String> {
     use wallimpact::model::table::{HistoryTable, Table};
     let slices = a.slices.iter().map(Table::load).collect::<Result<Vec<_>, _>>().map_err(|e| e.to_string())?;
@@ -1319,6 +1352,7 @@ fn main() -> ExitCode {
         Commands::Repeat(a) => repeat_cmd(a),
         Commands::RepeatCompare(a) => repeat_compare_cmd(a),
         Commands::HistoryJoin(a) => history_join_cmd(a),
+        Commands::Band(a) => band_cmd(a),
         Commands::ReboundAccuracy(a) => rebound_accuracy_cmd(a),
         Commands::DtStudy(a) => dt_study_cmd(a),
         Commands::ReadingStudy(a) => reading_study_cmd(a),

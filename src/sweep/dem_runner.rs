@@ -2,7 +2,9 @@
 
 use super::{aggregate, Job, JobResult, MissingResult, SweepSpec};
 use crate::dem::{self, history, DemError, DemSettings, ImpactConfig, NameError, WallKind};
-use crate::model::table::{utc_now_iso8601, Axes, Generator, SizedTable, Table, TableBuilder, TableError, TableMeta};
+use crate::model::table::{
+    utc_now_iso8601, Axes, Generator, ReadingOutcome, SizedTable, Table, TableBuilder, TableError, TableMeta,
+};
 use crate::params::ParamError;
 use std::collections::BTreeMap;
 
@@ -151,11 +153,36 @@ pub fn to_table(
         o.insert("api_count".into(), spec.api_count.unwrap_or(spec.params.api_count).into());
     }
     let after = if spec.track_history { Some(history_after(spec, results, &stats)?) } else { None };
-    let table = slice_table(spec, &spec.params, settings, stats, command_line, notes)?;
+    let table = slice_table(spec, &spec.params, settings, stats, command_line, notes)?
+        .with_reading_outcome(reading_outcome(spec, results));
     match after {
         Some(h) => table.with_history_after(h).map_err(ToTableError::from),
         None => Ok(table),
     }
+}
+
+/// How the impacts of a settled-reading sweep ended (None at a fixed reading): counted from
+/// the outcomes the journal keeps (`hit_time_cap`, `settled_at_s`, `t_off_s`).
+fn reading_outcome(spec: &SweepSpec, results: &BTreeMap<usize, JobResult>) -> Option<ReadingOutcome> {
+    let rule = spec.dem_settings.get("reading").and_then(|r| r.get("rule")).and_then(|v| v.as_str());
+    if rule != Some("settled") {
+        return None;
+    }
+    let mut after: Vec<f64> = results
+        .values()
+        .filter_map(|r| {
+            let o = &r.outcome;
+            Some(o.get("settled_at_s")?.as_f64()? - o.get("t_off_s")?.as_f64()?)
+        })
+        .collect();
+    after.sort_by(f64::total_cmp);
+    let capped = results.values().filter(|r| r.outcome.get("hit_time_cap").and_then(|v| v.as_bool()) == Some(true));
+    Some(ReadingOutcome {
+        impacts: results.len() as u64,
+        hit_time_cap: capped.count() as u64,
+        settled_after_off_median_s: after.get(after.len() / 2).copied(),
+        settled_after_off_max_s: after.last().copied(),
+    })
 }
 
 /// The `history_after` grid of a history sweep, in the table's flat order (coverage, speed,

@@ -110,6 +110,8 @@ impl TableBuilder {
             rebound_velocity_over_speed: vec![],
             rebound_spin_rad_s: vec![],
             notes: meta.notes,
+            reading_outcome: None,
+            band: None,
             checksum: String::new(),
         };
         format::validate_header(&data).map_err(|p| TableError::new(BUILDER, p))?;

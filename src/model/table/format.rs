@@ -119,6 +119,53 @@ pub(crate) struct TableData {
     pub history_after: Vec<f64>,
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub notes: Option<String>,
+    /// Optional (settled reading): how the table's impacts ended. Metadata: not in the checksum.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub reading_outcome: Option<ReadingOutcome>,
+    /// Optional: the tables of the same grid at the ends of a parameter's measured range.
+    /// Metadata: not in the checksum.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub band: Option<Band>,
+    pub checksum: String,
+}
+
+/// How the impacts of a table read at the settled end ended (`docs/table-format.md`): how
+/// many settled, how many reached the time cap first (η read at the cap), and when the
+/// settled ones settled.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct ReadingOutcome {
+    /// Impacts simulated for the table (nodes × orientation seeds).
+    pub impacts: u64,
+    /// Of them, the ones that reached the time cap before the layer settled.
+    pub hit_time_cap: u64,
+    /// Settled impacts: time from t_off to the settled end [s], median and largest.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub settled_after_off_median_s: Option<f64>,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub settled_after_off_max_s: Option<f64>,
+}
+
+/// The band of a table: the same grid swept at the low and high end of one parameter's
+/// measured range (today the rolling resistance, `docs/physics.md`), named by file so that a
+/// user can answer with either end and see how much η hangs on that parameter.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Band {
+    /// The `dem_settings` key that differs, e.g. `rolling_resistance`.
+    pub parameter: String,
+    pub low: BandEnd,
+    pub high: BandEnd,
+}
+
+/// One end of a [`Band`].
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct BandEnd {
+    pub value: f64,
+    /// File name, relative to the folder of the table that names it.
+    pub file: String,
+    /// That file's checksum when the band was attached.
     pub checksum: String,
 }
 

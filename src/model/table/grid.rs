@@ -12,7 +12,9 @@
 //! order), so old files load without conversion.
 
 use super::error::{excerpt, GridPoint, Problem, TableError};
-use super::format::{self, de_f64s, de_opt_f64s, de_seeds, de_triples, BoundedVec, Generator, TableData};
+use super::format::{
+    self, de_f64s, de_opt_f64s, de_seeds, de_triples, Band, BoundedVec, Generator, ReadingOutcome, TableData,
+};
 use super::history::HistoryTable;
 use super::{read_file, write_atomic, SizedTable, Table, FORMAT_NAME, MAX_GRID_POINTS};
 use crate::model::{MAX_SPEED_M_S, MAX_SPIN_RAD_S};
@@ -161,6 +163,10 @@ struct GridFile {
     quantities: Quantities,
     #[serde(default, skip_serializing_if = "Option::is_none")]
     notes: Option<String>,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    reading_outcome: Option<ReadingOutcome>,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    band: Option<Band>,
     checksum: String,
 }
 
@@ -291,6 +297,8 @@ impl Grid {
             axes: vec![],
             quantities: Quantities::of(d),
             notes: d.notes.clone(),
+            reading_outcome: d.reading_outcome.clone(),
+            band: d.band.clone(),
             checksum: d.checksum.clone(),
         };
         let mut g = Grid { file, nodes, present, origin, source: None };
@@ -426,6 +434,12 @@ impl Grid {
     pub(crate) fn dem_settings(&self) -> &serde_json::Value {
         &self.file.dem_settings
     }
+    pub(crate) fn reading_outcome(&self) -> Option<&ReadingOutcome> {
+        self.file.reading_outcome.as_ref()
+    }
+    pub(crate) fn band(&self) -> Option<&Band> {
+        self.file.band.as_ref()
+    }
     /// Name for messages: the source path or `<memory>`.
     pub fn display_name(&self) -> String {
         self.source.as_ref().map_or_else(|| super::MEMORY.to_string(), |p| p.display().to_string())
@@ -482,6 +496,8 @@ impl Grid {
             rebound_spin_rad_s: cut3(&q.rebound_spin_rad_s),
             history_after: cut(&q.history_after),
             notes: self.file.notes.clone(),
+            reading_outcome: self.file.reading_outcome.clone(),
+            band: self.file.band.clone(),
             checksum: String::new(),
         };
         d.checksum = format::checksum(&d);

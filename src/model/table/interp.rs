@@ -795,7 +795,7 @@ impl DetachmentModel for TableModel {
             axes.join(" × "),
             t.orientation_seeds().len(),
             if self.has_rebound { "rebound velocity and spin" } else { "no rebound" },
-            reading_of(g.dem_settings()),
+            reading_of(g.dem_settings(), g.reading_outcome(), g.band()),
             if g.has_axis(AxisName::History) {
                 "; history = the bare share (docs/repeated-impacts.md), `history_after` chains it"
             } else {
@@ -815,19 +815,58 @@ impl DetachmentModel for TableModel {
     }
 }
 
-/// When the table's η was read, from its DEM settings (docs/physics.md, "What η means").
-/// A rolling resistance the DEM ran with (none in the paper) is named too: it changes what
-/// the reading means (it stops the post-impact cascade).
-pub(crate) fn reading_of(dem_settings: &serde_json::Value) -> String {
-    let reading = match dem_settings.get("settle_s").and_then(|v| v.as_f64()) {
-        Some(s) if (s - 2e-6).abs() < 1e-12 => "η read at t_off + 2 µs (the impact-only reading)".to_string(),
-        Some(s) if (s - 25e-6).abs() < 1e-12 => "η read at t_off + 25 µs (the paper-consistent reading T*)".to_string(),
-        Some(s) => format!("η read at t_off + {:.3} µs", s * 1e6),
-        None => "η reading not stated (settle_s missing)".to_string(),
+/// When the table's η was read, from its DEM settings (docs/physics.md, "What η means"),
+/// and for a settled table how its impacts ended. A rolling resistance the DEM ran with (none
+/// in the paper) is named too, with the band's files when the table names them.
+pub(crate) fn reading_of(
+    dem_settings: &serde_json::Value,
+    outcome: Option<&super::ReadingOutcome>,
+    band: Option<&super::Band>,
+) -> String {
+    let rule = dem_settings.get("reading").and_then(|r| r.get("rule")).and_then(|v| v.as_str());
+    let reading = if rule == Some("settled") {
+        let r = &dem_settings["reading"];
+        let us = |v: &serde_json::Value| v.as_f64().map_or("?".to_string(), |s| format!("{}", (s * 1e8).round() / 100.0));
+        let cap = dem_settings.get("max_time_s").map_or("?".into(), us);
+        let ended = match outcome {
+            Some(o) => format!(
+                "; {} of {} impacts reached the {cap} µs cap first (η read there){}",
+                o.hit_time_cap,
+                o.impacts,
+                o.settled_after_off_median_s.zip(o.settled_after_off_max_s).map_or(String::new(), |(m, x)| format!(
+                    ", the others settled {} µs (median) and at most {} µs after t_off",
+                    (m * 1e7).round() / 10.0,
+                    (x * 1e7).round() / 10.0
+                ))
+            ),
+            None => String::new(),
+        };
+        format!(
+            "η read at the settled end (the product's default reading: nothing detached or re-attached for {} µs \
+             and every attached API quiet; capped at {cap} µs of simulated time{ended})",
+            us(&r["window_s"])
+        )
+    } else {
+        match dem_settings.get("settle_s").and_then(|v| v.as_f64()) {
+            Some(s) if (s - 2e-6).abs() < 1e-12 => "η read at t_off + 2 µs (the impact-only reading)".to_string(),
+            Some(s) if (s - 25e-6).abs() < 1e-12 => {
+                "η read at t_off + 25 µs (the paper-consistent reading T*)".to_string()
+            }
+            Some(s) => format!("η read at t_off + {:.3} µs", s * 1e6),
+            None => "η reading not stated (settle_s missing)".to_string(),
+        }
+    };
+    let band_text = match band {
+        Some(b) if b.parameter == "rolling_resistance" => format!(
+            "; band: μ_r = {} in `{}`, μ_r = {} in `{}`",
+            b.low.value, b.low.file, b.high.value, b.high.file
+        ),
+        Some(b) => format!("; band of {}: {} in `{}`, {} in `{}`", b.parameter, b.low.value, b.low.file, b.high.value, b.high.file),
+        None => String::new(),
     };
     match dem_settings.get("rolling_resistance").and_then(|v| v.as_f64()) {
-        Some(mu) if mu > 0.0 => format!("{reading}, with rolling resistance μ_r = {mu} (not in the paper)"),
-        _ => reading,
+        Some(mu) if mu > 0.0 => format!("{reading}, with rolling resistance μ_r = {mu} (not in the paper){band_text}"),
+        _ => format!("{reading}{band_text}"),
     }
 }
 

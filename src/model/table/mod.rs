@@ -14,6 +14,7 @@ mod builder;
 mod csv;
 mod error;
 mod format;
+pub mod band;
 pub mod grid;
 pub mod history;
 mod interp;
@@ -27,7 +28,7 @@ pub use builder::{utc_now_iso8601, Axes, TableBuilder, TableMeta};
 pub use error::{GridPoint, Problem, TableError};
 pub use format::MAX_CARRIER_DIAMETER_M;
 pub use format::{
-    Generator, NodeRebound, PointValues, FORMAT_NAME, FORMAT_VERSION, FRACTION_SUM_TOL, MAX_FILE_BYTES,
+    Band, BandEnd, Generator, ReadingOutcome, NodeRebound, PointValues, FORMAT_NAME, FORMAT_VERSION, FRACTION_SUM_TOL, MAX_FILE_BYTES,
     MAX_GRID_POINTS, SUPPORTED_VERSIONS,
 };
 pub use grid::{AxisName, Grid, GRID_FORMAT_VERSION};
@@ -195,6 +196,25 @@ impl Table {
     }
     pub fn checksum(&self) -> &str {
         &self.data.checksum
+    }
+    /// How the impacts ended, for a table read at the settled end (None otherwise).
+    pub fn reading_outcome(&self) -> Option<&ReadingOutcome> {
+        self.data.reading_outcome.as_ref()
+    }
+    /// The tables at the ends of the measured range of one parameter, if attached.
+    pub fn band(&self) -> Option<&Band> {
+        self.data.band.as_ref()
+    }
+    /// The same table with its reading outcome (metadata: the checksum is unchanged).
+    pub fn with_reading_outcome(mut self, outcome: Option<ReadingOutcome>) -> Table {
+        self.data.reading_outcome = outcome;
+        self
+    }
+    /// The same table with a band attached (metadata: the checksum is unchanged). The
+    /// caller checks that the ends are the same grid ([`crate::model::table::check_band_end`]).
+    pub fn with_band(mut self, band: Option<Band>) -> Table {
+        self.data.band = band;
+        self
     }
     pub fn speed_m_s(&self) -> &[f64] {
         &self.data.speed_m_s
