@@ -98,6 +98,15 @@ enum Commands {
     ///
     /// Example: wallimpact-dem band --table tables/table1-elastic.json --low tables/table1-elastic-mur0.005.json --high tables/table1-elastic-mur0.02.json
     Band(BandArgs),
+    /// Is a table read at the settled end settled? At --nodes random grid nodes (fixed
+    /// --seed) the table's impacts are simulated again with its own parameters, wall, DEM
+    /// settings and seeds (must give the stored η: an exact check for a table of this engine)
+    /// and once more run on for --later-us past the reading (past the settled end, or past the
+    /// time cap where the cap came first). Prints every node and the mean and largest
+    /// |η later − η|. Cached in --cache (a rerun redoes nothing).
+    ///
+    /// Example: wallimpact-dem settled-check --table tables/table1-elastic.json --nodes 20 --later-us 50
+    SettledCheck(SettledCheckArgs),
     /// The tables' rebound (carrier velocity and spin after the impact) and, on a
     /// coverage-aware table, η at a remaining fraction, against fresh DEM impacts at uniform
     /// random points on no grid node (the table's own parameters, wall, settings and seeds).
@@ -925,6 +934,44 @@ struct HistoryJoinArgs {
 }
 
 #[derive(Args, Debug)]
+struct SettledCheckArgs {
+    /// Tables to check (comma list of files).
+    #[arg(long, default_value = "tables/table1-elastic.json,tables/table1-sticky.json,tables/tong2015-elastic.json")]
+    tables: String,
+    /// Random non-boundary grid nodes per table [count].
+    #[arg(long, default_value_t = 20)]
+    nodes: usize,
+    /// How long after the table's reading η is read again [µs].
+    #[arg(long, default_value_t = 50.0)]
+    later_us: f64,
+    /// Seed of the node draw.
+    #[arg(long, default_value_t = 11)]
+    seed: u64,
+    /// Cache of the runs (JSON lines).
+    #[arg(long, default_value = "target/settled-check-cache.jsonl")]
+    cache: std::path::PathBuf,
+    /// No progress bar.
+    #[arg(long)]
+    quiet: bool,
+}
+
+fn settled_check_cmd(a: &SettledCheckArgs) -> Result<(), String> {
+    use wallimpact::report::settled_check;
+    if !(a.later_us.is_finite() && a.later_us > 0.0) {
+        return Err(format!("--later-us must be a positive number of µs, got {}", a.later_us));
+    }
+    println!("<!-- printed by: {} -->", command_line());
+    for name in comma_list(&a.tables) {
+        let t = wallimpact::model::table::Table::load(name).map_err(|e| e.to_string())?;
+        let d = settled_check::settled_check(&t, a.nodes, a.later_us * 1e-6, a.seed, &a.cache, !a.quiet)
+            .map_err(|e| format!("{name}: {e}"))?;
+        println!("\n### {name}\n");
+        print!("{}", settled_check::report(name, a.later_us * 1e-6, t.orientation_seeds().len(), &d));
+    }
+    Ok(())
+}
+
+#[derive(Args, Debug)]
 struct BandArgs {
     /// The table to name its band in (rewritten in place, its CSV export untouched).
     #[arg(long, value_name = "FILE")]
@@ -1353,6 +1400,7 @@ fn main() -> ExitCode {
         Commands::RepeatCompare(a) => repeat_compare_cmd(a),
         Commands::HistoryJoin(a) => history_join_cmd(a),
         Commands::Band(a) => band_cmd(a),
+        Commands::SettledCheck(a) => settled_check_cmd(a),
         Commands::ReboundAccuracy(a) => rebound_accuracy_cmd(a),
         Commands::DtStudy(a) => dt_study_cmd(a),
         Commands::ReadingStudy(a) => reading_study_cmd(a),

@@ -49,6 +49,30 @@ pub fn references<P: Sync, R: Serialize + DeserializeOwned + Clone + Send>(
     job: &Job<P, R>,
     progress: Option<&str>,
 ) -> Result<Vec<R>, ReportError> {
+    let sample = |p: &P, seed: u64| Ok(dem::simulate(&(job.config)(p, seed)?)?.detached_fraction);
+    let reference = |p: &P, etas: &[f64]| (job.reference)(p, etas.iter().sum::<f64>() / etas.len() as f64);
+    let each = Each { seeds: job.seeds, sample: &sample, reference: &reference, same_point: job.same_point };
+    references_of(cache, points, &each, progress)
+}
+
+/// How one point becomes a reference when a seed's sample is more than its η (e.g. two runs,
+/// or several readings of one): the general form of [`Job`].
+pub struct Each<'a, P, S, R> {
+    pub seeds: &'a [u64],
+    /// What one seed's DEM gives at a point.
+    pub sample: &'a (dyn Fn(&P, u64) -> Result<S, ReportError> + Sync),
+    /// The reference of a point from its seeds' samples (in seed order).
+    pub reference: &'a (dyn Fn(&P, &[S]) -> R + Sync),
+    pub same_point: &'a (dyn Fn(&R, &P) -> bool + Sync),
+}
+
+/// [`references`] for any per-seed sample: the one cached, parallel, resumable loop.
+pub fn references_of<P: Sync, S, R: Serialize + DeserializeOwned + Clone + Send>(
+    cache: &Cache,
+    points: &[P],
+    job: &Each<P, S, R>,
+    progress: Option<&str>,
+) -> Result<Vec<R>, ReportError> {
     use rayon::prelude::*;
     let mut done: BTreeMap<usize, R> = BTreeMap::new();
     if let Ok(f) = std::fs::File::open(cache.path) {
@@ -84,12 +108,12 @@ pub fn references<P: Sync, R: Serialize + DeserializeOwned + Clone + Send>(
     let fresh: Vec<Result<(usize, R), ReportError>> = todo
         .par_iter()
         .map(|&i| {
-            let mut sum = 0.0;
+            let mut samples = Vec::with_capacity(job.seeds.len());
             for &seed in job.seeds {
-                sum += dem::simulate(&(job.config)(&points[i], seed)?)?.detached_fraction;
+                samples.push((job.sample)(&points[i], seed)?);
                 bar.inc(1);
             }
-            let r = (job.reference)(&points[i], sum / job.seeds.len() as f64);
+            let r = (job.reference)(&points[i], &samples);
             let line = CacheLine { table_checksum: cache.table_checksum.to_string(), index: i, reference: r.clone() };
             let text = serde_json::to_string(&line)?;
             // A poisoned lock means another worker panicked: that panic is the error to see.

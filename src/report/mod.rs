@@ -11,7 +11,7 @@
 //! - [`fit`]: `fit` (the Weibull fit summarised);
 //! - [`figures`], [`figures_sizes`]: `plot` (the paper's figures; the shared plotting);
 //! - [`dt_study`], [`reading`], [`cascade`], [`settled`]: the time-step, reading-time, cascade and
-//!   settled-end studies;
+//!   settled-end studies; [`settled_check`]: `settled-check` (does a settled table's η still move);
 //! - [`error`]: [`ReportError`], why a report could not be made.
 
 pub mod accuracy;
@@ -29,6 +29,7 @@ pub mod rebound;
 pub mod repeat;
 pub mod repeat_series;
 pub mod settled;
+pub mod settled_check;
 pub mod sized_accuracy;
 pub mod sweep_summary;
 
