@@ -1,5 +1,5 @@
-//! Time-step stress, a deterministic sample: every 53rd node of the paper's grid of every shipped
-//! table (table1 elastic and sticky, tong2015 elastic: 46 of 2400 nodes, speeds, angles and
+//! Time-step stress, a deterministic sample: every 53rd node of the paper's grid of the
+//! impact-only tables (`-t2us`: table1 elastic and sticky, tong2015 elastic: 46 of 2400 nodes, speeds, angles and
 //! spins all represented), simulated with the table's own parameters, wall, DEM settings and
 //! first orientation seed at 0.5×, 1× and 2× the default time-step safety factor, and with its
 //! second seed at 1× (η read at t_off + 2 µs). It fails when the step handling breaks (shown
@@ -40,7 +40,10 @@ use std::time::Instant;
 use wallimpact::dem::{self, DemSettings, ImpactConfig, WallKind};
 use wallimpact::model::table::Table;
 
-const TABLES: [&str; 3] = ["tables/table1-elastic.json", "tables/table1-sticky.json", "tables/tong2015-elastic.json"];
+/// The impact-only variants (η at t_off + 2 µs): the step handling of the impact itself, at a
+/// cost the test suite affords (a settled impact costs 5–20× more).
+const TABLES: [&str; 3] =
+    ["tables/table1-elastic-t2us.json", "tables/table1-sticky-t2us.json", "tables/tong2015-elastic-t2us.json"];
 /// Multiples of the default `dt_safety` (0.5): 0.25, 0.5, 1.0 (the largest the engine accepts).
 const SCALES: [f64; 3] = [0.5, 1.0, 2.0];
 /// Index of the extra run of each node: the table's second orientation seed at dt×1.

@@ -8,24 +8,63 @@ use wallimpact::dem::{self, DemSettings, ImpactConfig, WallKind};
 use wallimpact::model::table::{Table, TableModel};
 use wallimpact::model::{DetachmentModel, Impact};
 
-/// At the impact-only reading (t_off + 2 µs) and at the paper-consistent one (t_off + 25 µs),
-/// and the damped variant (rolling resistance μ_r = 0.1, read at T*).
-const TABLES: [&str; 7] = [
-    "tables/table1-elastic.json",
-    "tables/table1-sticky.json",
-    "tables/tong2015-elastic.json",
-    "tables/table1-elastic-t25us.json",
-    "tables/table1-sticky-t25us.json",
-    "tables/tong2015-elastic-t25us.json",
-    "tables/table1-elastic-mur0.1-t25us.json",
-];
+/// When a shipped table's η is read.
+#[derive(Clone, Copy, PartialEq)]
+enum Reading {
+    /// At the settled end (the product's default).
+    Settled,
+    /// At t_off + this many µs (the impact-only reading 2 µs, the paper-consistent T* 25 µs).
+    AfterOff(f64),
+}
+use Reading::*;
 
-/// The rolling resistance a table's name promises (`-mur<μ_r>-`; none otherwise).
-fn rolling_resistance_of(name: &str) -> f64 {
-    name.split("-mur").nth(1).map_or(0.0, |r| r.split('-').next().unwrap().parse().unwrap())
+/// A shipped table and what its name promises: reading, rolling resistance, spin nodes.
+struct Shipped {
+    name: &'static str,
+    reading: Reading,
+    mu_r: f64,
+    spins: usize,
 }
 
-/// The reading a table's name promises, in µs after t_off.
+const fn shipped(name: &'static str, reading: Reading, mu_r: f64, spins: usize) -> Shipped {
+    Shipped { name, reading, mu_r, spins }
+}
+
+/// The default tables (settled, μ_r = 0.01, docs/physics.md) and their band (μ_r at the
+/// measured range's ends), the impact-only (`-t2us`) and paper-consistent (`-t25us`) variants,
+/// and the damped T* variant (μ_r = 0.1, three spins).
+const TABLES: [Shipped; 13] = [
+    shipped("tables/table1-elastic.json", Settled, 0.01, 5),
+    shipped("tables/table1-sticky.json", Settled, 0.01, 5),
+    shipped("tables/tong2015-elastic.json", Settled, 0.01, 5),
+    shipped("tables/table1-elastic-mur0.005.json", Settled, 0.005, 5),
+    shipped("tables/table1-elastic-mur0.02.json", Settled, 0.02, 5),
+    shipped("tables/tong2015-elastic-mur0.005.json", Settled, 0.005, 5),
+    shipped("tables/tong2015-elastic-mur0.02.json", Settled, 0.02, 5),
+    shipped("tables/table1-elastic-t2us.json", AfterOff(2.0), 0.0, 5),
+    shipped("tables/table1-sticky-t2us.json", AfterOff(2.0), 0.0, 5),
+    shipped("tables/tong2015-elastic-t2us.json", AfterOff(2.0), 0.0, 5),
+    shipped("tables/table1-elastic-t25us.json", AfterOff(25.0), 0.0, 5),
+    shipped("tables/table1-sticky-t25us.json", AfterOff(25.0), 0.0, 5),
+    shipped("tables/tong2015-elastic-t25us.json", AfterOff(25.0), 0.0, 5),
+];
+
+/// The damped T* variant: three spins (−1e5, 0, 1e5).
+const DAMPED: Shipped = shipped("tables/table1-elastic-mur0.1-t25us.json", AfterOff(25.0), 0.1, 3);
+
+fn all_tables() -> impl Iterator<Item = &'static Shipped> {
+    TABLES.iter().chain(std::iter::once(&DAMPED))
+}
+
+/// What `wi_model_describe` says of a table's reading.
+fn reading_text(r: Reading) -> String {
+    match r {
+        Settled => "η read at the settled end".to_string(),
+        AfterOff(us) => format!("t_off + {us} µs"),
+    }
+}
+
+/// The reading of a table's name, in µs after t_off (the coverage tables: `-t25us` or 2).
 fn reading_us_of(name: &str) -> f64 {
     if name.contains("-t25us") {
         25.0
@@ -54,28 +93,53 @@ fn load(name: &str) -> Table {
 
 #[test]
 fn shipped_tables_load_with_provenance_on_the_paper_grid() {
-    for name in TABLES {
+    for sh in all_tables() {
+        let name = sh.name;
         let t = load(name);
         assert_eq!(t.speed_m_s().len(), 21, "{name}: speeds 0, 1..20");
         assert_eq!(t.angle_rad().len(), 9, "{name}: angles 0, 5..90 deg");
-        // The damped variant was swept on three spins (−1e5, 0, 1e5), the others on five.
-        let spins = if rolling_resistance_of(name) > 0.0 { 3 } else { 5 };
-        assert_eq!(t.spin_y_rad_s().len(), spins, "{name}: {spins} spins");
+        assert_eq!(t.spin_y_rad_s().len(), sh.spins, "{name}: {} spins", sh.spins);
         assert!(t.generator().command_line.contains("sweep"), "{name}: command line recorded");
         assert!(!t.orientation_seeds().is_empty());
-        let settle_us = t.dem_settings()["settle_s"].as_f64().unwrap() * 1e6;
-        assert!((settle_us - reading_us_of(name)).abs() < 1e-9, "{name}: read at {settle_us} µs");
-        let mu_r = rolling_resistance_of(name);
-        assert_eq!(t.dem_settings()["rolling_resistance"].as_f64(), Some(mu_r), "{name}: rolling resistance");
-        if mu_r > 0.0 {
+        let rule = t.dem_settings().get("reading").and_then(|r| r["rule"].as_str()).unwrap_or("after-off");
+        match sh.reading {
+            Settled => {
+                assert_eq!(rule, "settled", "{name}");
+                assert!(t.generator().command_line.contains("--reading settled"), "{name}");
+                let o = t.reading_outcome().unwrap_or_else(|| panic!("{name}: no reading_outcome"));
+                assert_eq!(o.impacts as usize, 20 * 8 * sh.spins * t.orientation_seeds().len(), "{name}");
+                assert!(o.hit_time_cap <= o.impacts, "{name}");
+            }
+            AfterOff(us) => {
+                assert_eq!(rule, "after-off", "{name}");
+                let settle_us = t.dem_settings()["settle_s"].as_f64().unwrap() * 1e6;
+                assert!((settle_us - us).abs() < 1e-9, "{name}: read at {settle_us} µs");
+            }
+        }
+        assert_eq!(t.dem_settings()["rolling_resistance"].as_f64(), Some(sh.mu_r), "{name}: rolling resistance");
+        if sh.mu_r > 0.0 {
             assert!(t.generator().command_line.contains("--rolling-resistance"), "{name}");
         }
-        let m = TableModel::new(t);
-        assert!(m.describe().contains(name.rsplit('/').next().unwrap()));
-        let says = format!("t_off + {} µs", reading_us_of(name));
-        assert!(m.describe().contains(&says), "{name}: describe does not say `{says}`: {}", m.describe());
-        let mu = format!("rolling resistance μ_r = {}", rolling_resistance_of(name));
-        assert_eq!(m.describe().contains(&mu), rolling_resistance_of(name) > 0.0, "{name}: {}", m.describe());
+        let m = TableModel::new(t.clone());
+        let d = m.describe();
+        assert!(d.contains(name.rsplit('/').next().unwrap()));
+        assert!(d.contains(&reading_text(sh.reading)), "{name}: describe does not say its reading: {d}");
+        let mu = format!("rolling resistance μ_r = {}", sh.mu_r);
+        assert_eq!(d.contains(&mu), sh.mu_r > 0.0, "{name}: {d}");
+        // A table that names a band: both ends exist beside it, at its checksums, μ_r either side.
+        if let Some(b) = t.band() {
+            assert_eq!(b.parameter, "rolling_resistance");
+            for (end, below) in [(&b.low, true), (&b.high, false)] {
+                let e = load(&format!("tables/{}", end.file));
+                assert_eq!(e.checksum(), end.checksum, "{name}: band end {} changed", end.file);
+                assert_eq!((end.value < sh.mu_r), below, "{name}: {}", end.file);
+                assert!(d.contains(&format!("`{}`", end.file)), "{name}: describe does not name {}", end.file);
+            }
+        }
+    }
+    // The defaults name their band.
+    for name in ["tables/table1-elastic.json", "tables/tong2015-elastic.json"] {
+        assert!(load(name).band().is_some(), "{name} names no band");
     }
 }
 
@@ -85,12 +149,13 @@ fn shipped_tables_load_with_provenance_on_the_paper_grid() {
 fn shipped_tables_load_through_the_c_abi_with_their_reading() {
     use std::ffi::{CStr, CString};
     use wallimpact::ffi;
-    for name in TABLES {
+    for sh in all_tables() {
+        let name = sh.name;
         let path = CString::new(Path::new(env!("CARGO_MANIFEST_DIR")).join(name).to_str().unwrap()).unwrap();
         let m = unsafe { ffi::wi_model_from_table(path.as_ptr()) };
         assert!(!m.is_null(), "{name}");
         let d = unsafe { CStr::from_ptr(ffi::wi_model_describe(m)) }.to_str().unwrap().to_string();
-        assert!(d.contains(&format!("t_off + {} µs", reading_us_of(name))), "{name}: {d}");
+        assert!(d.contains(&reading_text(sh.reading)), "{name}: {d}");
         let mut eta = -1.0;
         let s = unsafe { ffi::wi_detachment_fraction(m, 10.0, 0.7, 0.0, &mut eta) };
         assert!(s == 0 && (0.0..=1.0).contains(&eta), "{name}: status {s}, η {eta}");
@@ -101,19 +166,34 @@ fn shipped_tables_load_through_the_c_abi_with_their_reading() {
 #[cfg(feature = "generator")] // re-simulates with the DEM
 #[test]
 fn grid_points_regenerate_to_the_stored_values() {
+    use rayon::prelude::*;
     let mut older = 0;
-    for (k, name) in TABLES.iter().enumerate() {
-        let t = load(name);
-        if !made_by_this_engine(name, t.dem_settings()) {
+    let mut cases = Vec::new();
+    for (k, sh) in all_tables().enumerate() {
+        let t = load(sh.name);
+        if !made_by_this_engine(sh.name, t.dem_settings()) {
             older += 1;
             continue;
         }
+        // Nodes spread over the grid (boundary rows excluded): three per fixed-reading table,
+        // two per default settled table, one per band end (a settled impact costs 1–5 s).
+        let nw = t.spin_y_rad_s().len();
+        let nodes = [(3 + k % 4, 5, 2 % nw), (12, 2 + k % 4, 4 % nw), (20 - k % 4, 8, 0)];
+        let n = match (sh.reading, sh.name.contains("-mur")) {
+            (AfterOff(_), _) => 3,
+            (Settled, false) => 2,
+            (Settled, true) => 1,
+        };
+        for &node in &nodes[..n] {
+            cases.push((sh.name, node));
+        }
+    }
+    cases.par_iter().for_each(|&(name, (i_s, i_a, i_w))| {
+        let t = load(name);
         let settings: DemSettings = serde_json::from_value(t.dem_settings().clone()).unwrap();
         let wall: WallKind = t.wall().parse().unwrap();
         let api_count = t.dem_settings().get("api_count").and_then(|v| v.as_u64()).map(|n| n as u32);
-        // Three nodes per table, spread over the grid (boundary rows excluded).
-        let nw = t.spin_y_rad_s().len();
-        for (i_s, i_a, i_w) in [(3 + k, 5, 2 % nw), (12, 2 + k, 4 % nw), (20 - k, 8, 0)] {
+        {
             let stored = t.values_at(i_s, i_a, i_w).unwrap();
             let (v, th, w) = (t.speed_m_s()[i_s], t.angle_rad()[i_a], t.spin_y_rad_s()[i_w]);
             let (mut sum, mut vel, mut spin) = (0.0, [0.0; 3], [0.0; 3]);
@@ -159,8 +239,8 @@ fn grid_points_regenerate_to_the_stored_values() {
             let e = model.evaluate(&Impact { speed_m_s: v, angle_rad: th, spin_y_rad_s: w });
             assert_eq!(e.detachment.fraction, stored.detached_fraction, "interpolation is exact at a node");
         }
-    }
-    eprintln!("{older} of {} tables made by an older engine", TABLES.len());
+    });
+    eprintln!("{older} of {} tables made by an older engine; {} nodes re-simulated", TABLES.len() + 1, cases.len());
 }
 
 /// The coverage-aware table: its thinned slices are what the engine's thinning gives now

@@ -137,7 +137,7 @@ mod tests {
 
     #[test]
     fn a_rerun_reads_the_cache_back_and_other_tables_lines_are_ignored() {
-        let table = Table::load(concat!(env!("CARGO_MANIFEST_DIR"), "/tables/tong2015-elastic.json")).unwrap();
+        let table = Table::load(concat!(env!("CARGO_MANIFEST_DIR"), "/tables/tong2015-elastic-t2us.json")).unwrap();
         let base = table_impact_config(&table, 0.0, 0.0, 0.0, 1.0, 0).unwrap();
         let points = [(12.5, 0.6), (17.5, 1.2)];
         let simulated = std::sync::atomic::AtomicUsize::new(0);
