@@ -72,6 +72,11 @@ fn an_unending_cascade_reaches_the_cap_and_says_so() {
     let o = dem::simulate(&cfg).unwrap();
     assert!(o.hit_time_cap && o.settled_at_s.is_none(), "{o:?}");
     assert!(o.simulated_time_s >= 30e-6);
+    // Read at the cap, not at the extra reading t_off + 2 µs (= the default `settle_s`: once
+    // taken for the main one).
+    assert_eq!(o.read_at_s, o.simulated_time_s);
+    let early = o.readings[0].detached_fraction;
+    assert!(o.detached_fraction > early + 0.1, "η {} at the cap, {early} at t_off + 2 µs", o.detached_fraction);
 }
 
 /// The settled reading is recorded in the serialised settings (a table's `dem_settings`); the

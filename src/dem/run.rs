@@ -191,7 +191,9 @@ fn take_readings(
         let mark = sched.marks[sched.next];
         let mut r = outcome::reading(e, mark);
         r.after_off_s = mark;
-        if mark == s.settle_s {
+        // The main reading of a fixed reading only: with the settled rule it is the settled end
+        // (or the cap), whatever extra readings fall on `settle_s`.
+        if mark == s.settle_s && s.reading.is_after_off() {
             let (_, v, sp) = carrier_state(e);
             w.settle = Some((r, v, sp));
             if let Some((q, start)) = track {
