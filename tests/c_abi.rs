@@ -75,15 +75,50 @@ fn readme_c_example_compiles_and_runs() {
     let lib = lib_dir();
     let exe = lib.join("readme_example");
     build_c(&root.join("tests/c/readme_example.c"), &exe, &lib);
-    let out = Command::new(&exe).output().expect("run readme_example");
+    // From the repository's root, as a user runs it (the table's path is relative).
+    let out = Command::new(&exe).current_dir(root).output().expect("run readme_example");
     let text = String::from_utf8_lossy(&out.stdout);
     assert!(out.status.success(), "{text}{}", String::from_utf8_lossy(&out.stderr));
-    // 10 m/s at 36.9°: the closed form gives 0.930 (between 0.92 at 30° and 0.94 at 45°);
-    // the carrier keeps 0.070 of its load, then 0.070² = 0.0049 after the second hit.
-    let first = "speed 10.0 m/s, angle 36.9 deg: 0.930 of the API detaches (0.000 to the wall), 0.070 of the load left";
-    let second =
-        "speed 10.0 m/s, angle 36.9 deg: 0.930 of the API detaches (0.000 to the wall), 0.005 of the load left";
-    assert!(text.contains(first) && text.contains(second), "{text}");
+    // What the program must print: the same two calls made here through the library's ABI
+    // (the default table, 10 m/s at 36.9°, w_y = 2e4 rad/s; the second call with the load the
+    // first left, answered by the full-load table and flagged, which the program accepts).
+    let mut expected = Vec::new();
+    unsafe {
+        use std::ffi::CString;
+        use wallimpact::ffi;
+        let path = CString::new(root.join("tables/table1-elastic.json").to_str().unwrap()).unwrap();
+        let m = ffi::wi_model_from_table(path.as_ptr());
+        assert!(!m.is_null());
+        let (v, omega, n) = ([8.0, 0.0, -6.0], [0.0, 2e4, 0.0], [0.0, 0.0, 1.0]);
+        let (mut remaining, mut history) = (1.0, 0.0);
+        for _ in 0..2 {
+            let mut imp = ffi::WiImpact::default();
+            assert!(ffi::wi_impact_frame(v.as_ptr(), omega.as_ptr(), n.as_ptr(), &mut imp) <= ffi::WI_CLAMPED);
+            let q = ffi::WiQuery {
+                speed_m_s: imp.speed_m_s,
+                angle_rad: imp.angle_rad,
+                spin_y_rad_s: imp.spin_y_rad_s,
+                remaining,
+                carrier_diameter_m: 0.0,
+                history,
+            };
+            let mut r = ffi::WiResult::default();
+            assert!(ffi::wi_evaluate(m, &q, &mut r) <= ffi::WI_CLAMPED);
+            expected.push(format!(
+                "speed {:.1} m/s, angle {:.1} deg: {:.3} of the API detaches ({:.3} to the wall), {:.3} of the load left",
+                imp.speed_m_s,
+                imp.angle_rad * 57.29577951308232,
+                r.fraction,
+                r.deposited,
+                r.remaining_after
+            ));
+            remaining = r.remaining_after;
+            history = r.history_after;
+        }
+        ffi::wi_model_free(m);
+    }
+    assert!(expected[0].starts_with("speed 10.0 m/s, angle 36.9 deg"), "{expected:?}");
+    assert_eq!(text.lines().collect::<Vec<_>>(), expected, "{text}");
 }
 
 /// The README's C example is tests/c/readme_example.c, less its first (comment) line.

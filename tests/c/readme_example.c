@@ -3,7 +3,9 @@
 #include <stdio.h>
 
 int main(void) {
-    WiModel *m = wi_model_closed_form();                 /* or wi_model_from_table("tables/table1-elastic.json") */
+    /* The recommended model (docs/guide.md): the default DEM table, η once the API layer has settled */
+    WiModel *m = wi_model_from_table("tables/table1-elastic.json");   /* or wi_model_closed_form(): the paper's */
+    if (!m) { fprintf(stderr, "wallimpact: %s\n", wi_last_error()); return 1; }
     double remaining = 1.0, history = 0.0;               /* what a tracker keeps per carrier: 1, 0 = fresh */
     double v[3] = {8.0, 0.0, -6.0}, omega[3] = {0.0, 2e4, 0.0}, n[3] = {0.0, 0.0, 1.0};   /* n: into the fluid */
     for (int hit = 0; hit < 2; hit++) {                  /* the same carrier hits the wall twice */
