@@ -91,6 +91,10 @@ def variant_case(base, runs, name, np_, e):
     if name in ("stock", "parcel"):
         edit(cp, r"^(\s*patchInteractionModel\s+)wallImpactDetachment;",
              r"\1standardWallInteraction;\n    standardWallInteractionCoeffs { type rebound; e 0.9; mu 0.1; }")
+    elif name == "closedForm":
+        # the case's committed model is the default table: the closed form is an override
+        with open(os.path.join(d, "constant", "wallImpactOverrides"), "w") as f:
+            f.write("model closedForm;\n")
     elif name in ("table", "dem"):
         with open(os.path.join(d, "constant", "wallImpactOverrides"), "w") as f:
             elastic = "table1-elastic-coverage.json" if name == "dem" else "table1-elastic.json"
