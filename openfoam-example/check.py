@@ -8,7 +8,11 @@ API load on the parcels gives:
   carriers OpenFOAM's injectors added, the solver log's totals line, and with
   the impact log: each carrier's load chain from impact to impact (across
   ranks and restarts) and the per-patch totals recomputed from it;
-- closed form, table and Weibull runs; closed form serial = 2 ranks;
+- the committed settings (the default DEM tables, eta once the API layer has
+  settled: one carrier size, so every carrier of the case is flagged as
+  outside the diameter range), the closed form (Allrun -closedForm), the
+  sized tables (-table) and the Weibull fits (-weibull); the committed
+  settings serial = 2 ranks;
 - table mode with the DEM rebound and the coverage-aware table ('dem', binary
   writes): serial = 2 ranks (simple) = 4 ranks (scotch) to 1e-6, and the same
   at a 10x time step (carriers hit walls on two ranks within one step);
@@ -21,7 +25,8 @@ API load on the parcels gives:
 - hits with no normal velocity into the wall are no impacts: every logged
   impact moves into the wall, and a run that has such hits (6 um carriers of
   600 kg/m^3 at 10x the time step, whose step drag can turn them before the
-  face) counts them apart;
+  face; closed form, which answers them at their size) counts them apart;
+- the load given as a surface loading = the same run with apiLoad;
 - collisionModel pairCollision: refused without pairCollisionWalls (the
   FatalError names it), runs with 'pairCollisionWalls faceHits;';
 - output under postProcessing/lagrangian/<cloud>/wallImpactDetachment/
@@ -115,7 +120,7 @@ def allrun(d, args):
         raise SystemExit("FAIL: %s exited %d; logs in %s" % (" ".join(["Allrun"] + args), r.returncode, d))
     print("%s: Allrun %s took %.1f s" % (os.path.basename(d), " ".join(args), dt))
     for line in r.stdout.splitlines():
-        if line.startswith(("tables:", "note:", "weibull:")):
+        if line.startswith(("tables:", "note:", "weibull:", "closedForm:")):
             print("  " + line)
     return dt
 
@@ -637,14 +642,27 @@ def main():
     t_all = time.monotonic()
     binary = dict(writeFormat="binary")
 
-    # closed form (the committed settings), table, Weibull
-    d = new_case(args.runs, "closedForm-np1")
+    # the committed settings (model table, the default tables tables/table1-{elastic,sticky}.json),
+    # serial and on 2 ranks; the closed form, the sized tables, the Weibull fits
+    d = new_case(args.runs, "default-np1")
     allrun(d, [])
-    cf1 = check_run("closedForm-np1", d)
-    d = new_case(args.runs, "closedForm-np2")
+    df1 = check_run("default-np1", d)
+    p = df1["patches"]
+    log = open(os.path.join(d, "log." + APP)).read()
+    check(df1["model"] == "table" and all(p[k]["diameterOutside"] == p[k]["impacts"] > 0 for k in ("walls", "bendOuter"))
+          and log.count("FOAM Warning") == 1 and "diameter is outside the model's diameter range" in log,
+          "default-np1: the default tables are of one carrier (100 um): all %d impacts on walls and %d on bendOuter "
+          "are flagged diameterOutside (no pulse is of 100 um), one warning in the log says so"
+          % (p["walls"]["impacts"], p["bendOuter"]["impacts"]))
+    d = new_case(args.runs, "default-np2")
     allrun(d, ["-np", "2", "-method", "simple"])
-    cf2 = check_run("closedForm-np2", d)
-    compare("closedForm-np1", cf1, "closedForm-np2", cf2)
+    df2 = check_run("default-np2", d)
+    compare("default-np1", df1, "default-np2", df2)
+    d = new_case(args.runs, "closedForm-np1")
+    allrun(d, ["-closedForm"])
+    cf1 = check_run("closedForm-np1", d)
+    check(cf1["model"] == "closedForm" and cf1["total"]["deposited_kg"] == 0,
+          "closedForm-np1: model closedForm (Allrun -closedForm), nothing deposited on either wall kind")
     sized = {}
     for mode in ("table", "weibull"):
         d = new_case(args.runs, mode + "-np1")
@@ -715,26 +733,27 @@ def main():
     check(l1.keys() == l2.keys() and all(l1[k] == l2[k] for k in l1),
           "dem-nParticle2: the %d parcels at 0.01 s carry the same apiLoad per carrier as dem-np1's" % len(l1))
 
-    # small, light carriers at 10x the time step (6 um, 600 kg/m^3: the closed form refuses a carrier
-    # not larger than its 5 um APIs): the drag of the step before the face can turn a carrier
+    # small, light carriers at 10x the time step (6 um, 600 kg/m^3, with the closed form, which
+    # answers them at their size and refuses a carrier not larger than its 5 um APIs; a one-size
+    # table would answer them at 100 um): the drag of the step before the face can turn a carrier
     # (KinematicParcel::move calls calc before hitFace): no impact, counted apart
     d = new_case(args.runs, "closedForm-6um", dict(deltaT="5e-4"),
                  [(r"apiLoadDiameter\s+100e-6;", "apiLoadDiameter 6e-6;"), (r"rho0\s+1500;", "rho0            600;")])
     kcp = os.path.join(d, "constant", "kinematicCloudProperties")
     text = re.sub(r"value\s+[0-9.]+e-6;", "value 6e-6;", open(kcp).read())
     open(kcp, "w").write(text)
-    allrun(d, [])
+    allrun(d, ["-closedForm"])
     s6 = check_run("closedForm-6um", d)
     check(s6["total"]["nonApproaching"] > 0,
           "closedForm-6um: %d hits with no normal velocity into the wall, not booked (%d impacts)"
           % (s6["total"]["nonApproaching"], s6["total"]["impacts"]))
 
     # the load as a surface loading: 1.5e-11 kg at 100 um is 1.5e-11/(pi 1e-8) kg/m^2, the same run
-    d = new_case(args.runs, "closedForm-surfaceLoading", cloud_subs=[
+    d = new_case(args.runs, "default-surfaceLoading", cloud_subs=[
         (r"^(\s*)apiLoad\s+1.5e-11;.*$", "\\1apiSurfaceLoading %.17g;" % (1.5e-11 / (math.pi * 1e-8))),
         (r"^\s*apiLoadDiameter\s+100e-6;.*$", "")])
     allrun(d, [])
-    compare("closedForm-np1", cf1, "closedForm-surfaceLoading", check_run("closedForm-surfaceLoading", d), tol=1e-12)
+    compare("default-np1", df1, "default-surfaceLoading", check_run("default-surfaceLoading", d), tol=1e-12)
     # a bare per-carrier load (every carrier the same whatever its size) is refused
     d = new_case(args.runs, "bare-apiLoad", dict(endTime="0.005"),
                  [(r"^\s*apiLoadDiameter\s+100e-6;.*$", "")])
