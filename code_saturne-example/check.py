@@ -12,15 +12,19 @@ gives, as openfoam-example/check.py does for OpenFOAM:
   and every logged impact recomputed through the C ABI (ctypes): speed, angle and spin_y by
   hand and by wi_impact_frame, the fraction, deposited part, history and flags by wi_evaluate
   (max difference 0);
-- closedForm (the committed settings), to 0.02 s (every carrier has left by 0.0171 s);
-- restart: to 200 steps (0.01 s), then continued from that checkpoint to 400 = the
-  uninterrupted run (injected exactly, released and deposited to 1e-6), and the first leg's
-  results are kept;
+- default: the committed settings (model table, the default DEM tables
+  tables/table1-{elastic,sticky}.json, eta once the API layer has settled; of one carrier
+  size, 100 um, so every carrier of the case is counted as outside the diameter range), to
+  0.02 s (every carrier has left by 0.0171 s);
+- restart: the committed settings to 200 steps (0.01 s), then continued from that checkpoint
+  to 400 = the uninterrupted default run (injected exactly, released and deposited to 1e-6,
+  the impact log impact by impact), and the first leg's results are kept;
 - dem: model table, rebound dem, the history table on the elastic walls and the sized sticky
   table (as openfoam-example's Allrun -dem): the history chain and wi_result_to_world;
-- ballistic: no drag, no gravity: the impacts and totals of ballistic.py (a tracker of its
-  own, the same library calls) started from the same injection points, to 1e-6; and, when
-  openfoam-example is built, those of the OpenFOAM adapter on the same carriers.
+- ballistic: the closed form (model closedForm), no drag, no gravity: the impacts and totals
+  of ballistic.py (a tracker of its own, the same library calls, the closed form) started
+  from the same injection points, to 1e-6; and, when openfoam-example is built, those of the
+  OpenFOAM adapter on the same carriers (its case with Allrun -closedForm).
 
 Python 3 standard library only. Exit status 0 = pass.
 usage: check.py [--runs DIR] [--only NAME ...] [--mpi]
@@ -44,6 +48,9 @@ REPO = os.path.dirname(HERE)
 OF_CLOUD = os.path.join(REPO, "openfoam-example", "case", "constant", "kinematicCloudProperties")
 TOL_SELF = 1e-12     # one run's books against themselves (17 digits everywhere)
 TOL_RUNS = 1e-6      # two runs against each other (restart), the tracers against each other
+# the ballistic case: the closed form (ballistic.py's model, and OpenFOAM's Allrun -closedForm),
+# no drag, no gravity, 400 steps
+BALLISTIC = ["model=closedForm", "drag=off", "gravity=off", "ntMax=400"]
 
 failures = []
 
@@ -348,8 +355,10 @@ def compare(a_name, a, b_name, b, tol=TOL_RUNS, exact_injected=False):
 
 
 def ballistic_case(name, resu):
-    """check_run, then code_saturne against ballistic.py from the same injection points"""
+    """check_run, then code_saturne against ballistic.py from the same injection points (both
+    with the closed form)"""
     s, imp, injs = check_run(name, [resu])
+    check(s["model"] == "closedForm", "%s: model closedForm (ballistic.py's)" % name)
     print("  info  %s: %g carriers still in the domain at 0.02 s (ballistic.py follows them out: their load "
           "is in onCarriers either way)" % (name, s["total"]["carriersInDomain"]))
     m = ballistic.lib().wi_model_closed_form()
@@ -384,17 +393,22 @@ def ballistic_case(name, resu):
 def main():
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--runs", default=os.path.join(HERE, "build", "runs"))
-    ap.add_argument("--only", nargs="*", default=None, help="closedForm restart dem ballistic")
+    ap.add_argument("--only", nargs="*", default=None, help="default restart dem ballistic")
     ap.add_argument("--mpi", action="store_true", help="also the ballistic case on 2 ranks")
     a = ap.parse_args()
     want = lambda n: a.only is None or n in a.only
     t_all = time.monotonic()
 
-    if want("closedForm") or want("restart"):
-        # to 0.02 s (400 steps): every carrier has left by 0.0171 s, so the totals are those
-        # of the committed 0.03 s, at two thirds of the cost
-        cf_resu = run(a.runs, "closedForm", ["ntMax=400"])
-        cf, _, _ = check_run("closedForm", [cf_resu])
+    if want("default") or want("restart"):
+        # the committed settings to 0.02 s (400 steps): every carrier has left by 0.0171 s, so
+        # the totals are those of the committed 0.03 s, at two thirds of the cost
+        df_resu = run(a.runs, "default", ["ntMax=400"])
+        df, _, _ = check_run("default", [df_resu])
+        p = df["patches"]
+        check(df["model"] == "table" and all(p[z]["diameterOutside"] == p[z]["impacts"] > 0 for z in ("walls", "bendOuter")),
+              "default: model table (the default tables, of one carrier: 100 um): all %d impacts on walls and %d on "
+              "bendOuter flagged as outside the diameter range (no pulse is of 100 um)"
+              % (p["walls"]["impacts"], p["bendOuter"]["impacts"]))
 
     if want("restart"):
         # to 0.01 s, then from that checkpoint to 0.02 s
@@ -413,10 +427,10 @@ def main():
         chk = open(os.path.join(leg2, "run_solver.log"), errors="replace").read()
         check("restart: totals read from restart/wallimpact_totals" in chk,
               "restart: the second leg read the totals' checkpoint (and code_saturne its particles)")
-        compare("closedForm", cf, "restart", r, exact_injected=True)
+        compare("default", df, "restart", r, exact_injected=True)
         key = lambda rr: (rr["key"], rr["nt"], rr["order"])
         fields = ("key", "nt", "zone", "speed", "angle", "spin", "frac", "dep", "before", "hist_after", "U", "nw")
-        ia = [tuple(str(x[f]) for f in fields) for x in sorted(read_impacts(cf_resu), key=key)]
+        ia = [tuple(str(x[f]) for f in fields) for x in sorted(read_impacts(df_resu), key=key)]
         ib = [tuple(str(x[f]) for f in fields) for x in sorted(read_impacts(leg1) + read_impacts(leg2), key=key)]
         check(ia == ib, "restart: the impact log of the two legs = the uninterrupted run's, impact by impact, to the "
               "last digit (%d, %d impacts)" % (len(ia), len(ib)))
@@ -438,7 +452,7 @@ def main():
               % (p["bendOuter"]["deposited_kg"], p["walls"]["diameterOutside"], p["walls"]["impacts"]))
 
     if want("ballistic"):
-        resu = run(a.runs, "ballistic", ["drag=off", "gravity=off", "ntMax=400"])
+        resu = run(a.runs, "ballistic", BALLISTIC)
         ballistic_case("ballistic", resu)
         # the OpenFOAM tracker on the same carriers, when its adapter is built (CI builds it)
         import compare_openfoam
@@ -448,9 +462,10 @@ def main():
             of = compare_openfoam.run_openfoam(a.runs, injs)
             print("openfoam-ballistic: the OpenFOAM case with these carriers took %.1f s" % (time.monotonic() - t0))
             worst, same = compare_openfoam.table(summary(resu), of, injs)
-            check(same and worst <= TOL_RUNS,
-                  "ballistic: code_saturne, OpenFOAM (icoUncoupledWallImpactParcelFoam, particleForces {}) and "
-                  "ballistic.py: the same impacts per wall, totals to %.1e of the injected load" % worst)
+            check(same and worst <= TOL_RUNS and of["model"] == "closedForm",
+                  "ballistic: code_saturne, OpenFOAM (icoUncoupledWallImpactParcelFoam, particleForces {}, "
+                  "Allrun -closedForm: model %s) and ballistic.py, all with the closed form: the same impacts per "
+                  "wall, totals to %.1e of the injected load" % (of["model"], worst))
         elif os.environ.get("WALLIMPACT_REQUIRE_OPENFOAM") == "1":
             check(False, "WALLIMPACT_REQUIRE_OPENFOAM=1 and the OpenFOAM adapter is not built: no comparison")
         else:
@@ -458,7 +473,7 @@ def main():
 
     if a.mpi:
         # not in CI (2 ranks on 2 busy cores: ~2 min): the totals summed over ranks, the per-rank logs
-        ballistic_case("ballistic-np2", run(a.runs, "ballistic-np2", ["drag=off", "gravity=off", "ntMax=400"], np=2))
+        ballistic_case("ballistic-np2", run(a.runs, "ballistic-np2", BALLISTIC, np=2))
 
     print("all runs and checks: %.1f s wall" % (time.monotonic() - t_all))
     if failures:

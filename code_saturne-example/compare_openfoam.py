@@ -1,15 +1,17 @@
 #!/usr/bin/env python3
 """The two trackers on the same case where they can agree: the bend with no drag and no
-gravity (and, in code_saturne, no pressure-gradient force), the closed form, e 0.9, mu 0.1,
-spin from friction, the same 540 carriers (points, velocities, diameters, loads).
+gravity (and, in code_saturne, no pressure-gradient force), the closed form in all three
+(the committed settings of both cases are the default tables: each run here asks for the
+closed form), e 0.9, mu 0.1, spin from friction, the same 540 carriers (points, velocities,
+diameters, loads).
 
-1. code_saturne: run.py --set drag=off --set gravity=off --set ntMax=400 (as check.py's
-   'ballistic' run), which logs each carrier's injection point;
+1. code_saturne: run.py --set model=closedForm --set drag=off --set gravity=off --set
+   ntMax=400 (check.py's 'ballistic' run), which logs each carrier's injection point;
 2. OpenFOAM: a copy of openfoam-example/case whose 15 pulses inject at those points
    (one positions file per pulse), with 'particleForces {}' (no sphereDrag, no gravity),
-   to 0.02 s, run with the built icoUncoupledWallImpactParcelFoam (openfoam-example/Allwmake,
-   after .ci/openfoam.sh);
-3. ballistic.py on the same points;
+   to 0.02 s, run with Allrun -closedForm and the built icoUncoupledWallImpactParcelFoam
+   (openfoam-example/Allwmake, after .ci/openfoam.sh);
+3. ballistic.py on the same points, with the closed form;
 
 and prints the totals of the three side by side, with the largest relative difference.
 Needs code_saturne and a built openfoam-example (.ci/openfoam.sh). check.py makes the same
@@ -38,8 +40,8 @@ def built():
 
 
 def run_openfoam(runs, injs):
-    """The OpenFOAM case with these carriers (code_saturne's injections.dat), no forces; its
-    summary.json"""
+    """The OpenFOAM case with these carriers (code_saturne's injections.dat), no forces, the
+    closed form (Allrun -closedForm); its summary.json"""
     d = os.path.join(runs, "openfoam-ballistic")
     shutil.rmtree(d, ignore_errors=True)
     shutil.copytree(os.path.join(OF, "case"), d, symlinks=True)
@@ -64,8 +66,8 @@ def run_openfoam(runs, injs):
     t = re.sub(r"^endTime\s+.*;", "endTime         0.02;", open(cd).read(), flags=re.M)
     open(cd, "w").write(t)
     env = dict(os.environ, WALLIMPACT_SKIP_BUILD="1", WALLIMPACT_EXAMPLE=OF, WALLIMPACT_ROOT=REPO)
-    r = subprocess.run([os.path.join(d, "Allrun")], env=env, stdout=subprocess.PIPE, stderr=subprocess.STDOUT,
-                       universal_newlines=True)
+    r = subprocess.run([os.path.join(d, "Allrun"), "-closedForm"], env=env, stdout=subprocess.PIPE,
+                       stderr=subprocess.STDOUT, universal_newlines=True)
     if r.returncode != 0:
         print(r.stdout[-3000:])
         raise SystemExit("compare_openfoam.py: the OpenFOAM run failed in %s" % d)
@@ -108,13 +110,14 @@ def table(cs, of, injs):
 def main():
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--runs", default=os.path.join(HERE, "build", "runs"))
-    ap.add_argument("--reuse", action="store_true", help="reuse RUNS/ballistic if it is there")
+    ap.add_argument("--reuse", action="store_true", help="reuse RUNS/ballistic if it is there (a closed-form run)")
     a = ap.parse_args()
     if not built():
         raise SystemExit("compare_openfoam.py: build the OpenFOAM adapter first (bash .ci/openfoam.sh)")
     resu = os.path.join(a.runs, "ballistic", "RESU", "run")
-    if not (a.reuse and os.path.exists(os.path.join(resu, "wallimpact", "summary.json"))):
-        resu = check.run(a.runs, "ballistic", ["drag=off", "gravity=off", "ntMax=400"])
+    if not (a.reuse and os.path.exists(os.path.join(resu, "wallimpact", "summary.json"))
+            and check.summary(resu)["model"] == "closedForm"):
+        resu = check.run(a.runs, "ballistic", check.BALLISTIC)
     injs = ballistic.read_injections(os.path.join(resu, "wallimpact", "injections.dat"))
     of = run_openfoam(a.runs, injs)
     table(check.summary(resu), of, injs)

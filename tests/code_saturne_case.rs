@@ -1,7 +1,8 @@
 //! The code_saturne example, end to end: `code_saturne-example/check.py` runs the bend case
 //! with code_saturne 6.0's Lagrangian module (its user sources compiled by `code_saturne run`
-//! against libwallimpact) with the closed form, a restart at 0.01 s, the DEM tables with the
-//! DEM rebound and the history table, and with no drag and no gravity; it checks the injection,
+//! against libwallimpact) with its committed settings (the default DEM tables), a restart at
+//! 0.01 s, the DEM tables with the DEM rebound and the history table, and with the closed form
+//! and no drag and no gravity; it checks the injection,
 //! conservation at every step, the load chain of every carrier, every logged impact recomputed
 //! through the C ABI (ctypes, max difference 0), restart = uninterrupted run, and the
 //! ballistic run against `ballistic.py` impact by impact and, when `openfoam-example` is built
