@@ -1,10 +1,12 @@
 #!/bin/bash
 # The runs behind the README's tables (not in CI): the full case's flow once
 # (./Allrun), then the particle runs on that flow (-flowFrom) in copies under
-# $1 (default /tmp/wallimpact-ip-bench): the shipped models, the fines'
-# sensitivity to the dispersion, and the cost against standardWallInteraction
-# (serial and 4 ranks). Each run: wall time and peak RSS (/usr/bin/time -v,
-# the largest process), the solver's ExecutionTime and ClockTime, the dose.
+# $1 (default /tmp/wallimpact-ip-bench): the shipped models (the flow's own
+# run is the committed settings, the default table), the fines' sensitivity to
+# the dispersion and the 4-rank run (closed form, as the README's rows), and
+# the cost against standardWallInteraction (serial and 4 ranks). Each run:
+# wall time and peak RSS (/usr/bin/time -v, the largest process), the
+# solver's ExecutionTime and ClockTime, the dose.
 #   usage: bench.sh [DIR]    (~10 min on 2 busy cores)
 set -e
 here=$(cd "${0%/*}" && pwd)
@@ -29,10 +31,11 @@ export WALLIMPACT_SKIP_BUILD=${WALLIMPACT_SKIP_BUILD:-}
 export WALLIMPACT_SKIP_BUILD=1
 [ -f "$runs/flow/0/phi" ] || run flow
 f=$runs/flow
-run closedForm -flowFrom "$f"
+run closedForm -flowFrom "$f" -model closedForm
 run table -flowFrom "$f" -model table
+run t2us -flowFrom "$f" -model t2us
 run t25us -flowFrom "$f" -model t25us
-run noDispersion -flowFrom "$f" -noDispersion
-run np4 -flowFrom "$f" -np 4
+run noDispersion -flowFrom "$f" -model closedForm -noDispersion
+run np4 -flowFrom "$f" -model closedForm -np 4
 run stock -flowFrom "$f" -stock
 run stock-np4 -flowFrom "$f" -stock -np 4
