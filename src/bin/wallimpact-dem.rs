@@ -31,7 +31,7 @@ enum Commands {
     Eval(EvalArgs),
     /// Run a grid of impacts in parallel and write a lookup table (resumable, shardable).
     ///
-    /// Example (the paper's grid, the default): wallimpact-dem sweep --preset table1 --wall elastic --out tables/table1-elastic.json
+    /// Example (the paper's grid; the shipped default table, read at the settled end with the measured rolling resistance, tables/README.md): wallimpact-dem sweep --preset table1 --wall elastic --seeds 1,2 --reading settled --max-time-us 200 --rolling-resistance 0.01 --out tables/table1-elastic.json
     ///
     /// Results are appended to a journal (default: OUT.journal.jsonl) as they finish: a killed
     /// sweep started again with the same arguments redoes nothing that finished. With
@@ -417,8 +417,10 @@ struct DemArgs {
     /// Time-step safety factor: dt = dt_safety × τ_min of the stiffest contact [-].
     #[arg(long, default_value_t = 0.5)]
     dt_safety: f64,
-    /// Rolling-resistance coefficient μ_r [-] (0 = off, as in the paper; 0.1 stops the
-    /// post-impact cascade, docs/physics.md). A table records it in its DEM settings.
+    /// Rolling-resistance coefficient μ_r [-] (0 = off, as in the paper). The shipped default
+    /// tables use 0.01, measured on micron adhesive spheres, and their band 0.005 and 0.02
+    /// (docs/physics.md, "Rolling resistance as a physical input"). A table records it in its
+    /// DEM settings.
     #[arg(long, default_value_t = 0.0)]
     rolling_resistance: f64,
     /// Bare share h ∈ [0, 1] of thinned starts (--coverages below 1): the missing load is a

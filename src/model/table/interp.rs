@@ -765,7 +765,8 @@ impl DetachmentModel for TableModel {
         let t = &self.table;
         // "21 speeds [0, 20] m/s × 9 angles [0, 90]° × …", each axis the table has.
         let axes: Vec<String> = (0..6)
-            .filter(|&i| i >= 3 || g.has_axis(axis_name(i)))
+            // a remaining axis of the one full-load node is no axis to a reader
+            .filter(|&i| i >= 3 || (g.has_axis(axis_name(i)) && !(i == 2 && self.axes[i].nodes[..] == [1.0])))
             .map(|i| {
                 let v = &self.axes[i].nodes;
                 let (a, b) = (v[0], v[v.len() - 1]);
