@@ -99,3 +99,24 @@ fn the_reading_rule_is_recorded_and_round_trips() {
     let e = dem::simulate(&bad).unwrap_err().to_string();
     assert!(e.contains("window_s"), "{e}");
 }
+
+/// A retired API is where its straight path puts it. tong2015 at 14 m/s, 60°, w_y = −1e4 sheds
+/// every API by t_off + 10 µs; none can come back (the retired ones are beyond reach and moving
+/// away), so η stays 1. Engine 2 stored an API retired while the others drifted lazily as if it
+/// had been retired when the lazy drift began: it was shown ahead of itself, and 20 such
+/// phantoms, passed through by the carrier, counted as attached again (η 0.917 at 20 µs).
+#[test]
+fn retired_apis_stay_where_their_paths_put_them() {
+    let mut cfg = ImpactConfig::new(ParamSet::tong2015(), 14.0, 60f64.to_radians());
+    cfg.wall = WallKind::Elastic;
+    cfg.spin_y_rad_s = -1e4;
+    cfg.seed = 1;
+    cfg.settings.rolling_resistance = 0.01;
+    cfg.settings.readings_after_off_s = vec![10e-6, 15e-6, 20e-6, 25e-6, 30e-6, 40e-6];
+    cfg.settings.max_time_s = 100e-6;
+    let o = dem::simulate(&cfg).unwrap();
+    assert!(o.counters.retired > 0, "{:?}", o.counters);
+    let etas: Vec<f64> = o.readings.iter().map(|r| r.detached_fraction).collect();
+    assert_eq!(etas[0], 1.0, "every API shed by t_off + 10 µs: {etas:?}");
+    assert!(etas.iter().all(|&e| e == 1.0), "a shed API counted as attached again: {etas:?}");
+}

@@ -30,17 +30,15 @@ const fn shipped(name: &'static str, reading: Reading, mu_r: f64, spins: usize) 
     Shipped { name, reading, mu_r, spins }
 }
 
-/// The default tables (settled, μ_r = 0.01, docs/physics.md) and their band (μ_r at the
-/// measured range's ends), the impact-only (`-t2us`) and paper-consistent (`-t25us`) variants,
+/// The default tables (settled, μ_r = 0.01, docs/physics.md) and table1-elastic's band (μ_r at
+/// the measured range's ends), the impact-only (`-t2us`) and paper-consistent (`-t25us`) variants,
 /// and the damped T* variant (μ_r = 0.1, three spins).
-const TABLES: [Shipped; 13] = [
+const TABLES: [Shipped; 11] = [
     shipped("tables/table1-elastic.json", Settled, 0.01, 5),
     shipped("tables/table1-sticky.json", Settled, 0.01, 5),
     shipped("tables/tong2015-elastic.json", Settled, 0.01, 5),
     shipped("tables/table1-elastic-mur0.005.json", Settled, 0.005, 5),
     shipped("tables/table1-elastic-mur0.02.json", Settled, 0.02, 5),
-    shipped("tables/tong2015-elastic-mur0.005.json", Settled, 0.005, 5),
-    shipped("tables/tong2015-elastic-mur0.02.json", Settled, 0.02, 5),
     shipped("tables/table1-elastic-t2us.json", AfterOff(2.0), 0.0, 5),
     shipped("tables/table1-sticky-t2us.json", AfterOff(2.0), 0.0, 5),
     shipped("tables/tong2015-elastic-t2us.json", AfterOff(2.0), 0.0, 5),
@@ -137,10 +135,8 @@ fn shipped_tables_load_with_provenance_on_the_paper_grid() {
             }
         }
     }
-    // The defaults name their band.
-    for name in ["tables/table1-elastic.json", "tables/tong2015-elastic.json"] {
-        assert!(load(name).band().is_some(), "{name} names no band");
-    }
+    // The default that has its band names it (table1-sticky's and tong2015's are not made yet).
+    assert!(load("tables/table1-elastic.json").band().is_some(), "table1-elastic.json names no band");
 }
 
 /// Every shipped table, at either reading, loads through the C ABI, says its reading in

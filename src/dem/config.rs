@@ -339,8 +339,10 @@ pub enum DemError {
 /// A table records the version that made it (`dem_settings.engine`; a table without one was
 /// made by version 1), and a re-simulation can be compared with it exactly only when the
 /// versions match. 1: the engine up to the settled end; 2: sleeping and retired APIs, the
-/// free-flight step, rolling resistance on the lane path.
-pub const ENGINE_VERSION: u32 = 2;
+/// free-flight step, rolling resistance on the lane path; 3: an API retired while the retired
+/// drift lazily is stored where its straight path puts it (engine 2 showed it ahead of itself:
+/// a phantom the carrier could pass through, counted attached there; `docs/dem.md`).
+pub const ENGINE_VERSION: u32 = 3;
 
 /// The engine version that made a table, from its `dem_settings` (1 when it names none).
 pub fn engine_version_of(dem_settings: &serde_json::Value) -> u32 {

@@ -502,6 +502,14 @@ impl Engine {
             // force-free from now on (it is in no list): nothing left over for a later kick
             self.bodies.force.set(i, &V3::zeros());
             self.bodies.torque.set(i, &V3::zeros());
+            // While the retired drift lazily from `retired_at_s` (t0), one retired now must be
+            // stored where it was at t0 on its straight path, so that `position` (stored +
+            // v (t − t0)) puts it where it is: stored as now, it was shown v (t_now − t0) ahead
+            // of itself, a phantom the carrier could fly through (counted attached there).
+            if let Some(t0) = self.retired_at_s {
+                let x = self.bodies.pos.get(i) - self.bodies.vel.get(i) * (self.t - t0);
+                self.bodies.pos.set(i, &x);
+            }
         }
     }
 
