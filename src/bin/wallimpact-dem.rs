@@ -994,7 +994,15 @@ fn band_cmd(a: &BandArgs) -> Result<(), String> {
         .map_err(|e| e.to_string())?;
     t.write_json(&a.table).map_err(|e| e.to_string())?;
     let b = t.band().expect("attached");
-    eprintln!("wrote {}: band of {} = {} ({}) … {} ({})", a.table.display(), b.parameter, b.low.value, b.low.file, b.high.value, b.high.file);
+    eprintln!(
+        "wrote {}: band of {} = {} ({}) … {} ({})",
+        a.table.display(),
+        b.parameter,
+        b.low.value,
+        b.low.file,
+        b.high.value,
+        b.high.file
+    );
     Ok(())
 }
 

@@ -10,7 +10,9 @@ use std::path::Path;
 pub enum BandError {
     #[error(transparent)]
     Table(#[from] TableError),
-    #[error("{file}: {what} differs from the table's; a band end must be the same sweep with only `{parameter}` changed")]
+    #[error(
+        "{file}: {what} differs from the table's; a band end must be the same sweep with only `{parameter}` changed"
+    )]
     Differs { file: String, what: String, parameter: String },
     #[error("{file}: `{parameter}` = {value} is not on the {side} side of the table's {own}")]
     WrongSide { file: String, parameter: String, value: f64, side: &'static str, own: f64 },
@@ -35,7 +37,8 @@ fn check_end(table: &Table, end: &Table, file: &str, parameter: &str) -> Result<
     if table.orientation_seeds() != end.orientation_seeds() {
         return Err(differs("the orientation seeds"));
     }
-    let axes = |t: &Table| (t.speed_m_s().to_vec(), t.angle_rad().to_vec(), t.spin_y_rad_s().to_vec(), t.coverage().to_vec());
+    let axes =
+        |t: &Table| (t.speed_m_s().to_vec(), t.angle_rad().to_vec(), t.spin_y_rad_s().to_vec(), t.coverage().to_vec());
     if axes(table) != axes(end) {
         return Err(differs("the grid"));
     }
@@ -108,7 +111,10 @@ mod tests {
         let high = write(dir.as_path(), "high.json", &with_mu(base.clone(), 0.02));
         let t = attach_band(&own, &low, &high, "rolling_resistance").unwrap();
         let b = t.band().unwrap();
-        assert_eq!((b.low.value, b.low.file.as_str(), b.high.value, b.high.file.as_str()), (0.005, "low.json", 0.02, "high.json"));
+        assert_eq!(
+            (b.low.value, b.low.file.as_str(), b.high.value, b.high.file.as_str()),
+            (0.005, "low.json", 0.02, "high.json")
+        );
         assert_eq!(b.high.checksum, Table::load(&high).unwrap().checksum());
         // metadata only: the numbers and their checksum are the table's own
         assert_eq!(t.checksum(), Table::load(&own).unwrap().checksum());

@@ -827,7 +827,8 @@ pub(crate) fn reading_of(
     let rule = dem_settings.get("reading").and_then(|r| r.get("rule")).and_then(|v| v.as_str());
     let reading = if rule == Some("settled") {
         let r = &dem_settings["reading"];
-        let us = |v: &serde_json::Value| v.as_f64().map_or("?".to_string(), |s| format!("{}", (s * 1e8).round() / 100.0));
+        let us =
+            |v: &serde_json::Value| v.as_f64().map_or("?".to_string(), |s| format!("{}", (s * 1e8).round() / 100.0));
         let cap = dem_settings.get("max_time_s").map_or("?".into(), us);
         let ended = match outcome {
             Some(o) => format!(
@@ -858,11 +859,13 @@ pub(crate) fn reading_of(
         }
     };
     let band_text = match band {
-        Some(b) if b.parameter == "rolling_resistance" => format!(
-            "; band: μ_r = {} in `{}`, μ_r = {} in `{}`",
-            b.low.value, b.low.file, b.high.value, b.high.file
+        Some(b) if b.parameter == "rolling_resistance" => {
+            format!("; band: μ_r = {} in `{}`, μ_r = {} in `{}`", b.low.value, b.low.file, b.high.value, b.high.file)
+        }
+        Some(b) => format!(
+            "; band of {}: {} in `{}`, {} in `{}`",
+            b.parameter, b.low.value, b.low.file, b.high.value, b.high.file
         ),
-        Some(b) => format!("; band of {}: {} in `{}`, {} in `{}`", b.parameter, b.low.value, b.low.file, b.high.value, b.high.file),
         None => String::new(),
     };
     match dem_settings.get("rolling_resistance").and_then(|v| v.as_f64()) {

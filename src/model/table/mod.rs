@@ -10,11 +10,11 @@
 //!
 //! [`DetachmentModel`]: crate::model::DetachmentModel
 
+pub mod band;
 mod builder;
 mod csv;
 mod error;
 mod format;
-pub mod band;
 pub mod grid;
 pub mod history;
 mod interp;
@@ -28,8 +28,8 @@ pub use builder::{utc_now_iso8601, Axes, TableBuilder, TableMeta};
 pub use error::{GridPoint, Problem, TableError};
 pub use format::MAX_CARRIER_DIAMETER_M;
 pub use format::{
-    Band, BandEnd, Generator, ReadingOutcome, NodeRebound, PointValues, FORMAT_NAME, FORMAT_VERSION, FRACTION_SUM_TOL, MAX_FILE_BYTES,
-    MAX_GRID_POINTS, SUPPORTED_VERSIONS,
+    Band, BandEnd, Generator, NodeRebound, PointValues, ReadingOutcome, FORMAT_NAME, FORMAT_VERSION, FRACTION_SUM_TOL,
+    MAX_FILE_BYTES, MAX_GRID_POINTS, SUPPORTED_VERSIONS,
 };
 pub use grid::{AxisName, Grid, GRID_FORMAT_VERSION};
 pub use history::HistoryTable;
