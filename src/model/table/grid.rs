@@ -45,6 +45,18 @@ pub enum AxisName {
     Spin = 5,
 }
 
+impl AxisName {
+    /// Every axis, in axis order: `AxisName::ALL[a as usize] == a`.
+    pub const ALL: [AxisName; 6] = [
+        AxisName::History,
+        AxisName::CarrierDiameter,
+        AxisName::Remaining,
+        AxisName::Speed,
+        AxisName::Angle,
+        AxisName::Spin,
+    ];
+}
+
 /// The axis names as files spell them, in axis order.
 pub const AXIS_NAMES: [&str; 6] =
     ["history", "carrier_diameter_m", "remaining", "speed_m_s", "angle_rad", "spin_y_rad_s"];
@@ -54,7 +66,7 @@ const ANGLE_TOP_TOL: f64 = 1e-12;
 
 /// The named quantities at every node, flat in axis order. Fractions, spread and the
 /// bare share after are required to be in [0, 1]; restitution is `null` where undefined.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[derive(Debug, Clone, Default, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub(crate) struct Quantities {
     #[serde(deserialize_with = "de_f64s")]
@@ -340,7 +352,7 @@ impl Grid {
             return Err(bad(format!("the grids already have an axis at or outside `{}`", AXIS_NAMES[a])));
         }
         let mut out = first.clone();
-        out.file.quantities = empty_quantities();
+        out.file.quantities = Quantities::default();
         for (i, g) in grids.iter().enumerate() {
             let same = (0..6).all(|k| k == a || g.nodes[k] == first.nodes[k])
                 && g.present == first.present
@@ -505,21 +517,6 @@ impl Grid {
     }
 }
 
-fn empty_quantities() -> Quantities {
-    Quantities {
-        detached_fraction: vec![],
-        north_fraction: vec![],
-        south_fraction: vec![],
-        deposited_fraction: vec![],
-        detached_spread: vec![],
-        restitution_normal: vec![],
-        restitution_tangential: vec![],
-        rebound_velocity_over_speed: vec![],
-        rebound_spin_rad_s: vec![],
-        history_after: vec![],
-    }
-}
-
 impl From<&Table> for Grid {
     fn from(t: &Table) -> Grid {
         let mut g = Grid::from_data(&t.data, format!("{FORMAT_NAME} v{}", t.data.format_version));
@@ -553,7 +550,7 @@ impl From<&HistoryTable> for Grid {
     fn from(t: &HistoryTable) -> Grid {
         let slices = t.slice_data();
         let mut g = Grid::from_data(&slices[0], format!("{} v1", super::history::HISTORY_FORMAT_NAME));
-        g.file.quantities = empty_quantities();
+        g.file.quantities = Quantities::default();
         for s in slices {
             g.file.quantities.append(&Quantities::of(s));
         }

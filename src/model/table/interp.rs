@@ -371,7 +371,7 @@ impl TableModel {
         for i in (0..5).rev() {
             stride[i] = stride[i + 1] * shape[i + 1];
         }
-        let axes: [Axis; 6] = std::array::from_fn(|i| Axis::new(grid.nodes(axis_name(i)), stride[i], bracketing));
+        let axes: [Axis; 6] = std::array::from_fn(|i| Axis::new(grid.nodes(AxisName::ALL[i]), stride[i], bracketing));
         let outer = (0..3).filter(|&i| shape[i] > 1).collect();
         let nodes = grid.nodes(AxisName::CarrierDiameter);
         let d_ref = grid.params().carrier.diameter_m;
@@ -654,17 +654,6 @@ fn um(d_m: f64) -> f64 {
     (d_m * 1e9).round() / 1e3
 }
 
-fn axis_name(i: usize) -> AxisName {
-    [
-        AxisName::History,
-        AxisName::CarrierDiameter,
-        AxisName::Remaining,
-        AxisName::Speed,
-        AxisName::Angle,
-        AxisName::Spin,
-    ][i]
-}
-
 /// What a history table answers for one impact.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct HistoryEvaluation {
@@ -766,7 +755,7 @@ impl DetachmentModel for TableModel {
         // "21 speeds [0, 20] m/s × 9 angles [0, 90]° × …", each axis the table has.
         let axes: Vec<String> = (0..6)
             // a remaining axis of the one full-load node is no axis to a reader
-            .filter(|&i| i >= 3 || (g.has_axis(axis_name(i)) && !(i == 2 && self.axes[i].nodes[..] == [1.0])))
+            .filter(|&i| i >= 3 || (g.has_axis(AxisName::ALL[i]) && !(i == 2 && self.axes[i].nodes[..] == [1.0])))
             .map(|i| {
                 let v = &self.axes[i].nodes;
                 let (a, b) = (v[0], v[v.len() - 1]);

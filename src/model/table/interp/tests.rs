@@ -77,15 +77,7 @@ fn reference(g: &Grid, imp: &Impact, r: f64, d: f64, h: f64) -> ([f64; 4], bool)
     let shape = g.shape();
     let hh = if g.has_axis(AxisName::History) { h } else { 0.0 };
     let xs = [hh, d, r, imp.speed_m_s, imp.angle_rad, imp.spin_y_rad_s];
-    let names = [
-        AxisName::History,
-        AxisName::CarrierDiameter,
-        AxisName::Remaining,
-        AxisName::Speed,
-        AxisName::Angle,
-        AxisName::Spin,
-    ];
-    let b: Vec<_> = (0..6).map(|i| bracket(g.nodes(names[i]), xs[i])).collect();
+    let b: Vec<_> = (0..6).map(|i| bracket(g.nodes(AxisName::ALL[i]), xs[i])).collect();
     let q = g.quantities();
     let mut acc = [0.0; 4];
     for corner in 0..64usize {
