@@ -48,28 +48,37 @@ pub fn random_nodes(table: &Table, nodes: usize, seed: u64) -> Vec<(usize, usize
     picked.iter().map(|&k| (1 + k / ((na - 1) * nw), 1 + (k / nw) % (na - 1), k % nw)).collect()
 }
 
-/// Runs A and B of one seed (see the module's text).
+/// Runs A and B of one seed (see the module's text). With the settled rule, B is A run on: up
+/// to A's reading it is the same run (deterministic, and the longer cap changes nothing before
+/// it), so where B settles before A's cap it gives both η and A need not run.
 fn sample(base: &ImpactConfig, later_s: f64) -> Result<Sample, ReportError> {
-    let a = dem::simulate(base)?;
     let mut b = base.clone();
     b.settings.max_time_s += later_s;
+    if matches!(b.settings.reading, dem::ReadingRule::AfterOff) {
+        // a fixed reading: B reads `later_s` after A's moment
+        b.settings.settle_s += later_s;
+        let a = dem::simulate(base)?;
+        return Ok((a.detached_fraction, dem::simulate(&b)?.detached_fraction, a.hit_time_cap));
+    }
     b.settings.run_after_settled_s = later_s;
-    let later = match (a.hit_time_cap, b.settings.reading) {
-        // Settled before the cap: B is A until the settled end, then runs on.
-        (false, dem::ReadingRule::Settled { .. }) => {
-            let out = dem::simulate(&b)?;
-            out.after_settled.map_or(out.detached_fraction, |r| r.detached_fraction)
+    let out = dem::simulate(&b)?;
+    match out.settled_at_s {
+        // Settled before A's cap: η there is A's, and B read it `later_s` on.
+        Some(ts) if ts < base.settings.max_time_s => {
+            Ok((out.detached_fraction, out.after_settled.map_or(out.detached_fraction, |r| r.detached_fraction), false))
         }
-        // The cap came first (η read there) or a fixed reading: B runs `later_s` past it.
+        // The cap came first in A (η read there): B ran `later_s` past it, to its own settled
+        // end or cap.
         _ => {
-            b.settings.run_after_settled_s = 0.0;
-            if matches!(b.settings.reading, dem::ReadingRule::AfterOff) {
-                b.settings.settle_s += later_s;
-            }
-            dem::simulate(&b)?.detached_fraction
+            let a = dem::simulate(base)?;
+            // (A settled after all when it did so at the very step that reached its cap)
+            let later = match out.after_settled {
+                Some(r) if !a.hit_time_cap => r.detached_fraction,
+                _ => out.detached_fraction,
+            };
+            Ok((a.detached_fraction, later, a.hit_time_cap))
         }
-    };
-    Ok((a.detached_fraction, later, a.hit_time_cap))
+    }
 }
 
 /// The drift at `nodes` random nodes (cached in `cache`, keyed by the table's checksum).
