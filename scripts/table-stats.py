@@ -1,0 +1,58 @@
+#!/usr/bin/env python3
+"""Figures the docs quote about the settled tables, from the files themselves.
+
+  scripts/table-stats.py band DEFAULT LOW HIGH
+      the band's width η(LOW) − η(HIGH) over every impact node (speed > 0, angle > 0) of three
+      tables on one grid, by speed band and spin (docs/guide.md, "How wide the band is");
+  scripts/table-stats.py capped JOURNAL
+      how many impacts of a settled sweep reached the time cap, by spin node (the sweep's
+      journal, e.g. the one the commands of tables/README.md write).
+"""
+import json, math, sys
+from collections import Counter
+
+
+def band(default, low, high):
+    d, lo, hi = (json.load(open(p)) for p in (default, low, high))
+    v, a, w = d["speed_m_s"], d["angle_rad"], d["spin_y_rad_s"]
+    for t in (lo, hi):
+        assert (t["speed_m_s"], t["angle_rad"], t["spin_y_rad_s"]) == (v, a, w), "not one grid"
+    rows = []
+    for i in range(1, len(v)):
+        for j in range(1, len(a)):
+            for k in range(len(w)):
+                p = (i * len(a) + j) * len(w) + k
+                rows.append((v[i], a[j], w[k], lo["detached_fraction"][p], d["detached_fraction"][p],
+                             hi["detached_fraction"][p]))
+    print("| nodes | n | mean width | largest (v, θ, w_y: low / default / high) | mean default η |")
+    print("|---|---|---|---|---|")
+    for name, sel in [("all", lambda r: True), ("below 7 m/s", lambda r: r[0] < 7),
+                      ("from 7 m/s", lambda r: r[0] >= 7), ("w_y = 0, below 7 m/s", lambda r: r[2] == 0 and r[0] < 7),
+                      ("w_y = 0, from 7 m/s", lambda r: r[2] == 0 and r[0] >= 7)]:
+        s = [r for r in rows if sel(r)]
+        m = max(s, key=lambda r: r[3] - r[5])
+        print("| %s | %d | %.3f | %.3f (%g m/s, %.0f°, %g: %.2f / %.2f / %.2f) | %.2f |" % (
+            name, len(s), sum(r[3] - r[5] for r in s) / len(s), m[3] - m[5], m[0], math.degrees(m[1]), m[2],
+            m[3], m[4], m[5], sum(r[4] for r in s) / len(s)))
+
+
+def capped(journal):
+    lines = [json.loads(l) for l in open(journal)]
+    spec = lines[0]["spec"]
+    nw, nk = len(spec["spins_y_rad_s"]), len(spec["seeds"])
+    n, c = Counter(), Counter()
+    for l in lines[1:]:
+        w = spec["spins_y_rad_s"][(l["job"] // nk) % nw]
+        n[w] += 1
+        c[w] += bool(l["result"]["outcome"]["hit_time_cap"])
+    print("%d of %d impacts reached the cap; by w_y [rad/s]: %s" % (
+        sum(c.values()), sum(n.values()), ", ".join("%g: %d of %d" % (w, c[w], n[w]) for w in sorted(n))))
+
+
+if __name__ == "__main__":
+    if len(sys.argv) == 5 and sys.argv[1] == "band":
+        band(*sys.argv[2:])
+    elif len(sys.argv) == 3 and sys.argv[1] == "capped":
+        capped(sys.argv[2])
+    else:
+        sys.exit(__doc__)
