@@ -5,6 +5,7 @@
 //! `docs/physics.md` ("What η means") shows it.
 
 use super::figures::plot::{Line, LineFigure, Marker, Panel, Series};
+use crate::batch::{self, Bar, NoStore};
 use crate::dem::{self, ImpactConfig, Snapshot};
 use crate::params::{Damping, ParamSet};
 use crate::physics::mixing::{effective_mass, effective_radius, normal_stiffness};
@@ -201,7 +202,6 @@ pub fn study(
     every_s: f64,
     progress: &mut (dyn FnMut(&str) + Send),
 ) -> Result<Vec<CascadeRow>, CascadeError> {
-    use rayon::prelude::*;
     let mut jobs = Vec::new();
     for v in variants(p) {
         for &(speed, angle) in points {
@@ -214,26 +214,29 @@ pub fn study(
         seeds.len(),
         until_s * 1e6
     ));
-    let rows: Vec<Result<CascadeRow, CascadeError>> = jobs
-        .par_iter()
-        .map(|(v, speed, angle)| {
-            let mut params = p.clone();
-            params.api_contact_damping = v.api_damping;
-            params.api_api_adhesion = v.api_api_adhesion;
-            let traces = seeds
-                .iter()
-                .map(|&seed| {
-                    let mut cfg = ImpactConfig::new(params.clone(), *speed, *angle);
-                    cfg.wall = wall;
-                    cfg.seed = seed;
-                    cfg.settings.rolling_resistance = v.rolling_resistance;
-                    trace(&cfg, until_s, every_s)
-                })
-                .collect::<Result<Vec<_>, _>>()?;
-            Ok(CascadeRow { variant: v.clone(), speed_m_s: *speed, angle_rad: *angle, seeds: seeds.to_vec(), traces })
-        })
-        .collect();
-    rows.into_iter().collect()
+    let row = |k: usize| -> Result<CascadeRow, CascadeError> {
+        let (v, speed, angle) = &jobs[k];
+        let mut params = p.clone();
+        params.api_contact_damping = v.api_damping;
+        params.api_api_adhesion = v.api_api_adhesion;
+        let traces = seeds
+            .iter()
+            .map(|&seed| {
+                let mut cfg = ImpactConfig::new(params.clone(), *speed, *angle);
+                cfg.wall = wall;
+                cfg.seed = seed;
+                cfg.settings.rolling_resistance = v.rolling_resistance;
+                trace(&cfg, until_s, every_s)
+            })
+            .collect::<Result<Vec<_>, _>>()?;
+        Ok(CascadeRow { variant: v.clone(), speed_m_s: *speed, angle_rad: *angle, seeds: seeds.to_vec(), traces })
+    };
+    let bar = Bar { label: "cascade", unit: "variant × point", total: jobs.len(), done_before: 0 };
+    let mut ran = batch::run(&(0..jobs.len()).collect::<Vec<_>>(), row, &mut NoStore, Some(bar));
+    if let Some((_, e, _)) = ran.first_failure() {
+        return Err(e);
+    }
+    Ok(ran.results.into_values().collect())
 }
 
 /// The study as markdown: per point, η and the relative kinetic energy at a few reading times

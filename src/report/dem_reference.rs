@@ -1,16 +1,16 @@
 //! The DEM answers a report compares the models with: one reference per off-grid point, the
-//! mean η over a table's orientation seeds, run in parallel with a progress bar and cached in
-//! a JSON-lines file keyed by the table's checksum, so that a rerun (or a killed run) redoes
-//! nothing. Shared by `accuracy` (3-axis tables) and `accuracy --sized` (a diameter axis).
+//! mean η over a table's orientation seeds, run by the one runner (`crate::batch`: parallel,
+//! one progress bar) and cached in a JSON-lines file keyed by the table's checksum, so that a
+//! rerun (or a killed run) redoes nothing. Shared by `accuracy` (3-axis tables) and `accuracy --sized` (a diameter axis).
 
 use std::collections::BTreeMap;
-use std::io::{BufRead, Write};
 use std::path::Path;
 
 use serde::de::DeserializeOwned;
 use serde::{Deserialize, Serialize};
 
 use super::error::ReportError;
+use crate::batch::{self, Bar, JsonLines, Store};
 use crate::dem::{self, ImpactConfig};
 
 /// One line of the cache: which table, which point of its placement, the DEM's answer there.
@@ -73,60 +73,46 @@ pub fn references_of<P: Sync, S, R: Serialize + DeserializeOwned + Clone + Send>
     job: &Each<P, S, R>,
     progress: Option<&str>,
 ) -> Result<Vec<R>, ReportError> {
-    use rayon::prelude::*;
     let mut done: BTreeMap<usize, R> = BTreeMap::new();
-    if let Ok(f) = std::fs::File::open(cache.path) {
-        for line in std::io::BufReader::new(f).lines().map_while(Result::ok) {
-            if let Ok(c) = serde_json::from_str::<CacheLine<R>>(&line) {
-                if c.table_checksum == cache.table_checksum
-                    && c.index < points.len()
-                    && (job.same_point)(&c.reference, &points[c.index])
-                {
-                    done.insert(c.index, c.reference);
-                }
-            }
+    for c in JsonLines::read::<CacheLine<R>>(cache.path) {
+        if c.table_checksum == cache.table_checksum
+            && c.index < points.len()
+            && (job.same_point)(&c.reference, &points[c.index])
+        {
+            done.insert(c.index, c.reference);
         }
     }
     let todo: Vec<usize> = (0..points.len()).filter(|i| !done.contains_key(i)).collect();
-    let bar = match progress {
-        Some(label) => {
-            let b = indicatif::ProgressBar::new((todo.len() * job.seeds.len()) as u64);
-            b.set_style(
-                indicatif::ProgressStyle::with_template(
-                    "{prefix} [{elapsed_precise}] {wide_bar} {pos}/{len} DEM impacts  ETA {eta}",
-                )
-                .expect("a valid template"),
-            );
-            b.set_prefix(label.to_string());
-            b
-        }
-        None => indicatif::ProgressBar::hidden(),
-    };
     let cache_error = |source| ReportError::Cache { path: cache.path.to_path_buf(), source };
-    let file = std::fs::OpenOptions::new().create(true).append(true).open(cache.path).map_err(cache_error)?;
-    let file = std::sync::Mutex::new(file);
-    let fresh: Vec<Result<(usize, R), ReportError>> = todo
-        .par_iter()
-        .map(|&i| {
-            let mut samples = Vec::with_capacity(job.seeds.len());
-            for &seed in job.seeds {
-                samples.push((job.sample)(&points[i], seed)?);
-                bar.inc(1);
-            }
-            let r = (job.reference)(&points[i], &samples);
-            let line = CacheLine { table_checksum: cache.table_checksum.to_string(), index: i, reference: r.clone() };
-            let text = serde_json::to_string(&line)?;
-            // A poisoned lock means another worker panicked: that panic is the error to see.
-            writeln!(file.lock().expect("cache lock"), "{text}").map_err(cache_error)?;
-            Ok((i, r))
-        })
-        .collect();
-    bar.finish_and_clear();
-    for r in fresh {
-        let (i, r) = r?;
-        done.insert(i, r);
+    let mut store =
+        References { file: JsonLines::open(cache.path).map_err(cache_error)?, table_checksum: cache.table_checksum };
+    let bar = progress.map(|label| Bar { label, unit: "points", total: points.len(), done_before: done.len() });
+    let point = |i: usize| -> Result<R, ReportError> {
+        let samples = job.seeds.iter().map(|&seed| (job.sample)(&points[i], seed)).collect::<Result<Vec<S>, _>>()?;
+        Ok((job.reference)(&points[i], &samples))
+    };
+    let mut ran = batch::run(&todo, point, &mut store, bar);
+    if let Some((_, e, _)) = ran.first_failure() {
+        return Err(e);
     }
+    if let Some(e) = ran.store_error {
+        return Err(cache_error(e));
+    }
+    done.extend(ran.results);
     Ok((0..points.len()).map(|i| done[&i].clone()).collect())
+}
+
+/// The references' cache: one line per point as it finishes.
+struct References<'a> {
+    file: JsonLines,
+    table_checksum: &'a str,
+}
+
+impl<R: Serialize> Store<R> for References<'_> {
+    type Error = std::io::Error;
+    fn keep(&mut self, index: usize, reference: &R) -> std::io::Result<()> {
+        self.file.append(&CacheLine { table_checksum: self.table_checksum.to_string(), index, reference })
+    }
 }
 
 #[cfg(test)]

@@ -10,17 +10,16 @@
 //! time and e_n against 1. The rule of issue #11 picks the largest candidate whose η stays
 //! within 0.005 of its ¼-step η at every node and whose Hertz errors stay within 0.1 %.
 //!
-//! Everything goes through the public DEM API (`dem::simulate`, `dem::simulate_with_dump`).
+//! Everything goes through the public DEM API (`dem::simulate`, `dem::simulate_with_dump`); the
+//! grid runs on the one runner (`crate::batch`), cached by impact in a JSON-lines file.
 //! The statistics are pure functions ([`percentile`], [`compare`], [`by_angle`]) with unit tests.
 
-use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
 use std::collections::HashMap;
-use std::io::Write;
 use std::path::PathBuf;
-use std::sync::Mutex;
 use std::time::Instant;
 
+use crate::batch::{self, Bar, JsonLines, Store};
 use crate::dem::{self, DemError, DemSettings, ImpactConfig, WallKind};
 use crate::params::ParamSet;
 
@@ -403,12 +402,6 @@ fn grid_config(o: &StudyOptions, node: &Node, safety: f64, seed: u64) -> ImpactC
     cfg
 }
 
-#[derive(Serialize, Deserialize)]
-struct CacheLine {
-    key: String,
-    run: Run,
-}
-
 fn cache_key(cfg: &ImpactConfig) -> String {
     format!("{}|{}", env!("CARGO_PKG_VERSION"), serde_json::to_string(cfg).unwrap_or_default())
 }
@@ -422,8 +415,6 @@ pub enum DtStudyError {
     Hertz { safety: f64, speed_m_s: f64, angle_deg: f64, source: DemError },
     #[error("--spread-safety {0} is not accepted by the engine")]
     SpreadSafety(f64),
-    #[error("cannot create {}: {source}", path.display())]
-    CreateDir { path: PathBuf, source: std::io::Error },
     #[error("cannot open the cache {}: {source}", path.display())]
     OpenCache { path: PathBuf, source: std::io::Error },
     /// One grid impact failed.
@@ -431,8 +422,6 @@ pub enum DtStudyError {
     Run { speed_m_s: f64, angle_deg: f64, spin_y_rad_s: f64, safety: f64, seed: u64, source: DemError },
     #[error(transparent)]
     Json(#[from] serde_json::Error),
-    #[error("cache writer poisoned")]
-    CachePoisoned,
     #[error("writing the cache: {0}")]
     WriteCache(std::io::Error),
     #[error("the spread safety must be one of the studied safety values")]
@@ -441,166 +430,31 @@ pub enum DtStudyError {
     SpreadRunsMissing,
 }
 
-/// Run the study.
+/// Run the study: the Hertz checks (which also say which safety values the engine accepts),
+/// the grid through the one runner, then the statistics.
 pub fn run(o: &StudyOptions) -> Result<Report, DtStudyError> {
     if o.candidates.is_empty() || o.candidates.iter().any(|s| !(s.is_finite() && *s > 0.0)) {
         return Err(DtStudyError::Candidates);
     }
-    let wanted = safety_values(&o.candidates);
-
-    // Hertz check first: it also tells which safety values the engine accepts.
-    let mut refused = Vec::new();
-    let mut safeties = Vec::new();
-    let mut hertz = Vec::new();
-    for &s in &wanted {
-        let mut ok = true;
-        for &v in &o.hertz_speeds_m_s {
-            for &a in &o.hertz_angles_rad {
-                match hertz_case(&o.params, v, a, s, o.settle_s) {
-                    Ok(r) => hertz.push(r),
-                    Err(DemError::Config(m)) => {
-                        refused.push((s, m));
-                        ok = false;
-                        break;
-                    }
-                    Err(source) => {
-                        return Err(DtStudyError::Hertz { safety: s, speed_m_s: v, angle_deg: a.to_degrees(), source })
-                    }
-                }
-            }
-            if !ok {
-                break;
-            }
-        }
-        if ok {
-            safeties.push(s);
-        }
-    }
+    let Hertz { safeties, refused, rows: hertz } = hertz_checks(o, &safety_values(&o.candidates))?;
     if !o.spread_seeds.is_empty() && find(&safeties, o.spread_safety).is_none() && o.spread_safety > 1.0 {
         return Err(DtStudyError::SpreadSafety(o.spread_safety));
     }
-
-    let mut nodes = Vec::new();
-    for &v in &o.speeds_m_s {
-        for &a in &o.angles_rad {
-            for &w in &o.spins_y_rad_s {
-                nodes.push(Node {
-                    speed_m_s: v,
-                    angle_rad: a,
-                    angle_deg: (a.to_degrees() * 1e9).round() / 1e9,
-                    spin_y_rad_s: w,
-                });
-            }
-        }
-    }
-    // Jobs: every safety value at the study seed, the spread seeds at the spread safety.
-    // Smallest safety (most expensive) first, for the load balance.
-    let mut jobs: Vec<(usize, f64, u64)> = Vec::new();
-    if !o.skip_grid {
-        for &s in &safeties {
-            jobs.extend((0..nodes.len()).map(|i| (i, s, o.seed)));
-        }
-        for &k in &o.spread_seeds {
-            jobs.extend((0..nodes.len()).map(|i| (i, o.spread_safety, k)));
-        }
-    }
-
-    let mut cached: HashMap<String, Run> = HashMap::new();
-    if let Some(path) = &o.cache {
-        if let Ok(text) = std::fs::read_to_string(path) {
-            for line in text.lines().filter(|l| !l.trim().is_empty()) {
-                if let Ok(c) = serde_json::from_str::<CacheLine>(line) {
-                    cached.insert(c.key, c.run);
-                }
-            }
-        }
-    }
-    let writer = match &o.cache {
-        Some(path) => {
-            if let Some(dir) = path.parent().filter(|d| !d.as_os_str().is_empty()) {
-                std::fs::create_dir_all(dir)
-                    .map_err(|source| DtStudyError::CreateDir { path: dir.to_path_buf(), source })?;
-            }
-            let f = std::fs::OpenOptions::new()
-                .create(true)
-                .append(true)
-                .open(path)
-                .map_err(|source| DtStudyError::OpenCache { path: path.clone(), source })?;
-            Some(Mutex::new(std::io::BufWriter::new(f)))
-        }
-        None => None,
-    };
-
-    let bar = if o.progress {
-        let b = indicatif::ProgressBar::new(jobs.len() as u64);
-        b.set_style(
-            indicatif::ProgressStyle::with_template(
-                "{prefix} [{elapsed_precise}] {wide_bar} {pos}/{len} impacts  {per_sec}  ETA {eta}",
-            )
-            .unwrap(),
-        );
-        b.set_prefix(format!("dt-study {} {}", o.params.name, o.wall));
-        b
-    } else {
-        indicatif::ProgressBar::hidden()
-    };
-    let clock = Instant::now();
-    let results: Vec<Result<Run, DtStudyError>> = jobs
-        .par_iter()
-        .map(|&(i, s, seed)| {
-            let cfg = grid_config(o, &nodes[i], s, seed);
-            let key = cache_key(&cfg);
-            if let Some(r) = cached.get(&key) {
-                bar.inc(1);
-                return Ok(Run { node: i, ..r.clone() });
-            }
-            let out = dem::simulate(&cfg).map_err(|source| DtStudyError::Run {
-                speed_m_s: nodes[i].speed_m_s,
-                angle_deg: nodes[i].angle_deg,
-                spin_y_rad_s: nodes[i].spin_y_rad_s,
-                safety: s,
-                seed,
-                source,
-            })?;
-            let run = Run {
-                node: i,
-                safety: s,
-                seed,
-                eta: out.detached_fraction,
-                detached_count: out.detached_count,
-                api_count: out.api_count,
-                restitution_normal: out.restitution_normal,
-                t_off_s: out.t_off_s,
-                dt_s: out.dt_s,
-                steps: out.steps,
-                wall_time_s: out.wall_time_s,
-                hit_time_cap: out.hit_time_cap,
-            };
-            if let Some(w) = &writer {
-                let line = serde_json::to_string(&CacheLine { key, run: run.clone() })?;
-                let mut w = w.lock().map_err(|_| DtStudyError::CachePoisoned)?;
-                writeln!(w, "{line}").and_then(|_| w.flush()).map_err(DtStudyError::WriteCache)?;
-            }
-            bar.inc(1);
-            Ok(run)
-        })
-        .collect();
-    bar.finish_and_clear();
-    let grid_wall_s = clock.elapsed().as_secs_f64();
-    let runs: Vec<Run> = results.into_iter().collect::<Result<_, _>>()?;
+    let nodes = grid_nodes(o);
+    let jobs = if o.skip_grid { Vec::new() } else { grid_jobs(o, &safeties, nodes.len()) };
+    let (runs, grid_wall_s) = grid_runs(o, &nodes, &jobs)?;
 
     // η per (safety, seed), in node order.
     let eta_of = |s: f64, seed: u64| -> Option<Vec<f64>> {
         let mut v = vec![f64::NAN; nodes.len()];
         let mut any = false;
-        for r in runs.iter().filter(|r| r.seed == seed && (r.safety - s).abs() <= 1e-12 * s) {
+        for r in runs.iter().filter(|r| r.seed == seed && same_safety(r.safety, s)) {
             v[r.node] = r.eta;
             any = true;
         }
         any.then_some(v)
     };
     let api_count = runs.first().map_or(o.params.api_count, |r| r.api_count);
-
     let spread = if o.spread_seeds.is_empty() || o.skip_grid {
         None
     } else {
@@ -614,74 +468,9 @@ pub fn run(o: &StudyOptions) -> Result<Report, DtStudyError> {
         }
         Some(sp)
     };
-
-    let cost: Vec<Cost> = safeties
-        .iter()
-        .filter_map(|&s| {
-            let rs: Vec<&Run> = runs.iter().filter(|r| r.seed == o.seed && (r.safety - s).abs() <= 1e-12 * s).collect();
-            if rs.is_empty() {
-                return None;
-            }
-            let steps: u64 = rs.iter().map(|r| r.steps).sum();
-            let wall: f64 = rs.iter().map(|r| r.wall_time_s).sum();
-            Some(Cost {
-                safety: s,
-                impacts: rs.len(),
-                total_steps: steps,
-                mean_steps: steps as f64 / rs.len() as f64,
-                total_wall_s: wall,
-                mean_wall_s: wall / rs.len() as f64,
-                dt_min_s: rs.iter().map(|r| r.dt_s).fold(f64::INFINITY, f64::min),
-                dt_max_s: rs.iter().map(|r| r.dt_s).fold(0.0, f64::max),
-            })
-        })
-        .collect();
-
-    let mut candidates = Vec::new();
-    for &s in &o.candidates {
-        let mut notes = Vec::new();
-        let reference = if o.skip_grid { None } else { eta_of(0.25 * s, o.seed) };
-        if reference.is_none() && !o.skip_grid {
-            notes.push(format!("no runs at the ¼ step {}", 0.25 * s));
-        }
-        let cmp = |k: f64| -> Option<Comparison> {
-            let r = reference.as_ref()?;
-            let t = eta_of(k * s, o.seed)?;
-            Some(compare(&t, r, ETA_TOLERANCE, k * s, 0.25 * s))
-        };
-        let (at_s, at_half, at_double) = (cmp(1.0), cmp(0.5), cmp(2.0));
-        if at_double.is_none() {
-            if let Some((_, m)) = refused.iter().find(|(x, _)| (x - 2.0 * s).abs() <= 1e-12 * s) {
-                notes.push(format!("2s = {} refused by the engine: {m}", 2.0 * s));
-            }
-        }
-        let by_angle_s = match (&at_s, &reference) {
-            (Some(c), Some(r)) => {
-                let t = eta_of(s, o.seed).unwrap();
-                let abs: Vec<f64> = t.iter().zip(r).map(|(a, b)| (a - b).abs()).collect();
-                by_angle(&nodes, &abs, &c.failing, spread.as_deref())
-            }
-            _ => Vec::new(),
-        };
-        let hs: Vec<&HertzRow> = hertz.iter().filter(|h| (h.safety - s).abs() <= 1e-12 * s).collect();
-        let hertz_contact_max =
-            (!hs.is_empty()).then(|| hs.iter().map(|h| h.contact_rel_err.abs()).fold(0.0, f64::max));
-        let hertz_en_max = (!hs.is_empty()).then(|| hs.iter().map(|h| h.restitution_err.abs()).fold(0.0, f64::max));
-        let hertz_ok = matches!((hertz_contact_max, hertz_en_max), (Some(c), Some(e)) if c <= HERTZ_TOLERANCE && e <= HERTZ_TOLERANCE);
-        let eta_ok = at_s.as_ref().is_some_and(|c| c.failing.is_empty());
-        candidates.push(Candidate {
-            safety: s,
-            at_s,
-            at_half,
-            at_double,
-            by_angle_s,
-            hertz_contact_max,
-            hertz_en_max,
-            eta_ok,
-            hertz_ok,
-            notes,
-        });
-    }
+    let cost: Vec<Cost> = safeties.iter().filter_map(|&s| cost_at(&runs, s, o.seed)).collect();
+    let candidates: Vec<Candidate> =
+        o.candidates.iter().map(|&s| candidate(o, s, &nodes, &eta_of, spread.as_deref(), &refused, &hertz)).collect();
     let pick = candidates
         .iter()
         .filter(|c| c.eta_ok && c.hertz_ok)
@@ -707,6 +496,233 @@ pub fn run(o: &StudyOptions) -> Result<Report, DtStudyError> {
         pick,
         grid_wall_s,
     })
+}
+
+fn same_safety(a: f64, b: f64) -> bool {
+    (a - b).abs() <= 1e-12 * b
+}
+
+/// What the Hertz checks gave: the safety values the engine accepted, those it refused (with
+/// its message), and the rows.
+struct Hertz {
+    safeties: Vec<f64>,
+    refused: Vec<(f64, String)>,
+    rows: Vec<HertzRow>,
+}
+
+/// The bare carrier's Hertz cases at every wanted safety value, smallest first; a value the
+/// engine refuses is noted and left out of the grid.
+fn hertz_checks(o: &StudyOptions, wanted: &[f64]) -> Result<Hertz, DtStudyError> {
+    let mut h = Hertz { safeties: Vec::new(), refused: Vec::new(), rows: Vec::new() };
+    'safety: for &s in wanted {
+        for &v in &o.hertz_speeds_m_s {
+            for &a in &o.hertz_angles_rad {
+                match hertz_case(&o.params, v, a, s, o.settle_s) {
+                    Ok(r) => h.rows.push(r),
+                    Err(DemError::Config(m)) => {
+                        h.refused.push((s, m));
+                        continue 'safety;
+                    }
+                    Err(source) => {
+                        return Err(DtStudyError::Hertz { safety: s, speed_m_s: v, angle_deg: a.to_degrees(), source })
+                    }
+                }
+            }
+        }
+        h.safeties.push(s);
+    }
+    Ok(h)
+}
+
+/// The grid's nodes, speed-major.
+fn grid_nodes(o: &StudyOptions) -> Vec<Node> {
+    let mut nodes = Vec::new();
+    for &v in &o.speeds_m_s {
+        for &a in &o.angles_rad {
+            for &w in &o.spins_y_rad_s {
+                nodes.push(Node {
+                    speed_m_s: v,
+                    angle_rad: a,
+                    angle_deg: (a.to_degrees() * 1e9).round() / 1e9,
+                    spin_y_rad_s: w,
+                });
+            }
+        }
+    }
+    nodes
+}
+
+/// The grid's impacts (node, safety, seed): every safety value at the study seed, the spread
+/// seeds at the spread safety; the smallest safety (most expensive) first, for the load balance.
+fn grid_jobs(o: &StudyOptions, safeties: &[f64], nodes: usize) -> Vec<(usize, f64, u64)> {
+    let mut jobs: Vec<(usize, f64, u64)> = Vec::new();
+    for &s in safeties {
+        jobs.extend((0..nodes).map(|i| (i, s, o.seed)));
+    }
+    for &k in &o.spread_seeds {
+        jobs.extend((0..nodes).map(|i| (i, o.spread_safety, k)));
+    }
+    jobs
+}
+
+/// One line of the cache: the impact's key (crate version and full config) and its run.
+#[derive(Serialize, Deserialize)]
+struct CacheLine<R> {
+    key: String,
+    run: R,
+}
+
+/// The grid's cache, written as the runner hands the runs over.
+struct GridCache<'a> {
+    file: Option<JsonLines>,
+    keys: &'a [String],
+}
+
+impl Store<Run> for GridCache<'_> {
+    type Error = std::io::Error;
+    fn keep(&mut self, job: usize, run: &Run) -> std::io::Result<()> {
+        match &mut self.file {
+            Some(f) => f.append(&CacheLine { key: self.keys[job].clone(), run }),
+            None => Ok(()),
+        }
+    }
+}
+
+/// Every grid impact, in job order: cached ones read back, the others run (the one runner,
+/// `crate::batch`) and cached as they finish; and the wall time of the grid.
+fn grid_runs(o: &StudyOptions, nodes: &[Node], jobs: &[(usize, f64, u64)]) -> Result<(Vec<Run>, f64), DtStudyError> {
+    let config = |k: usize| grid_config(o, &nodes[jobs[k].0], jobs[k].1, jobs[k].2);
+    let keys: Vec<String> = (0..jobs.len()).map(|k| cache_key(&config(k))).collect();
+    let cached: HashMap<String, Run> = match &o.cache {
+        Some(path) => JsonLines::read::<CacheLine<Run>>(path).into_iter().map(|c| (c.key, c.run)).collect(),
+        None => HashMap::new(),
+    };
+    let todo: Vec<usize> = (0..jobs.len()).filter(|&k| !cached.contains_key(&keys[k])).collect();
+    let file = match &o.cache {
+        Some(path) => {
+            Some(JsonLines::open(path).map_err(|source| DtStudyError::OpenCache { path: path.clone(), source })?)
+        }
+        None => None,
+    };
+    let mut store = GridCache { file, keys: &keys };
+    let label = format!("dt-study {} {}", o.params.name, o.wall);
+    let bar = o.progress.then(|| Bar {
+        label: &label,
+        unit: "impacts",
+        total: jobs.len(),
+        done_before: jobs.len() - todo.len(),
+    });
+    let clock = Instant::now();
+    let one = |k: usize| -> Result<Run, DtStudyError> {
+        let (i, safety, seed) = jobs[k];
+        let out = dem::simulate(&config(k)).map_err(|source| DtStudyError::Run {
+            speed_m_s: nodes[i].speed_m_s,
+            angle_deg: nodes[i].angle_deg,
+            spin_y_rad_s: nodes[i].spin_y_rad_s,
+            safety,
+            seed,
+            source,
+        })?;
+        Ok(Run {
+            node: i,
+            safety,
+            seed,
+            eta: out.detached_fraction,
+            detached_count: out.detached_count,
+            api_count: out.api_count,
+            restitution_normal: out.restitution_normal,
+            t_off_s: out.t_off_s,
+            dt_s: out.dt_s,
+            steps: out.steps,
+            wall_time_s: out.wall_time_s,
+            hit_time_cap: out.hit_time_cap,
+        })
+    };
+    let mut ran = batch::run(&todo, one, &mut store, bar);
+    let grid_wall_s = clock.elapsed().as_secs_f64();
+    if let Some((_, e, _)) = ran.first_failure() {
+        return Err(e);
+    }
+    if let Some(e) = ran.store_error {
+        return Err(DtStudyError::WriteCache(e));
+    }
+    let runs = (0..jobs.len())
+        .map(|k| ran.results.remove(&k).unwrap_or_else(|| Run { node: jobs[k].0, ..cached[&keys[k]].clone() }))
+        .collect();
+    Ok((runs, grid_wall_s))
+}
+
+/// Cost of safety `s` over the grid (study seed only); `None` without runs there.
+fn cost_at(runs: &[Run], s: f64, seed: u64) -> Option<Cost> {
+    let rs: Vec<&Run> = runs.iter().filter(|r| r.seed == seed && same_safety(r.safety, s)).collect();
+    if rs.is_empty() {
+        return None;
+    }
+    let steps: u64 = rs.iter().map(|r| r.steps).sum();
+    let wall: f64 = rs.iter().map(|r| r.wall_time_s).sum();
+    Some(Cost {
+        safety: s,
+        impacts: rs.len(),
+        total_steps: steps,
+        mean_steps: steps as f64 / rs.len() as f64,
+        total_wall_s: wall,
+        mean_wall_s: wall / rs.len() as f64,
+        dt_min_s: rs.iter().map(|r| r.dt_s).fold(f64::INFINITY, f64::min),
+        dt_max_s: rs.iter().map(|r| r.dt_s).fold(0.0, f64::max),
+    })
+}
+
+/// Candidate s judged: s, s/2 and 2s against s/4, by angle, and its Hertz errors.
+fn candidate(
+    o: &StudyOptions,
+    s: f64,
+    nodes: &[Node],
+    eta_of: &dyn Fn(f64, u64) -> Option<Vec<f64>>,
+    spread: Option<&[f64]>,
+    refused: &[(f64, String)],
+    hertz: &[HertzRow],
+) -> Candidate {
+    let mut notes = Vec::new();
+    let reference = if o.skip_grid { None } else { eta_of(0.25 * s, o.seed) };
+    if reference.is_none() && !o.skip_grid {
+        notes.push(format!("no runs at the ¼ step {}", 0.25 * s));
+    }
+    let cmp = |k: f64| -> Option<Comparison> {
+        let r = reference.as_ref()?;
+        let t = eta_of(k * s, o.seed)?;
+        Some(compare(&t, r, ETA_TOLERANCE, k * s, 0.25 * s))
+    };
+    let (at_s, at_half, at_double) = (cmp(1.0), cmp(0.5), cmp(2.0));
+    if at_double.is_none() {
+        if let Some((_, m)) = refused.iter().find(|(x, _)| same_safety(*x, 2.0 * s)) {
+            notes.push(format!("2s = {} refused by the engine: {m}", 2.0 * s));
+        }
+    }
+    let by_angle_s = match (&at_s, &reference, eta_of(s, o.seed)) {
+        (Some(c), Some(r), Some(t)) => {
+            let abs: Vec<f64> = t.iter().zip(r).map(|(a, b)| (a - b).abs()).collect();
+            by_angle(nodes, &abs, &c.failing, spread)
+        }
+        _ => Vec::new(),
+    };
+    let hs: Vec<&HertzRow> = hertz.iter().filter(|h| same_safety(h.safety, s)).collect();
+    let hertz_contact_max = (!hs.is_empty()).then(|| hs.iter().map(|h| h.contact_rel_err.abs()).fold(0.0, f64::max));
+    let hertz_en_max = (!hs.is_empty()).then(|| hs.iter().map(|h| h.restitution_err.abs()).fold(0.0, f64::max));
+    let hertz_ok =
+        matches!((hertz_contact_max, hertz_en_max), (Some(c), Some(e)) if c <= HERTZ_TOLERANCE && e <= HERTZ_TOLERANCE);
+    let eta_ok = at_s.as_ref().is_some_and(|c| c.failing.is_empty());
+    Candidate {
+        safety: s,
+        at_s,
+        at_half,
+        at_double,
+        by_angle_s,
+        hertz_contact_max,
+        hertz_en_max,
+        eta_ok,
+        hertz_ok,
+        notes,
+    }
 }
 
 fn node_label(n: &Node) -> String {

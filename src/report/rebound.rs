@@ -3,6 +3,7 @@
 //! `wallimpact-dem rebound-accuracy` prints it; `docs/accuracy.md` ("Rebound and coverage").
 
 use super::accuracy::{error_stats, ErrorStats};
+use crate::batch::{self, Bar, NoStore};
 use crate::dem::scene::SplitMix64;
 use crate::dem::{self, DemError, ImpactConfig};
 use crate::model::table::TableModel;
@@ -50,7 +51,6 @@ pub fn rebound_errors(
     seed: u64,
     progress: &mut dyn FnMut(&str),
 ) -> Result<ReboundErrors, ReboundError> {
-    use rayon::prelude::*;
     let t = table.table();
     if !t.has_rebound() {
         return Err(ReboundError::NoReboundGrids { table: name.to_string() });
@@ -69,31 +69,36 @@ pub fn rebound_errors(
     let seeds = t.orientation_seeds().to_vec();
     progress(&format!("rebound-accuracy {name}: {} DEM impacts", n * seeds.len()));
     // Per point: DEM mean of [v'_x/V, v'_z/V, ω'_y, η].
-    let dem: Vec<Result<[f64; 4], ReboundError>> = pts
-        .par_iter()
-        .map(|p| {
-            let mut acc = [0.0; 4];
-            for &sd in &seeds {
-                let cfg = ImpactConfig {
-                    speed_m_s: p[0],
-                    angle_rad: p[1],
-                    spin_y_rad_s: p[2],
-                    coverage: p[3],
-                    seed: sd,
-                    ..base.clone()
-                };
-                let o = dem::simulate(&cfg)?;
-                let u = o.velocity_over_speed.ok_or(ReboundError::NoVelocityRatio)?;
-                for (a, x) in acc.iter_mut().zip([u[0], u[2], o.carrier_spin_rad_s[1], o.detached_fraction]) {
-                    *a += x / seeds.len() as f64;
-                }
+    let point = |k: usize| -> Result<[f64; 4], ReboundError> {
+        let p = &pts[k];
+        let mut acc = [0.0; 4];
+        for &sd in &seeds {
+            let cfg = ImpactConfig {
+                speed_m_s: p[0],
+                angle_rad: p[1],
+                spin_y_rad_s: p[2],
+                coverage: p[3],
+                seed: sd,
+                ..base.clone()
+            };
+            let o = dem::simulate(&cfg)?;
+            let u = o.velocity_over_speed.ok_or(ReboundError::NoVelocityRatio)?;
+            for (a, x) in acc.iter_mut().zip([u[0], u[2], o.carrier_spin_rad_s[1], o.detached_fraction]) {
+                *a += x / seeds.len() as f64;
             }
-            Ok(acc)
-        })
-        .collect();
+        }
+        Ok(acc)
+    };
+    let label = format!("rebound-accuracy {name}");
+    let bar = Bar { label: &label, unit: "points", total: n, done_before: 0 };
+    let jobs: Vec<usize> = (0..n).collect();
+    let mut ran = batch::run(&jobs, point, &mut NoStore, Some(bar));
+    if let Some((_, e, _)) = ran.first_failure() {
+        return Err(e);
+    }
     let (mut en, mut et, mut ew, mut ee, mut sum_n) = (vec![], vec![], vec![], vec![], 0.0);
-    for (p, d) in pts.iter().zip(dem) {
-        let d = d?;
+    for (k, p) in pts.iter().enumerate() {
+        let d = ran.results[&k];
         let imp = Impact { speed_m_s: p[0], angle_rad: p[1], spin_y_rad_s: p[2] };
         let r = table.rebound_state(&imp, p[3]).expect("checked: the table has rebound grids");
         let e = table.evaluate_remaining(&imp, p[3]);

@@ -100,6 +100,14 @@ impl Journal {
     }
 }
 
+/// The sweep's jobs are kept in its journal as the runner hands them over.
+impl crate::batch::Store<JobResult> for Journal {
+    type Error = JournalError;
+    fn keep(&mut self, job: usize, result: &JobResult) -> Result<(), JournalError> {
+        self.append(JournalEntry { job, result: result.clone() })
+    }
+}
+
 /// Read a journal: its spec and entries. With `expect`, refuse a different fingerprint.
 /// Returns the entries and the byte length of the well-formed part.
 fn read_entries(path: &Path, expect: Option<&str>) -> Result<(BTreeMap<usize, JobResult>, u64), JournalError> {

@@ -15,11 +15,11 @@ pub use dem_runner::{dem_runner, to_sized_table, to_table, JobError, ToTableErro
 use serde::{Deserialize, Serialize};
 use std::collections::BTreeMap;
 use std::path::Path;
-use std::sync::mpsc;
 
+use crate::batch::{self, Bar};
 use crate::model::table::{NodeRebound, PointValues};
 use crate::params::{ParamError, ParamSet};
-use journal::{Journal, JournalEntry, JournalError};
+use journal::{Journal, JournalError};
 
 /// Everything that defines a sweep's results. Two sweeps with equal specs produce equal
 /// tables; the journal refuses to mix different specs (see [`SweepSpec::fingerprint`]).
@@ -337,67 +337,24 @@ where
     R: Fn(&Job) -> Result<JobResult, E> + Sync,
     E: std::error::Error + Send + Sync + 'static,
 {
-    use rayon::prelude::*;
     spec.validate()?;
     let start = std::time::Instant::now();
     let mut journal = Journal::open(journal_path, spec)?;
     let mine: Vec<usize> = (0..spec.job_count()).filter(|&j| shard.owns(j)).collect();
     let pending: Vec<usize> = mine.iter().copied().filter(|j| !journal.done().contains_key(j)).collect();
     let resumed = mine.len() - pending.len();
-
-    let bar = if progress {
-        let b = indicatif::ProgressBar::new(mine.len() as u64);
-        b.set_style(
-            indicatif::ProgressStyle::with_template(
-                "{prefix} [{elapsed_precise}] {wide_bar} {pos}/{len} impacts  {per_sec}  ETA {eta}",
-            )
-            .unwrap(),
-        );
-        b.set_prefix(format!("sweep {} {}", spec.params.name, spec.wall));
-        b.set_position(resumed as u64);
-        b.reset_eta();
-        b
-    } else {
-        indicatif::ProgressBar::hidden()
-    };
-
-    let (tx, rx) = mpsc::channel::<(usize, Result<JobResult, E>)>();
-    let mut failures: Vec<(usize, E)> = Vec::new();
-    let mut journal_error: Option<JournalError> = None;
-    std::thread::scope(|scope| {
-        let runner = &runner;
-        let pending = &pending;
-        scope.spawn(move || {
-            pending.par_iter().for_each_with(tx, |tx, &j| {
-                let r = runner(&spec.job(j));
-                let _ = tx.send((j, r));
-            });
-        });
-        // The journal is written by this thread alone: whole lines, in completion order.
-        for (j, r) in rx {
-            match r {
-                Ok(result) => {
-                    if journal_error.is_none() {
-                        if let Err(e) = journal.append(JournalEntry { job: j, result }) {
-                            journal_error = Some(e);
-                        }
-                    }
-                }
-                Err(e) => failures.push((j, e)),
-            }
-            bar.inc(1);
-        }
-    });
-    bar.finish_and_clear();
-    if let Some(e) = journal_error {
+    let label = format!("sweep {} {}", spec.params.name, spec.wall);
+    let bar = progress.then(|| Bar { label: &label, unit: "impacts", total: mine.len(), done_before: resumed });
+    let mut ran = batch::run(&pending, |j| runner(&spec.job(j)), &mut journal, bar);
+    if let Some(e) = ran.store_error {
         return Err(e.into());
     }
-    let failed = failures.len();
-    if let Some((first_job, first)) = failures.into_iter().min_by_key(|f| f.0) {
+    let ran_count = ran.results.len();
+    if let Some((first_job, first, failed)) = ran.first_failure() {
         return Err(SweepError::Jobs { failed, first_job, first_error: Box::new(first) });
     }
     let results = journal.done().iter().filter(|(j, _)| shard.owns(**j)).map(|(j, r)| (*j, r.clone())).collect();
-    Ok(SweepReport { resumed, ran: pending.len(), results, wall_time_s: start.elapsed().as_secs_f64() })
+    Ok(SweepReport { resumed, ran: ran_count, results, wall_time_s: start.elapsed().as_secs_f64() })
 }
 
 /// The carrier's state after the impact from a DEM outcome record (`velocity_over_speed`,
