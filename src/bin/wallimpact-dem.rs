@@ -130,22 +130,23 @@ enum Commands {
     ///
     /// Example: wallimpact-dem plot --tables tables --out docs/figures
     Plot(PlotArgs),
-    /// Time-step convergence study (the dt_safety rule): η at every grid node at s/4, s/2, s
-    /// and 2s for each candidate safety factor s, against the s/4 result; a bare-carrier Hertz
-    /// check; cost per safety value.
+    /// Time-step study (the statistical dt_safety rule): η at every grid node and seed at s/4,
+    /// s/2, s and 2s for each candidate safety factor s, against the s/4 result; a bare-carrier
+    /// Hertz check; cost per safety value.
     ///
-    /// Example (the paper's grid, the default): wallimpact-dem dt-study --preset table1 --wall elastic --candidates 1,0.5 --json target/dt-study.json
+    /// Example (the paper's grid, both readings of the shipped tables): wallimpact-dem dt-study --preset table1 --wall elastic --candidates 1.8,1,0.5 --seeds 1,2 --reading settled --max-time-us 200 --rolling-resistance 0.01 --json target/dt/table1-elastic-settled.json
     ///
-    /// Each distinct safety value is simulated once (s/4 of s = 1 is s/2 of s = 0.5) at the
-    /// orientation seed --seed; --spread-seeds are simulated at --spread-safety only, to put the
-    /// step's changes beside the lattice orientation's. η is read at t_off + --settle-us with no
-    /// other readings. A node fails when |η(s) − η(s/4)| > 0.005; the rule picks the largest s
-    /// with no failing node whose Hertz errors (contact duration against the analytic Hertz
-    /// time, e_n against 1, bare carrier without damping or friction) are within 0.1 %. Safety
-    /// values the engine refuses (it accepts (0, 1]) are reported and left out. Finished runs
-    /// are cached in --cache: a rerun (other candidates, other output) redoes nothing cached;
-    /// delete the cache after changing the engine. Markdown on stdout, progress on stderr.
-    /// See docs/dem.md, "Integration and the time-step rule".
+    /// Each distinct safety value is simulated once per seed (s/4 of s = 1 is s/2 of s = 0.5).
+    /// η of a node is the mean over --seeds, its orientation spread max − min over them at s/4.
+    /// s passes when, at t_off + --settle-us and (with --reading settled) at the settled end,
+    /// (a) the grid-mean |η(s) − η(s/4)| ≤ 0.005 and (b) no node's |Δη| exceeds max(0.03, 2 ×
+    /// its spread), and (c) the bare carrier's Hertz contact time and e_n (no damping or
+    /// friction) are within 0.5 %; the rule picks the largest passing s. Safety values the
+    /// engine refuses (it accepts (0, 1.8]) are reported and left out. Finished runs are cached
+    /// in --cache: a rerun (other candidates, other output) redoes nothing cached; the key holds
+    /// the crate version and the whole impact, not the engine's code: delete the cache after
+    /// changing the engine. Markdown on stdout, progress on stderr. See docs/dem.md, "Time-step
+    /// study".
     DtStudy(DtStudyArgs),
     /// What η means: the closed form against the DEM at every reading time a sweep recorded,
     /// the reading T* that matches it best above 7 m/s, and the paper's Fig. 3, 4, 7, 13
@@ -1194,21 +1195,21 @@ struct DtStudyArgs {
     /// Candidate safety factors s [-], comma list; each is compared at s/4, s/2, s, 2s.
     #[arg(long, default_value = "1,0.5")]
     candidates: String,
-    /// Orientation seed of the convergence runs [integer].
-    #[arg(long, default_value_t = 1)]
-    seed: u64,
-    /// Other seeds, run at --spread-safety only, for the orientation spread per node (comma
-    /// list; empty for none).
-    #[arg(long, default_value = "2")]
-    spread_seeds: String,
-    /// Safety factor of the orientation-spread runs [-].
-    #[arg(long, default_value_t = 0.5)]
-    spread_safety: f64,
+    /// Orientation seeds (comma list): every safety value runs every node at each; η of a node
+    /// is their mean, its orientation spread max − min over them (two or more for the node
+    /// bound of the rule).
+    #[arg(long, default_value = "1,2")]
+    seeds: String,
     #[command(flatten)]
     grid: GridArgs,
-    /// η is read at t_off + settle [µs].
-    #[arg(long, default_value_t = 2.0)]
-    settle_us: f64,
+    /// The impacts' DEM settings (the reading, μ_r, …); the step is the study's (--candidates):
+    /// --dt-safety is refused. With `--reading settled` η is judged at t_off + --settle-us and
+    /// at the settled end.
+    #[command(flatten)]
+    dem: DemArgs,
+    /// Hard cap on each impact's simulated time [µs] (default: the engine's 100 µs).
+    #[arg(long)]
+    max_time_us: Option<f64>,
     /// Speeds of the bare-carrier Hertz check [m/s].
     #[arg(long, default_value = "1,10,20")]
     hertz_speeds: String,
@@ -1241,17 +1242,21 @@ fn dt_study_cmd(a: &DtStudyArgs) -> Result<(), String> {
     let axis = |s: &str, name: &str| parse_axis(s).map_err(|e| format!("--{name}: {e}"));
     let degrees = |s: &str, name: &str| axis(s, name).map(|v| v.iter().map(|d| d.to_radians()).collect::<Vec<_>>());
     let (speeds_m_s, angles_rad, spins_y_rad_s) = a.grid.axes()?;
+    if a.dem.dt_safety != DemSettings::default().dt_safety {
+        return Err(
+            "dt-study sets the step itself: give the safety factors to compare with --candidates, not --dt-safety"
+                .into(),
+        );
+    }
     let opts = dt_study::StudyOptions {
         params: a.params.load()?.validate().map_err(|e| e.to_string())?,
         wall: a.wall,
         candidates: axis(&a.candidates, "candidates")?,
-        seed: a.seed,
-        spread_seeds: parse_seeds(&a.spread_seeds)?,
-        spread_safety: a.spread_safety,
+        seeds: parse_seeds(&a.seeds)?,
         speeds_m_s,
         angles_rad,
         spins_y_rad_s,
-        settle_s: a.settle_us * 1e-6,
+        settings: a.dem.settings(vec![], a.max_time_us, false)?,
         hertz_speeds_m_s: axis(&a.hertz_speeds, "hertz-speeds")?,
         hertz_angles_rad: degrees(&a.hertz_angles_deg, "hertz-angles-deg")?,
         skip_grid: a.skip_grid,

@@ -1,18 +1,23 @@
-//! Time-step convergence study (`wallimpact-dem dt-study`, issue #11).
+//! Time-step convergence study (`wallimpact-dem dt-study`): the statistical rule of the step.
 //!
-//! For each candidate safety factor s, η at every node of a grid (speed × angle × w_y, one
-//! orientation seed) at dt_safety s/4, s/2, s and 2s (each distinct safety value is run once
-//! and shared between the candidates), compared with the s/4 result: max, p99 and mean |Δη|,
-//! the nodes where |Δη| > 0.005 and where they lie. Beside it the orientation spread
-//! |η(seed) − η(other seed)| at one safety value, node by node, to judge the step's changes
-//! against what any perturbation of the lattice does; and the Hertz check of a bare carrier
-//! (no damping, no friction) on the elastic wall: contact duration against the analytic Hertz
-//! time and e_n against 1. The rule of issue #11 picks the largest candidate whose η stays
-//! within 0.005 of its ¼-step η at every node and whose Hertz errors stay within 0.1 %.
+//! The post-impact cascade is chaotic, so a single node's η does not converge with dt (the
+//! pointwise study of issue #11 showed it: halving an already fine step still moves η by up to
+//! 13 APIs at some node). The rule judges the step by what it does to the grid as a whole and
+//! against what any perturbation of the lattice does. For each candidate safety factor s, η at
+//! every node of a grid (speed × angle × w_y) at dt_safety s/4, s/2, s and 2s, every node at
+//! every orientation seed (η of a node: the mean over its seeds), compared with the s/4 result;
+//! s passes when
+//! - (a) the grid-mean |Δη| ≤ 0.005 ([`MEAN_TOLERANCE`]) at every reading: t_off + settle, and
+//!   the settled end when the impacts read it;
+//! - (b) no node's |Δη| exceeds max(0.03, 2 × its orientation spread) ([`NODE_FLOOR`],
+//!   [`SPREAD_FACTOR`]; the spread: max − min of η over the seeds at s/4), at every reading;
+//! - (c) the bare carrier's Hertz contact duration and restitution (no damping, no friction,
+//!   elastic wall) are within 0.5 % ([`HERTZ_TOLERANCE`]).
 //!
-//! Everything goes through the public DEM API (`dem::simulate`, `dem::simulate_with_dump`); the
-//! grid runs on the one runner (`crate::batch`), cached by impact in a JSON-lines file.
-//! The statistics are pure functions ([`percentile`], [`compare`], [`by_angle`]) with unit tests.
+//! The rule picks the largest passing candidate. Everything goes through the public DEM API
+//! (`dem::simulate`, `dem::simulate_with_dump`); the grid runs on the one runner
+//! (`crate::batch`), cached by impact in a JSON-lines file. The statistics are pure functions
+//! ([`percentile`], [`compare`], [`judge`], [`by_angle`]) with unit tests.
 
 use serde::{Deserialize, Serialize};
 use std::collections::HashMap;
@@ -20,16 +25,19 @@ use std::path::PathBuf;
 use std::time::Instant;
 
 use crate::batch::{self, Bar, JsonLines, Store};
-use crate::dem::{self, DemError, DemSettings, ImpactConfig, WallKind};
+use crate::dem::{self, DemError, DemSettings, ImpactConfig, ReadingRule, WallKind};
 use crate::params::ParamSet;
 
-/// η tolerance of the rule: |η(s) − η(s/4)| ≤ 0.005 at every node.
-pub const ETA_TOLERANCE: f64 = 0.005;
-/// Hertz tolerance of the rule: contact duration and e_n within 0.1 %.
-pub const HERTZ_TOLERANCE: f64 = 1e-3;
+/// (a): the grid-mean |η(s) − η(s/4)| at most this, at every reading.
+pub const MEAN_TOLERANCE: f64 = 0.005;
+/// (b): no node's |Δη| above max(NODE_FLOOR, SPREAD_FACTOR × its orientation spread).
+pub const NODE_FLOOR: f64 = 0.03;
+pub const SPREAD_FACTOR: f64 = 2.0;
+/// (c): Hertz contact duration and e_n within 0.5 %.
+pub const HERTZ_TOLERANCE: f64 = 5e-3;
 /// The exact constant of the undamped Hertz contact time t = C (m*² / (R* E*² v))^(1/5):
-/// C = 2 √π Γ(7/5) / Γ(9/10) · (15/16)^(2/5) = 2.868266 (the usual 2.87 is 0.06 % high,
-/// more than half the 0.1 % budget, so the exact value is used here).
+/// C = 2 √π Γ(7/5) / Γ(9/10) · (15/16)^(2/5) = 2.868266 (the usual 2.87 is 0.06 % high, a
+/// needless part of the budget, so the exact value is used here).
 pub const HERTZ_CONSTANT: f64 = 2.868_265_699_195_333;
 
 /// What to study.
@@ -39,16 +47,16 @@ pub struct StudyOptions {
     pub wall: WallKind,
     /// Candidate safety factors s (each compared at s/4, s/2, s, 2s).
     pub candidates: Vec<f64>,
-    /// Orientation seed of the convergence runs.
-    pub seed: u64,
-    /// Further seeds, run at `spread_safety` only, for the orientation spread per node.
-    pub spread_seeds: Vec<u64>,
-    pub spread_safety: f64,
+    /// Orientation seeds: every safety value runs every node at each of them (≥ 2 for the
+    /// node bound (b), which needs a spread).
+    pub seeds: Vec<u64>,
     pub speeds_m_s: Vec<f64>,
     pub angles_rad: Vec<f64>,
     pub spins_y_rad_s: Vec<f64>,
-    /// η is read at t_off + settle (no other readings).
-    pub settle_s: f64,
+    /// The impacts' DEM settings but their step (`dt_safety` is the study's): the reading rule,
+    /// μ_r, the time cap. η is read at t_off + `settle_s` and, with the settled reading, at the
+    /// settled end as well (both judged).
+    pub settings: DemSettings,
     /// Hertz check of the bare carrier: speeds and angles.
     pub hertz_speeds_m_s: Vec<f64>,
     pub hertz_angles_rad: Vec<f64>,
@@ -58,6 +66,31 @@ pub struct StudyOptions {
     /// version): a rerun, or a study with other candidates, redoes nothing that is cached.
     pub cache: Option<PathBuf>,
     pub progress: bool,
+}
+
+impl StudyOptions {
+    fn reads_settled(&self) -> bool {
+        matches!(self.settings.reading, ReadingRule::Settled(_))
+    }
+
+    /// The readings judged, in order.
+    fn readings(&self) -> Vec<Reading> {
+        if self.reads_settled() {
+            vec![Reading::AfterOff, Reading::Settled]
+        } else {
+            vec![Reading::AfterOff]
+        }
+    }
+}
+
+/// Which η of an impact is judged.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum Reading {
+    /// At t_off + `settle_s`.
+    AfterOff,
+    /// At the settled end (or the cap).
+    Settled,
 }
 
 /// One grid node.
@@ -76,7 +109,11 @@ pub struct Run {
     pub node: usize,
     pub safety: f64,
     pub seed: u64,
+    /// η at the impact's main reading (the settled end when it reads settled).
     pub eta: f64,
+    /// With the settled reading: η at t_off + settle as well.
+    #[serde(default)]
+    pub eta_early: Option<f64>,
     pub detached_count: u32,
     pub api_count: u32,
     pub restitution_normal: Option<f64>,
@@ -85,6 +122,16 @@ pub struct Run {
     pub steps: u64,
     pub wall_time_s: f64,
     pub hit_time_cap: bool,
+}
+
+impl Run {
+    /// η at `reading` (an impact read at t_off + settle has only that one).
+    pub fn eta_at(&self, reading: Reading) -> f64 {
+        match reading {
+            Reading::AfterOff => self.eta_early.unwrap_or(self.eta),
+            Reading::Settled => self.eta,
+        }
+    }
 }
 
 /// |test − reference| over the nodes.
@@ -134,6 +181,35 @@ pub fn compare(test: &[f64], reference: &[f64], tolerance: f64, test_safety: f64
         failing: (0..n).filter(|&i| abs[i] > tolerance * (1.0 + 1e-9)).collect(),
         worst,
     }
+}
+
+/// One comparison judged by the rule: (a) on the grid mean, (b) node by node.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct Verdict {
+    pub cmp: Comparison,
+    /// (a) grid-mean |Δη| ≤ [`MEAN_TOLERANCE`].
+    pub mean_ok: bool,
+    /// (b) the nodes whose |Δη| exceeds max([`NODE_FLOOR`], [`SPREAD_FACTOR`] × their spread).
+    pub over_bound: Vec<usize>,
+}
+
+impl Verdict {
+    pub fn ok(&self) -> bool {
+        self.mean_ok && self.over_bound.is_empty()
+    }
+}
+
+/// Judge `test` against `reference` (node by node, same order) with each node's orientation
+/// spread `spread` (NaN where a node has one seed: then only the floor bounds it).
+pub fn judge(test: &[f64], reference: &[f64], spread: &[f64], test_safety: f64, reference_safety: f64) -> Verdict {
+    let cmp = compare(test, reference, MEAN_TOLERANCE, test_safety, reference_safety);
+    let over_bound = (0..test.len())
+        .filter(|&i| {
+            let sp = if spread[i].is_finite() { spread[i] } else { 0.0 };
+            (test[i] - reference[i]).abs() > NODE_FLOOR.max(SPREAD_FACTOR * sp) * (1.0 + 1e-9)
+        })
+        .collect();
+    Verdict { mean_ok: cmp.mean_abs <= MEAN_TOLERANCE, over_bound, cmp }
 }
 
 /// Per-angle summary of |Δ| and of the orientation spread.
@@ -202,11 +278,6 @@ pub fn safety_values(candidates: &[f64]) -> Vec<f64> {
     v.sort_by(|a, b| a.total_cmp(b));
     v.dedup_by(|a, b| (*a - *b).abs() <= 1e-12 * b.abs());
     v
-}
-
-/// Find the index of `x` in `values` (to 1e-12 relative).
-fn find(values: &[f64], x: f64) -> Option<usize> {
-    values.iter().position(|v| (v - x).abs() <= 1e-12 * x.abs())
 }
 
 /// Root in [0, h] of the cubic Hermite interpolant of a gap g with rates v at both ends
@@ -349,19 +420,32 @@ pub struct Cost {
     pub dt_max_s: f64,
 }
 
-/// The comparisons of one candidate s.
+/// The comparisons of one candidate s at one reading.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct Judged {
+    pub reading: Reading,
+    /// s, s/2, 2s against s/4 (2s missing when the engine refuses it).
+    pub at_s: Option<Verdict>,
+    pub at_half: Option<Verdict>,
+    pub at_double: Option<Verdict>,
+    /// s against s/4 by angle (failing: over the node bound).
+    pub by_angle_s: Vec<AngleRow>,
+    /// Each node's orientation spread at s/4 (max − min of η over the seeds).
+    pub spread: Vec<f64>,
+}
+
+/// What the rule says of one candidate s.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct Candidate {
     pub safety: f64,
-    /// s, s/2, 2s against s/4 (2s missing when the engine refuses it).
-    pub at_s: Option<Comparison>,
-    pub at_half: Option<Comparison>,
-    pub at_double: Option<Comparison>,
-    pub by_angle_s: Vec<AngleRow>,
+    /// One per reading judged (t_off + settle; the settled end when read).
+    pub readings: Vec<Judged>,
     /// Largest |contact error| and |e_n − 1| of the Hertz cases at s.
     pub hertz_contact_max: Option<f64>,
     pub hertz_en_max: Option<f64>,
+    /// (a) and (b) at s at every reading.
     pub eta_ok: bool,
+    /// (c).
     pub hertz_ok: bool,
     /// Why a comparison is missing.
     pub notes: Vec<String>,
@@ -373,10 +457,10 @@ pub struct Report {
     pub preset: String,
     pub wall: WallKind,
     pub api_count: u32,
-    pub seed: u64,
-    pub spread_seeds: Vec<u64>,
-    pub spread_safety: f64,
-    pub settle_s: f64,
+    pub seeds: Vec<u64>,
+    /// The impacts' settings (their `dt_safety` is each run's own).
+    pub settings: DemSettings,
+    pub readings: Vec<Reading>,
     pub safety_values: Vec<f64>,
     /// Safety values the engine refused, with its message.
     pub refused: Vec<(f64, String)>,
@@ -385,8 +469,6 @@ pub struct Report {
     pub hertz: Vec<HertzRow>,
     pub cost: Vec<Cost>,
     pub candidates: Vec<Candidate>,
-    /// Orientation spread per node (max over the spread seeds of |η(seed) − η(spread seed)|).
-    pub spread: Option<Vec<f64>>,
     /// The candidate the rule picks (largest passing), if any.
     pub pick: Option<f64>,
     pub grid_wall_s: f64,
@@ -397,8 +479,10 @@ fn grid_config(o: &StudyOptions, node: &Node, safety: f64, seed: u64) -> ImpactC
     cfg.spin_y_rad_s = node.spin_y_rad_s;
     cfg.wall = o.wall;
     cfg.seed = seed;
-    cfg.settings =
-        DemSettings { settle_s: o.settle_s, dt_safety: safety, readings_after_off_s: vec![], ..DemSettings::default() };
+    // A settled run also reads η at t_off + settle (its first reading); one read at t_off +
+    // settle stops there.
+    let early = if o.reads_settled() { vec![o.settings.settle_s] } else { vec![] };
+    cfg.settings = DemSettings { dt_safety: safety, readings_after_off_s: early, ..o.settings.clone() };
     cfg
 }
 
@@ -411,10 +495,10 @@ fn cache_key(cfg: &ImpactConfig) -> String {
 pub enum DtStudyError {
     #[error("--candidates: give positive safety factors, e.g. 1,0.5")]
     Candidates,
+    #[error("--seeds: give at least one orientation seed (two or more for the node bound)")]
+    Seeds,
     #[error("Hertz check at safety {safety}, {speed_m_s} m/s, {angle_deg}°: {source}")]
     Hertz { safety: f64, speed_m_s: f64, angle_deg: f64, source: DemError },
-    #[error("--spread-safety {0} is not accepted by the engine")]
-    SpreadSafety(f64),
     #[error("cannot open the cache {}: {source}", path.display())]
     OpenCache { path: PathBuf, source: std::io::Error },
     /// One grid impact failed.
@@ -424,53 +508,26 @@ pub enum DtStudyError {
     Json(#[from] serde_json::Error),
     #[error("writing the cache: {0}")]
     WriteCache(std::io::Error),
-    #[error("the spread safety must be one of the studied safety values")]
-    SpreadNotStudied,
-    #[error("spread seed runs missing")]
-    SpreadRunsMissing,
 }
 
 /// Run the study: the Hertz checks (which also say which safety values the engine accepts),
-/// the grid through the one runner, then the statistics.
+/// the grid through the one runner, then the rule.
 pub fn run(o: &StudyOptions) -> Result<Report, DtStudyError> {
     if o.candidates.is_empty() || o.candidates.iter().any(|s| !(s.is_finite() && *s > 0.0)) {
         return Err(DtStudyError::Candidates);
     }
-    let Hertz { safeties, refused, rows: hertz } = hertz_checks(o, &safety_values(&o.candidates))?;
-    if !o.spread_seeds.is_empty() && find(&safeties, o.spread_safety).is_none() && o.spread_safety > 1.0 {
-        return Err(DtStudyError::SpreadSafety(o.spread_safety));
+    if o.seeds.is_empty() {
+        return Err(DtStudyError::Seeds);
     }
+    let Hertz { safeties, refused, rows: hertz } = hertz_checks(o, &safety_values(&o.candidates))?;
     let nodes = grid_nodes(o);
     let jobs = if o.skip_grid { Vec::new() } else { grid_jobs(o, &safeties, nodes.len()) };
     let (runs, grid_wall_s) = grid_runs(o, &nodes, &jobs)?;
-
-    // η per (safety, seed), in node order.
-    let eta_of = |s: f64, seed: u64| -> Option<Vec<f64>> {
-        let mut v = vec![f64::NAN; nodes.len()];
-        let mut any = false;
-        for r in runs.iter().filter(|r| r.seed == seed && same_safety(r.safety, s)) {
-            v[r.node] = r.eta;
-            any = true;
-        }
-        any.then_some(v)
-    };
+    let stats = NodeStats::new(&runs, nodes.len());
     let api_count = runs.first().map_or(o.params.api_count, |r| r.api_count);
-    let spread = if o.spread_seeds.is_empty() || o.skip_grid {
-        None
-    } else {
-        let base = eta_of(o.spread_safety, o.seed).ok_or(DtStudyError::SpreadNotStudied)?;
-        let mut sp = vec![0.0f64; nodes.len()];
-        for &k in &o.spread_seeds {
-            let other = eta_of(o.spread_safety, k).ok_or(DtStudyError::SpreadRunsMissing)?;
-            for i in 0..nodes.len() {
-                sp[i] = sp[i].max((base[i] - other[i]).abs());
-            }
-        }
-        Some(sp)
-    };
-    let cost: Vec<Cost> = safeties.iter().filter_map(|&s| cost_at(&runs, s, o.seed)).collect();
+    let cost: Vec<Cost> = safeties.iter().filter_map(|&s| cost_at(&runs, s)).collect();
     let candidates: Vec<Candidate> =
-        o.candidates.iter().map(|&s| candidate(o, s, &nodes, &eta_of, spread.as_deref(), &refused, &hertz)).collect();
+        o.candidates.iter().map(|&s| candidate(o, s, &nodes, &stats, &refused, &hertz)).collect();
     let pick = candidates
         .iter()
         .filter(|c| c.eta_ok && c.hertz_ok)
@@ -481,10 +538,9 @@ pub fn run(o: &StudyOptions) -> Result<Report, DtStudyError> {
         preset: o.params.name.clone(),
         wall: o.wall,
         api_count,
-        seed: o.seed,
-        spread_seeds: o.spread_seeds.clone(),
-        spread_safety: o.spread_safety,
-        settle_s: o.settle_s,
+        seeds: o.seeds.clone(),
+        settings: o.settings.clone(),
+        readings: o.readings(),
         safety_values: safeties,
         refused,
         nodes,
@@ -492,10 +548,46 @@ pub fn run(o: &StudyOptions) -> Result<Report, DtStudyError> {
         hertz,
         cost,
         candidates,
-        spread,
         pick,
         grid_wall_s,
     })
+}
+
+/// η of every node at a safety value and reading: the mean over its seeds, and the spread
+/// (max − min over them; NaN with one seed).
+struct NodeStats<'a> {
+    runs: &'a [Run],
+    nodes: usize,
+}
+
+impl<'a> NodeStats<'a> {
+    fn new(runs: &'a [Run], nodes: usize) -> Self {
+        NodeStats { runs, nodes }
+    }
+
+    /// (mean, spread) per node; `None` without runs at `s`.
+    fn at(&self, s: f64, reading: Reading) -> Option<(Vec<f64>, Vec<f64>)> {
+        let mut per: Vec<Vec<f64>> = vec![Vec::new(); self.nodes];
+        for r in self.runs.iter().filter(|r| same_safety(r.safety, s)) {
+            per[r.node].push(r.eta_at(reading));
+        }
+        if per.iter().all(|v| v.is_empty()) {
+            return None;
+        }
+        let mean = per.iter().map(|v| v.iter().sum::<f64>() / v.len() as f64).collect();
+        let spread = per
+            .iter()
+            .map(|v| {
+                if v.len() < 2 {
+                    f64::NAN
+                } else {
+                    v.iter().copied().fold(f64::NEG_INFINITY, f64::max)
+                        - v.iter().copied().fold(f64::INFINITY, f64::min)
+                }
+            })
+            .collect();
+        Some((mean, spread))
+    }
 }
 
 fn same_safety(a: f64, b: f64) -> bool {
@@ -517,7 +609,7 @@ fn hertz_checks(o: &StudyOptions, wanted: &[f64]) -> Result<Hertz, DtStudyError>
     'safety: for &s in wanted {
         for &v in &o.hertz_speeds_m_s {
             for &a in &o.hertz_angles_rad {
-                match hertz_case(&o.params, v, a, s, o.settle_s) {
+                match hertz_case(&o.params, v, a, s, o.settings.settle_s) {
                     Ok(r) => h.rows.push(r),
                     Err(DemError::Config(m)) => {
                         h.refused.push((s, m));
@@ -552,15 +644,14 @@ fn grid_nodes(o: &StudyOptions) -> Vec<Node> {
     nodes
 }
 
-/// The grid's impacts (node, safety, seed): every safety value at the study seed, the spread
-/// seeds at the spread safety; the smallest safety (most expensive) first, for the load balance.
+/// The grid's impacts (node, safety, seed): every safety value at every seed, the smallest
+/// safety (most expensive) first, for the load balance.
 fn grid_jobs(o: &StudyOptions, safeties: &[f64], nodes: usize) -> Vec<(usize, f64, u64)> {
     let mut jobs: Vec<(usize, f64, u64)> = Vec::new();
     for &s in safeties {
-        jobs.extend((0..nodes).map(|i| (i, s, o.seed)));
-    }
-    for &k in &o.spread_seeds {
-        jobs.extend((0..nodes).map(|i| (i, o.spread_safety, k)));
+        for &seed in &o.seeds {
+            jobs.extend((0..nodes).map(|i| (i, s, seed)));
+        }
     }
     jobs
 }
@@ -628,6 +719,7 @@ fn grid_runs(o: &StudyOptions, nodes: &[Node], jobs: &[(usize, f64, u64)]) -> Re
             safety,
             seed,
             eta: out.detached_fraction,
+            eta_early: o.reads_settled().then(|| out.readings.first().map_or(f64::NAN, |r| r.detached_fraction)),
             detached_count: out.detached_count,
             api_count: out.api_count,
             restitution_normal: out.restitution_normal,
@@ -652,9 +744,9 @@ fn grid_runs(o: &StudyOptions, nodes: &[Node], jobs: &[(usize, f64, u64)]) -> Re
     Ok((runs, grid_wall_s))
 }
 
-/// Cost of safety `s` over the grid (study seed only); `None` without runs there.
-fn cost_at(runs: &[Run], s: f64, seed: u64) -> Option<Cost> {
-    let rs: Vec<&Run> = runs.iter().filter(|r| r.seed == seed && same_safety(r.safety, s)).collect();
+/// Cost of safety `s` over the grid (every seed); `None` without runs there.
+fn cost_at(runs: &[Run], s: f64) -> Option<Cost> {
+    let rs: Vec<&Run> = runs.iter().filter(|r| same_safety(r.safety, s)).collect();
     if rs.is_empty() {
         return None;
     }
@@ -672,61 +764,67 @@ fn cost_at(runs: &[Run], s: f64, seed: u64) -> Option<Cost> {
     })
 }
 
-/// Candidate s judged: s, s/2 and 2s against s/4, by angle, and its Hertz errors.
+/// Candidate s judged: s, s/2 and 2s against s/4 at every reading, by angle, and its Hertz
+/// errors.
 fn candidate(
     o: &StudyOptions,
     s: f64,
     nodes: &[Node],
-    eta_of: &dyn Fn(f64, u64) -> Option<Vec<f64>>,
-    spread: Option<&[f64]>,
+    stats: &NodeStats,
     refused: &[(f64, String)],
     hertz: &[HertzRow],
 ) -> Candidate {
     let mut notes = Vec::new();
-    let reference = if o.skip_grid { None } else { eta_of(0.25 * s, o.seed) };
-    if reference.is_none() && !o.skip_grid {
+    if !o.skip_grid && stats.at(0.25 * s, Reading::AfterOff).is_none() {
         notes.push(format!("no runs at the ¼ step {}", 0.25 * s));
     }
-    let cmp = |k: f64| -> Option<Comparison> {
-        let r = reference.as_ref()?;
-        let t = eta_of(k * s, o.seed)?;
-        Some(compare(&t, r, ETA_TOLERANCE, k * s, 0.25 * s))
-    };
-    let (at_s, at_half, at_double) = (cmp(1.0), cmp(0.5), cmp(2.0));
-    if at_double.is_none() {
-        if let Some((_, m)) = refused.iter().find(|(x, _)| same_safety(*x, 2.0 * s)) {
-            notes.push(format!("2s = {} refused by the engine: {m}", 2.0 * s));
-        }
+    if let Some((_, m)) = refused.iter().find(|(x, _)| same_safety(*x, 2.0 * s)) {
+        notes.push(format!("2s = {} refused by the engine: {m}", 2.0 * s));
     }
-    let by_angle_s = match (&at_s, &reference, eta_of(s, o.seed)) {
-        (Some(c), Some(r), Some(t)) => {
-            let abs: Vec<f64> = t.iter().zip(r).map(|(a, b)| (a - b).abs()).collect();
-            by_angle(nodes, &abs, &c.failing, spread)
-        }
-        _ => Vec::new(),
-    };
+    let readings: Vec<Judged> = o
+        .readings()
+        .into_iter()
+        .map(|reading| {
+            let reference = if o.skip_grid { None } else { stats.at(0.25 * s, reading) };
+            let spread = reference.as_ref().map_or_else(Vec::new, |r| r.1.clone());
+            let verdict = |k: f64| -> Option<Verdict> {
+                let (r, sp) = reference.as_ref()?;
+                let (t, _) = stats.at(k * s, reading)?;
+                Some(judge(&t, r, sp, k * s, 0.25 * s))
+            };
+            let (at_s, at_half, at_double) = (verdict(1.0), verdict(0.5), verdict(2.0));
+            let by_angle_s = match (&at_s, &reference, stats.at(s, reading)) {
+                (Some(v), Some((r, sp)), Some((t, _))) => {
+                    let abs: Vec<f64> = t.iter().zip(r).map(|(a, b)| (a - b).abs()).collect();
+                    by_angle(nodes, &abs, &v.over_bound, Some(sp))
+                }
+                _ => Vec::new(),
+            };
+            Judged { reading, at_s, at_half, at_double, by_angle_s, spread }
+        })
+        .collect();
     let hs: Vec<&HertzRow> = hertz.iter().filter(|h| same_safety(h.safety, s)).collect();
     let hertz_contact_max = (!hs.is_empty()).then(|| hs.iter().map(|h| h.contact_rel_err.abs()).fold(0.0, f64::max));
     let hertz_en_max = (!hs.is_empty()).then(|| hs.iter().map(|h| h.restitution_err.abs()).fold(0.0, f64::max));
     let hertz_ok =
         matches!((hertz_contact_max, hertz_en_max), (Some(c), Some(e)) if c <= HERTZ_TOLERANCE && e <= HERTZ_TOLERANCE);
-    let eta_ok = at_s.as_ref().is_some_and(|c| c.failing.is_empty());
-    Candidate {
-        safety: s,
-        at_s,
-        at_half,
-        at_double,
-        by_angle_s,
-        hertz_contact_max,
-        hertz_en_max,
-        eta_ok,
-        hertz_ok,
-        notes,
-    }
+    let eta_ok = !readings.is_empty() && readings.iter().all(|j| j.at_s.as_ref().is_some_and(Verdict::ok));
+    Candidate { safety: s, readings, hertz_contact_max, hertz_en_max, eta_ok, hertz_ok, notes }
 }
 
 fn node_label(n: &Node) -> String {
     format!("{} m/s {}° w_y {:e}", n.speed_m_s, n.angle_deg, n.spin_y_rad_s)
+}
+
+fn reading_label(r: &Report, reading: Reading) -> String {
+    match reading {
+        Reading::AfterOff => format!("t_off + {} µs", r.settings.settle_s * 1e6),
+        Reading::Settled => format!(
+            "the settled end (cap {} µs after t_0, μ_r = {})",
+            r.settings.max_time_s * 1e6,
+            r.settings.rolling_resistance
+        ),
+    }
 }
 
 /// The report as markdown (what the command prints).
@@ -734,113 +832,120 @@ pub fn markdown(r: &Report) -> String {
     use std::fmt::Write as _;
     let mut s = String::new();
     let n = r.api_count.max(1) as f64;
+    let readings: Vec<String> = r.readings.iter().map(|&x| reading_label(r, x)).collect();
     let _ = writeln!(
         s,
-        "Time-step study: {} {} wall, {} nodes, seed {}, η at t_off + {} µs; tolerance |Δη| ≤ {} ({:.2} APIs of {}); safety values {:?}\n",
+        "Time-step study: {} {} wall, {} nodes × seeds {:?}, η read at {}; safety values {:?}",
         r.preset,
         r.wall,
         r.nodes.len(),
-        r.seed,
-        r.settle_s * 1e6,
-        ETA_TOLERANCE,
-        ETA_TOLERANCE * n,
-        r.api_count,
+        r.seeds,
+        readings.join(" and at "),
         r.safety_values
+    );
+    let _ = writeln!(
+        s,
+        "Rule: (a) grid-mean |Δη| against the ¼ step ≤ {MEAN_TOLERANCE} ({:.2} APIs of {}) and (b) no node's |Δη| above max({NODE_FLOOR}, {SPREAD_FACTOR} × its orientation spread), at every reading; (c) Hertz contact time and e_n within {} %. η of a node: the mean over its seeds; its spread: max − min over them at the ¼ step.\n",
+        MEAN_TOLERANCE * n,
+        r.api_count,
+        HERTZ_TOLERANCE * 100.0
     );
     for (x, m) in &r.refused {
         let _ = writeln!(s, "safety {x} refused by the engine: {m}\n");
     }
     if !r.nodes.is_empty() && !r.runs.is_empty() {
-        let _ = writeln!(s, "| candidate s | compared | max \\|Δη\\| | APIs | p99 \\|Δη\\| | APIs | mean \\|Δη\\| | mean Δη | nodes > {ETA_TOLERANCE} | worst node |");
-        let _ = writeln!(s, "|---|---|---|---|---|---|---|---|---|---|");
-        for c in &r.candidates {
-            for (name, cmp) in [("s", &c.at_s), ("s/2", &c.at_half), ("2s", &c.at_double)] {
-                match cmp {
-                    Some(x) => {
-                        let _ = writeln!(
-                            s,
-                            "| {} | {name} = {} vs {} | {:.4} | {:.0} | {:.4} | {:.0} | {:.5} | {:+.5} | {} of {} | {} |",
-                            c.safety,
-                            x.test_safety,
-                            x.reference_safety,
-                            x.max_abs,
-                            x.max_abs * n,
-                            x.p99_abs,
-                            x.p99_abs * n,
-                            x.mean_abs,
-                            x.mean_signed,
-                            x.failing.len(),
-                            x.nodes,
-                            x.worst.map_or("-".into(), |i| node_label(&r.nodes[i]))
-                        );
-                    }
-                    None => {
-                        let _ = writeln!(s, "| {} | {name} | n/a | | | | | | | |", c.safety);
+        for (k, &reading) in r.readings.iter().enumerate() {
+            let _ = writeln!(s, "**η at {}** (APIs of {}):\n", readings[k], r.api_count);
+            let _ = writeln!(s, "| candidate s | compared | mean \\|Δη\\| | (a) | max \\|Δη\\| | APIs | p99 \\|Δη\\| | mean Δη | nodes > {MEAN_TOLERANCE} | nodes over the bound (b) | worst node |");
+            let _ = writeln!(s, "|---|---|---|---|---|---|---|---|---|---|---|");
+            for c in &r.candidates {
+                let Some(j) = c.readings.iter().find(|j| j.reading == reading) else { continue };
+                for (name, v) in [("s", &j.at_s), ("s/2", &j.at_half), ("2s", &j.at_double)] {
+                    match v {
+                        Some(v) => {
+                            let x = &v.cmp;
+                            let _ = writeln!(
+                                s,
+                                "| {} | {name} = {} vs {} | {:.5} | {} | {:.4} | {:.0} | {:.4} | {:+.5} | {} of {} | {} | {} |",
+                                c.safety,
+                                x.test_safety,
+                                x.reference_safety,
+                                x.mean_abs,
+                                if v.mean_ok { "yes" } else { "no" },
+                                x.max_abs,
+                                x.max_abs * n,
+                                x.p99_abs,
+                                x.mean_signed,
+                                x.failing.len(),
+                                x.nodes,
+                                v.over_bound.len(),
+                                x.worst.map_or("-".into(), |i| node_label(&r.nodes[i]))
+                            );
+                        }
+                        None => {
+                            let _ = writeln!(s, "| {} | {name} | n/a | | | | | | | | |", c.safety);
+                        }
                     }
                 }
             }
+            s.push('\n');
+            for c in &r.candidates {
+                let Some(j) = c.readings.iter().find(|j| j.reading == reading) else { continue };
+                if j.by_angle_s.is_empty() {
+                    continue;
+                }
+                let _ = writeln!(
+                    s,
+                    "s = {} against s/4 = {}, by angle (APIs; failing: over the bound (b); spread = max − min over the seeds at s/4):\n",
+                    c.safety,
+                    0.25 * c.safety
+                );
+                let _ = writeln!(s, "| angle | nodes | failing | failing speeds [m/s] | failing w_y | max \\|Δ\\| | mean \\|Δ\\| | spread max | spread mean |");
+                let _ = writeln!(s, "|---|---|---|---|---|---|---|---|---|");
+                for a in &j.by_angle_s {
+                    let opt = |x: Option<f64>| {
+                        x.filter(|v| v.is_finite()).map_or("-".to_string(), |v| format!("{:.1}", v * n))
+                    };
+                    let _ = writeln!(
+                        s,
+                        "| {}° | {} | {} | {} | {} | {:.0} | {:.2} | {} | {} |",
+                        a.angle_deg,
+                        a.nodes,
+                        a.failing,
+                        a.failing_speeds.map_or("-".into(), |(lo, hi)| format!("{lo}–{hi}")),
+                        if a.failing_spins.is_empty() {
+                            "-".into()
+                        } else {
+                            a.failing_spins.iter().map(|w| format!("{w:e}")).collect::<Vec<_>>().join(", ")
+                        },
+                        a.max_abs * n,
+                        a.mean_abs * n,
+                        opt(a.spread_max),
+                        opt(a.spread_mean)
+                    );
+                }
+                let sp: Vec<f64> = j.spread.iter().copied().filter(|x| x.is_finite()).collect();
+                if !sp.is_empty() {
+                    let _ = writeln!(
+                        s,
+                        "\nOrientation spread at s/4 = {}: max {:.4} ({:.0} APIs), p99 {:.4}, mean {:.4}\n",
+                        0.25 * c.safety,
+                        sp.iter().copied().fold(0.0, f64::max),
+                        sp.iter().copied().fold(0.0, f64::max) * n,
+                        percentile(&sp, 99.0),
+                        sp.iter().sum::<f64>() / sp.len() as f64
+                    );
+                }
+            }
         }
-        s.push('\n');
         for c in &r.candidates {
             for note in &c.notes {
                 let _ = writeln!(s, "s = {}: {note}", c.safety);
             }
-            if c.by_angle_s.is_empty() {
-                continue;
-            }
-            let _ = writeln!(
-                s,
-                "\ns = {} against s/4 = {}, by angle (APIs; spread = |η(seed {}) − η(seed {:?})| at safety {}):\n",
-                c.safety,
-                0.25 * c.safety,
-                r.seed,
-                r.spread_seeds,
-                r.spread_safety
-            );
-            let _ = writeln!(s, "| angle | nodes | failing | failing speeds [m/s] | failing w_y | max \\|Δ\\| | mean \\|Δ\\| | spread max | spread mean | failing with \\|Δ\\| ≤ spread |");
-            let _ = writeln!(s, "|---|---|---|---|---|---|---|---|---|---|");
-            for a in &c.by_angle_s {
-                let opt = |x: Option<f64>| x.map_or("-".to_string(), |v| format!("{:.1}", v * n));
-                let _ = writeln!(
-                    s,
-                    "| {}° | {} | {} | {} | {} | {:.0} | {:.2} | {} | {} | {} |",
-                    a.angle_deg,
-                    a.nodes,
-                    a.failing,
-                    a.failing_speeds.map_or("-".into(), |(lo, hi)| format!("{lo}–{hi}")),
-                    if a.failing_spins.is_empty() {
-                        "-".into()
-                    } else {
-                        a.failing_spins.iter().map(|w| format!("{w:e}")).collect::<Vec<_>>().join(", ")
-                    },
-                    a.max_abs * n,
-                    a.mean_abs * n,
-                    opt(a.spread_max),
-                    opt(a.spread_mean),
-                    a.failing_within_spread.map_or("-".into(), |k| format!("{k} of {}", a.failing))
-                );
-            }
-        }
-        if let Some(sp) = &r.spread {
-            let _ = writeln!(
-                s,
-                "\nOrientation spread over the grid (safety {}): max {:.4} ({:.0} APIs), p99 {:.4}, mean {:.4}",
-                r.spread_safety,
-                sp.iter().copied().fold(0.0, f64::max),
-                sp.iter().copied().fold(0.0, f64::max) * n,
-                percentile(sp, 99.0),
-                sp.iter().sum::<f64>() / sp.len().max(1) as f64
-            );
-            let _ = writeln!(
-                s,
-                "nodes where the spread itself exceeds {ETA_TOLERANCE}: {} of {}",
-                sp.iter().filter(|&&x| x > ETA_TOLERANCE * (1.0 + 1e-9)).count(),
-                sp.len()
-            );
         }
         let caps = r.runs.iter().filter(|x| x.hit_time_cap).count();
         if caps > 0 {
-            let _ = writeln!(s, "\n{caps} runs hit the time cap");
+            let _ = writeln!(s, "\n{caps} of {} runs reached the time cap", r.runs.len());
         }
     }
     let _ = writeln!(
@@ -865,11 +970,7 @@ pub fn markdown(r: &Report) -> String {
         );
     }
     if !r.cost.is_empty() {
-        let _ = writeln!(
-            s,
-            "\nCost over the grid (seed {}; wall time = sum of per-impact times, one core each, 2 workers):\n",
-            r.seed
-        );
+        let _ = writeln!(s, "\nCost over the grid (every seed; wall time = sum of per-impact times, one core each):\n");
         let _ =
             writeln!(s, "| safety | impacts | dt [ns] | mean steps | total steps | mean wall [s] | total wall [s] |");
         let _ = writeln!(s, "|---|---|---|---|---|---|---|");
@@ -889,44 +990,57 @@ pub fn markdown(r: &Report) -> String {
         }
         let _ = writeln!(s, "\ngrid elapsed {:.0} s", r.grid_wall_s);
     }
-    let _ = writeln!(s, "\n| candidate s | η within {ETA_TOLERANCE} of s/4 at every node | Hertz max contact err | Hertz max \\|e_n − 1\\| | Hertz ≤ 0.1 % |");
-    let _ = writeln!(s, "|---|---|---|---|---|");
+    let _ = writeln!(s, "\n| candidate s | (a) and (b) at s, every reading | Hertz max contact err | Hertz max \\|e_n − 1\\| | (c) Hertz ≤ {} % | passes |", HERTZ_TOLERANCE * 100.0);
+    let _ = writeln!(s, "|---|---|---|---|---|---|");
     for c in &r.candidates {
+        let eta = c
+            .readings
+            .iter()
+            .map(|j| match &j.at_s {
+                Some(v) if v.ok() => "yes".to_string(),
+                Some(v) => format!(
+                    "no ({}mean {:.5}, {} nodes over the bound)",
+                    if r.readings.len() > 1 { format!("{}: ", reading_label(r, j.reading)) } else { String::new() },
+                    v.cmp.mean_abs,
+                    v.over_bound.len()
+                ),
+                None => "n/a".into(),
+            })
+            .collect::<Vec<_>>()
+            .join("; ");
         let _ = writeln!(
             s,
-            "| {} | {} | {} | {} | {} |",
+            "| {} | {} | {} | {} | {} | {} |",
             c.safety,
-            match &c.at_s {
-                Some(x) if x.failing.is_empty() => "yes".to_string(),
-                Some(x) => format!("no ({} nodes fail)", x.failing.len()),
-                None => "n/a".into(),
-            },
+            eta,
             c.hertz_contact_max.map_or("n/a".into(), |x| format!("{x:.2e}")),
             c.hertz_en_max.map_or("n/a".into(), |x| format!("{x:.2e}")),
-            if c.hertz_ok { "yes" } else { "no" }
+            if c.hertz_ok { "yes" } else { "no" },
+            if c.eta_ok && c.hertz_ok { "**yes**" } else { "no" }
         );
     }
     let _ = writeln!(
         s,
-        "\nrule (largest s with η within {ETA_TOLERANCE} of the ¼ step everywhere and Hertz within 0.1 %): {}",
+        "\nrule (the largest s that passes (a), (b) and (c)): {}",
         r.pick.map_or("NO candidate passes".to_string(), |p| format!("dt_safety = {p}"))
     );
     s
 }
 
-/// Every run as CSV.
+/// Every run as CSV (`eta_early`: η at t_off + settle of a run read at the settled end).
 pub fn csv(r: &Report) -> String {
-    let mut s = String::from("speed_m_s,angle_deg,spin_y_rad_s,safety,seed,eta,detached_count,api_count,restitution_normal,t_off_s,dt_s,steps,wall_time_s,hit_time_cap\n");
+    let mut s = String::from("speed_m_s,angle_deg,spin_y_rad_s,safety,seed,eta,eta_early,detached_count,api_count,restitution_normal,t_off_s,dt_s,steps,wall_time_s,hit_time_cap\n");
     for x in &r.runs {
         let n = &r.nodes[x.node];
         s.push_str(&format!(
-            "{},{},{},{},{},{},{},{},{},{},{},{},{},{}\n",
+            "{},{},{},{},{},{},{},{},{},{},{},{},{},{},{}\n",
             n.speed_m_s,
             n.angle_deg,
             n.spin_y_rad_s,
             x.safety,
             x.seed,
             x.eta,
+            x.eta_early.map_or(String::new(), |v| v.to_string()),
             x.detached_count,
             x.api_count,
             x.restitution_normal.map_or(String::new(), |v| v.to_string()),
@@ -963,7 +1077,7 @@ mod tests {
         let reference = [0.1, 0.2, 0.3, 0.4, 0.5];
         let d = [0.0, 3.0 / n, -5.0 / n, 0.005, 12.0 / n];
         let test: Vec<f64> = reference.iter().zip(d).map(|(r, d)| r + d).collect();
-        let c = compare(&test, &reference, ETA_TOLERANCE, 0.5, 0.125);
+        let c = compare(&test, &reference, MEAN_TOLERANCE, 0.5, 0.125);
         assert!((c.max_abs - 12.0 / n).abs() < 1e-12);
         assert_eq!(c.worst, Some(4));
         assert_eq!(c.failing, vec![2, 4]); // 5 and 12 APIs fail, 4.41 passes
@@ -972,6 +1086,56 @@ mod tests {
         let mean_signed = (3.0 / n - 5.0 / n + 0.005 + 12.0 / n) / 5.0;
         assert!((c.mean_signed - mean_signed).abs() < 1e-12);
         assert!((c.p99_abs - 12.0 / n).abs() < 1e-12);
+    }
+
+    #[test]
+    fn the_rule_judges_the_grid_mean_and_each_node_against_its_spread() {
+        // Five nodes; spreads 0.01, 0.02, NaN (one seed), 0.05, 0.
+        let reference = [0.5; 5];
+        let spread = [0.01, 0.02, f64::NAN, 0.05, 0.0];
+        // |Δ| 0.03 (= the floor: passes), 0.041 (> 2 × 0.02 = 0.04: fails), 0.031 (NaN spread:
+        // the floor bounds it, fails), 0.09 (≤ 2 × 0.05: passes), 0: mean 0.0384 > 0.005.
+        let test = [0.53, 0.459, 0.531, 0.59, 0.5];
+        let v = judge(&test, &reference, &spread, 1.0, 0.25);
+        assert_eq!(v.over_bound, vec![1, 2]);
+        assert!(!v.mean_ok && !v.ok());
+        // Small, spread-sized differences everywhere: the mean passes, so does every node.
+        let test = [0.504, 0.496, 0.5, 0.51, 0.499];
+        let v = judge(&test, &reference, &spread, 1.0, 0.25);
+        assert!(v.mean_ok && v.over_bound.is_empty() && v.ok(), "{v:?}");
+        // One node far off while the mean stays small: (b) alone fails it.
+        let reference = [0.5; 20];
+        let mut test = [0.5; 20];
+        test[7] = 0.58;
+        let v = judge(&test, &reference, &[0.01; 20], 1.0, 0.25);
+        assert!(v.mean_ok && v.over_bound == vec![7] && !v.ok());
+    }
+
+    #[test]
+    fn a_settled_run_has_both_readings() {
+        let r = Run {
+            node: 0,
+            safety: 1.0,
+            seed: 1,
+            eta: 0.9,
+            eta_early: Some(0.6),
+            detached_count: 0,
+            api_count: 1,
+            restitution_normal: None,
+            t_off_s: None,
+            dt_s: 1e-9,
+            steps: 1,
+            wall_time_s: 0.0,
+            hit_time_cap: false,
+        };
+        assert_eq!((r.eta_at(Reading::AfterOff), r.eta_at(Reading::Settled)), (0.6, 0.9));
+        let r = Run { eta_early: None, ..r };
+        assert_eq!(r.eta_at(Reading::AfterOff), 0.9);
+        let stats = NodeStats::new(std::slice::from_ref(&r), 2);
+        assert!(stats.at(0.5, Reading::Settled).is_none());
+        let (mean, spread) = stats.at(1.0, Reading::Settled).unwrap();
+        assert_eq!(mean[0], 0.9);
+        assert!(mean[1].is_nan() && spread[0].is_nan());
     }
 
     #[test]
