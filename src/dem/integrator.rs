@@ -129,11 +129,32 @@ fn first_half_any(b: &mut Bodies, dt_s: f64, rotation: bool, pending: bool, refs
 /// sphere and each sleeper (`also`) gets the same operations as on the contiguous path; the
 /// staleness is measured over both (the sleepers turn with the carrier, so their offsets from
 /// it change; the retired are in no list).
+///
+/// One pass over the list: each sphere's kick, drift, spin kick, shift and height test in one
+/// visit (the spheres are scattered over the arrays, so four passes paid the index and the cache
+/// misses four times). Per sphere the operations and their order are those of separate passes,
+/// and the two largest shifts are taken in the same sequence: the same bits.
 pub fn first_half_live(
     b: &mut Bodies,
     dt_s: f64,
     rotation: bool,
     pending: bool,
+    refs: &ListRefs,
+    live: &[u32],
+    also: &[u32],
+) -> Staleness {
+    match (rotation, pending) {
+        (true, true) => live_pass::<true, true>(b, dt_s, refs, live, also),
+        (true, false) => live_pass::<true, false>(b, dt_s, refs, live, also),
+        (false, true) => live_pass::<false, true>(b, dt_s, refs, live, also),
+        (false, false) => live_pass::<false, false>(b, dt_s, refs, live, also),
+    }
+}
+
+#[inline(always)]
+fn live_pass<const ROT: bool, const PENDING: bool>(
+    b: &mut Bodies,
+    dt_s: f64,
     refs: &ListRefs,
     live: &[u32],
     also: &[u32],
@@ -146,40 +167,51 @@ pub fn first_half_live(
         }
         *x += *v * dt_s;
     };
-    let im = &b.inv_mass;
-    one(&mut b.vel.x[0], &mut b.pos.x[0], b.force.x[0], im[0], false);
-    one(&mut b.vel.y[0], &mut b.pos.y[0], b.force.y[0], im[0], false);
-    one(&mut b.vel.z[0], &mut b.pos.z[0], b.force.z[0], im[0], false);
+    let kick1 = |w: &mut f64, t: f64, m: f64, twice: bool| {
+        *w += t * (m * h);
+        if twice {
+            *w += t * (m * h);
+        }
+    };
+    let im0 = b.inv_mass[0];
+    one(&mut b.vel.x[0], &mut b.pos.x[0], b.force.x[0], im0, false);
+    one(&mut b.vel.y[0], &mut b.pos.y[0], b.force.y[0], im0, false);
+    one(&mut b.vel.z[0], &mut b.pos.z[0], b.force.z[0], im0, false);
+    if ROT {
+        let ii0 = b.inv_inertia[0];
+        kick1(&mut b.omega.x[0], b.torque.x[0], ii0, false);
+        kick1(&mut b.omega.y[0], b.torque.y[0], ii0, false);
+        kick1(&mut b.omega.z[0], b.torque.z[0], ii0, false);
+    }
+    let c = (b.pos.x[0], b.pos.y[0], b.pos.z[0]);
+    let (r, margin) = (refs.ref_rel, refs.margin_m);
+    let mut wall = refs.z_ref[0] - b.pos.z[0] > margin;
+    let (mut d1, mut d2) = (0.0_f64, 0.0_f64);
     // the sleepers drift too (force 0: their kicks add exact zeros), as on the contiguous path
     for &k in live.iter().chain(also) {
         let i = k as usize;
-        one(&mut b.vel.x[i], &mut b.pos.x[i], b.force.x[i], im[i], pending);
-        one(&mut b.vel.y[i], &mut b.pos.y[i], b.force.y[i], im[i], pending);
-        one(&mut b.vel.z[i], &mut b.pos.z[i], b.force.z[i], im[i], pending);
-    }
-    if rotation {
-        let ii = &b.inv_inertia;
-        let kick1 = |w: &mut f64, t: f64, m: f64, twice: bool| {
-            *w += t * (m * h);
-            if twice {
-                *w += t * (m * h);
-            }
-        };
-        kick1(&mut b.omega.x[0], b.torque.x[0], ii[0], false);
-        kick1(&mut b.omega.y[0], b.torque.y[0], ii[0], false);
-        kick1(&mut b.omega.z[0], b.torque.z[0], ii[0], false);
-        for &k in live.iter().chain(also) {
-            let i = k as usize;
-            kick1(&mut b.omega.x[i], b.torque.x[i], ii[i], pending);
-            kick1(&mut b.omega.y[i], b.torque.y[i], ii[i], pending);
-            kick1(&mut b.omega.z[i], b.torque.z[i], ii[i], pending);
+        let m = b.inv_mass[i];
+        one(&mut b.vel.x[i], &mut b.pos.x[i], b.force.x[i], m, PENDING);
+        one(&mut b.vel.y[i], &mut b.pos.y[i], b.force.y[i], m, PENDING);
+        one(&mut b.vel.z[i], &mut b.pos.z[i], b.force.z[i], m, PENDING);
+        if ROT {
+            let m = b.inv_inertia[i];
+            kick1(&mut b.omega.x[i], b.torque.x[i], m, PENDING);
+            kick1(&mut b.omega.y[i], b.torque.y[i], m, PENDING);
+            kick1(&mut b.omega.z[i], b.torque.z[i], m, PENDING);
         }
+        let d = shift2(b, r, i, c);
+        if d > d2 {
+            if d > d1 {
+                d2 = d1;
+                d1 = d;
+            } else {
+                d2 = d;
+            }
+        }
+        wall |= refs.z_ref[i] - b.pos.z[i] > margin;
     }
-    let pairs = two_largest_sum(b, refs.ref_rel, live.iter().chain(also).map(|&k| k as usize)) > refs.skin_m;
-    let margin = refs.margin_m;
-    let low = |i: usize| refs.z_ref[i] - b.pos.z[i] > margin;
-    let wall = low(0) || live.iter().chain(also).any(|&k| low(k as usize));
-    Staleness { pairs, wall }
+    Staleness { pairs: d1.sqrt() + d2.sqrt() > refs.skin_m, wall }
 }
 
 /// v += f (1/m · h) (twice with `pending`: the previous closing kick, then this opening one);
