@@ -459,7 +459,7 @@ impl Engine {
         let rel = self.bodies.pos.get(i) - self.bodies.pos.get(0);
         let qi = self.q.inverse();
         self.rest.offset_body[i] = qi * rel;
-        self.rest.hist_body[i] = qi * self.carrier_api.hist.get(i);
+        self.rest.hist_body[i] = qi * self.carrier_api.history(i);
         self.rest.asleep[i] = true;
         self.rest.sleepers.push(i as u32);
         self.counters.sleeps += 1;
@@ -567,7 +567,7 @@ impl Engine {
         if let Some(k) = self.rest.sleepers.iter().position(|&s| s as usize == i) {
             self.rest.sleepers.remove(k);
         }
-        self.carrier_api.hist.set(i, &(self.q * self.rest.hist_body[i]));
+        self.carrier_api.set_history(i, &(self.q * self.rest.hist_body[i]));
         self.counters.wakes += 1;
         self.live_dirty = true;
     }
@@ -743,7 +743,7 @@ impl Engine {
     }
     /// Tangential history spring ξ of API i's contact with the carrier [m].
     pub fn carrier_api_history(&self, i: usize) -> V3 {
-        self.carrier_api.hist.get(i)
+        self.carrier_api.history(i)
     }
     /// Adhesion cut-off gap of the carrier–API pair (0 without adhesion).
     pub fn ca_range_gap(&self) -> f64 {
@@ -825,7 +825,7 @@ impl Engine {
         for i in 1..b.n {
             let gap = (self.position(i) - b.pos.get(0)).norm() - ca.r_sum_m;
             if gap < ca.range_gap_m {
-                e += pair_e(ca, gap, &self.carrier_api.hist.get(i));
+                e += pair_e(ca, gap, &self.carrier_api.history(i));
             }
         }
         for &(i, j) in &self.pairs.pairs {

@@ -49,8 +49,9 @@ impl KernelPath {
 
 /// Per-API state of its carrier contact.
 pub struct CarrierApiState {
-    /// Tangential history spring ξ [m].
-    pub hist: Xyz,
+    /// Tangential history spring ξ [m]; while `held`, the gathered copy holds the active APIs'
+    /// (read them through [`CarrierApiState::history`]).
+    hist: Xyz,
     /// Surface gap at the last evaluation (∞ beyond range) [m].
     pub gap: Vec<f64>,
     /// APIs that may come within range before the neighbour lists' next rebuild, ascending
@@ -61,6 +62,11 @@ pub struct CarrierApiState {
     /// Some API sleeps: the batch always runs gathered (on every path), so that no sleeper's
     /// contact is evaluated or reacts on the carrier.
     sleepers: bool,
+    /// The gathered set holds the active APIs' history springs and radii (gathered once, after
+    /// the active set last changed): only the batch reads and writes them, so between two
+    /// changes of the set (list rebuilds, sleeps, wakes) they need neither a gather nor a scatter
+    /// per step; [`CarrierApiState::release`] writes them back before anything else needs them.
+    held: bool,
 }
 
 /// Per-API contact state of a gathered set.
@@ -83,7 +89,39 @@ impl CarrierApiState {
             active: None,
             gathered: None,
             sleepers: false,
+            held: false,
         }
+    }
+
+    /// The gathered history springs back into `hist` (before the active set changes, or a path
+    /// that reads `hist` directly runs).
+    fn release(&mut self) {
+        if !std::mem::take(&mut self.held) {
+            return;
+        }
+        let (Some(active), Some(g)) = (self.active.as_deref(), self.gathered.as_deref()) else { return };
+        let gh = &g.1.hist;
+        for (k, &i) in active.iter().enumerate() {
+            self.hist.set(i as usize, &gh.get(k + 1));
+        }
+    }
+
+    /// Tangential history spring ξ of API i's carrier contact [m].
+    pub fn history(&self, i: usize) -> V3 {
+        if self.held {
+            if let (Some(active), Some(g)) = (self.active.as_deref(), self.gathered.as_deref()) {
+                if let Ok(k) = active.binary_search(&(i as u32)) {
+                    return g.1.hist.get(k + 1);
+                }
+            }
+        }
+        self.hist.get(i)
+    }
+
+    /// Set API i's history spring (an API that wakes: not active, so not held).
+    pub fn set_history(&mut self, i: usize, h: &V3) {
+        self.release();
+        self.hist.set(i, h);
     }
 
     /// Mark the APIs that can reach the carrier's range before the lists are rebuilt: no API
@@ -97,6 +135,7 @@ impl CarrierApiState {
     /// Retired APIs (`retired[i]`) never come back within range: never active (their stored
     /// position may lag, see `Engine::position`).
     pub fn set_active(&mut self, b: &Bodies, reach_m: f64, skin_m: f64, asleep: &[bool], retired: &[bool]) {
+        self.release();
         let far = reach_m + 1.01 * skin_m + 1e-12;
         let (far2, xc) = (far * far, b.pos.get(0));
         let mut active = self.active.take().unwrap_or_default();
@@ -124,6 +163,7 @@ impl CarrierApiState {
 
     /// Every API active (the developer switch `beyond_cutoff`, or before the first list).
     pub fn set_all_active(&mut self) {
+        self.release();
         self.active = None;
         self.sleepers = false;
     }
@@ -181,6 +221,7 @@ pub fn evaluate(path: KernelPath, b: &mut Bodies, st: &mut CarrierApiState, job:
     if (path != KernelPath::Scalar || st.sleepers) && st.gather_set(b.n - 1).is_some() {
         return gathered(path, b, st, job);
     }
+    st.release();
     run(path, b, st, job)
 }
 
@@ -216,19 +257,26 @@ fn gathered(path: KernelPath, b: &mut Bodies, st: &mut CarrierApiState, job: Bat
             *d = src[i as usize];
         }
     };
-    for (d, s) in [(&mut gb.pos, &b.pos), (&mut gb.vel, &b.vel), (&mut gb.omega, &b.omega), (&mut gc.hist, &st.hist)] {
+    for (d, s) in [(&mut gb.pos, &b.pos), (&mut gb.vel, &b.vel), (&mut gb.omega, &b.omega)] {
         pick(&mut d.x, &s.x);
         pick(&mut d.y, &s.y);
         pick(&mut d.z, &s.z);
     }
-    pick(&mut gb.radius, &b.radius);
+    if !st.held {
+        // the set is new: its springs and radii, and the padding behind it (held from now on)
+        pick(&mut gc.hist.x, &st.hist.x);
+        pick(&mut gc.hist.y, &st.hist.y);
+        pick(&mut gc.hist.z, &st.hist.z);
+        pick(&mut gb.radius, &b.radius);
+        gb.park_padding(m);
+        st.held = true;
+    }
     if let Some(e) = job.ext {
         pick(&mut gc.ext.x, &e.x);
         pick(&mut gc.ext.y, &e.y);
         pick(&mut gc.ext.z, &e.z);
     }
     gb.n = m;
-    gb.park_padding(m);
     // Everyone's base; the active APIs' contacts are written over it below.
     match job.ext {
         Some(e) => {
@@ -259,6 +307,7 @@ fn gathered(path: KernelPath, b: &mut Bodies, st: &mut CarrierApiState, job: Bat
         active: None,
         gathered: None,
         sleepers: false,
+        held: false,
     };
     let sum = run(path, gb, &mut gst, Batch { ext: job.ext.map(|_| &gc.ext), ..job });
     let put = |dst: &mut [f64], src: &[f64]| {
@@ -275,9 +324,6 @@ fn gathered(path: KernelPath, b: &mut Bodies, st: &mut CarrierApiState, job: Bat
         put(&mut b.torque.z, &gb.torque.z);
     }
     put(&mut st.gap, &gst.gap);
-    put(&mut st.hist.x, &gst.hist.x);
-    put(&mut st.hist.y, &gst.hist.y);
-    put(&mut st.hist.z, &gst.hist.z);
     gc.hist = gst.hist;
     gc.gap = gst.gap;
     st.gathered = Some(g);
@@ -396,6 +442,7 @@ fn lanes<const N: usize>(b: &mut Bodies, st: &mut CarrierApiState, job: Batch) -
 /// One contact at a time, in index order: the reference the batch reproduces, and the path
 /// with rolling resistance.
 pub fn scalar(b: &mut Bodies, st: &mut CarrierApiState, job: Batch) -> CarrierApiSum {
+    st.release();
     let law = job.law;
     let reach2 = law.reach_m() * law.reach_m();
     let (xc, vc, wc, rc) = (b.pos.get(0), b.vel.get(0), b.omega.get(0), b.radius[0]);
@@ -414,6 +461,7 @@ pub fn scalar(b: &mut Bodies, st: &mut CarrierApiState, job: Batch) -> CarrierAp
 /// API i's carrier contact now (an API that has just woken, see `dem::sleep`): its force and
 /// torque are added to what API i already holds; the carrier's share is returned.
 pub fn one(b: &mut Bodies, st: &mut CarrierApiState, job: Batch, i: usize) -> CarrierApiSum {
+    st.release();
     let law = job.law;
     let reach2 = law.reach_m() * law.reach_m();
     let (xc, vc, wc, rc) = (b.pos.get(0), b.vel.get(0), b.omega.get(0), b.radius[0]);
