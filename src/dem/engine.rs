@@ -131,6 +131,9 @@ pub struct Engine {
     /// Retired APIs' stored positions are those of this time (they drift force-free: the
     /// accessors add v · (t − this)); `None` while the contiguous path drifts them every step.
     retired_at_s: Option<f64>,
+    /// When the last step (or the setup) ended: the run loop's outcome stage is lapped from
+    /// here ([`Engine::lap_outcome`]) instead of reading the clock twice itself.
+    step_end: Instant,
 }
 
 /// Below this share of the APIs live, free flight integrates the live ones by index.
@@ -230,14 +233,16 @@ impl Engine {
             live_dirty: true,
             listed: false,
             retired_at_s: None,
+            step_end: clock,
         };
         e.build_pairs();
         if reseat.is_none() {
             e.check_monolayer()?;
         }
         e.build_wall_list();
-        e.compute_forces();
-        e.timers = StageTimers { setup_s: clock.elapsed().as_secs_f64(), ..StageTimers::default() };
+        e.compute_forces(&mut Instant::now());
+        e.step_end = Instant::now();
+        e.timers = StageTimers { setup_s: e.step_end.duration_since(clock).as_secs_f64(), ..StageTimers::default() };
         Ok((e, reseat))
     }
 
@@ -287,9 +292,10 @@ impl Engine {
         self.wall_list.build(&self.bodies, self.dev.all_wall, &self.rest.retired);
     }
 
-    /// All forces and torques at the current positions and (half-step) velocities.
-    fn compute_forces(&mut self) {
-        let mut clock = Instant::now();
+    /// All forces and torques at the current positions and (half-step) velocities. `clock` is
+    /// the step's stage clock (the sub-stages' laps are added to `forces_s` here, so that the
+    /// step needs no clock reading of its own at the start of this stage).
+    fn compute_forces(&mut self, clock: &mut Instant) {
         let n = self.bodies.n;
         let job = Batch {
             law: &self.laws.carrier_api,
@@ -313,14 +319,18 @@ impl Engine {
         self.counters.carrier_api_tests += (n - 1) as u64;
         self.counters.carrier_api_interactions += ca.interactions;
         self.counters.carrier_api_evaluated += ca.evaluated;
-        self.timers.carrier_api_s += lap(&mut clock);
+        let s = lap(clock);
+        self.timers.carrier_api_s += s;
+        self.timers.forces_s += s;
 
         let aa = api_api::evaluate(b, &self.pairs.pairs, &mut self.slots, &self.laws.api_api, self.opts);
         self.overlaps.api_api = self.overlaps.api_api.max(aa.max_overlap);
         self.counters.api_api_pair_tests += self.pairs.pairs.len() as u64;
         self.counters.api_api_interactions += aa.interactions;
         self.counters.history_slot_overflows = self.slots.overflows;
-        self.timers.api_api_s += lap(&mut clock);
+        let s = lap(clock);
+        self.timers.api_api_s += s;
+        self.timers.forces_s += s;
 
         let job = WallJob {
             carrier: &self.laws.carrier_wall,
@@ -346,7 +356,9 @@ impl Engine {
         if wl.captured > 0 {
             self.live_dirty = true;
         }
-        self.timers.wall_s += lap(&mut clock);
+        let s = lap(clock);
+        self.timers.wall_s += s;
+        self.timers.forces_s += s;
 
         let live = ca.live + aa.live + wl.live;
         self.counters.contact_steps += live;
@@ -393,18 +405,23 @@ impl Engine {
             integrator::first_half(self.path, &mut self.bodies, dt, rotation, self.pending_kick, &refs)
         };
         self.timers.integration_s += lap(&mut clock);
-        if stale.pairs {
-            self.build_pairs();
+        // Stage clock readings cost ~40 ns each on this kind of VM (vdso clock_gettime), a few
+        // per cent of a late free-flight step: a stage that did nothing is not lapped (its few
+        // ns go to the next stage).
+        if stale.pairs || stale.wall {
+            if stale.pairs {
+                self.build_pairs();
+            }
+            if stale.wall {
+                self.build_wall_list();
+            }
+            self.timers.neighbor_s += lap(&mut clock);
         }
-        if stale.wall {
-            self.build_wall_list();
-        }
-        self.timers.neighbor_s += lap(&mut clock);
-        self.compute_forces();
+        self.compute_forces(&mut clock);
         if !self.rest.sleepers.is_empty() {
             self.wake_touched();
+            self.timers.forces_s += lap(&mut clock);
         }
-        self.timers.forces_s += lap(&mut clock);
         integrator::close_carrier(&mut self.bodies, dt, rotation);
         self.pending_kick = true;
         // Mid-step carrier spin (exact for a constant spin; the carrier's spin changes only at
@@ -414,6 +431,7 @@ impl Engine {
             self.move_sleepers();
         }
         self.timers.integration_s += lap(&mut clock);
+        self.step_end = clock;
         self.t += dt;
         self.counters.steps += 1;
         if self.free_flight {
@@ -643,6 +661,12 @@ impl Engine {
     /// Add wall time spent reading the outcome (the caller's stage).
     pub(crate) fn add_outcome_time(&mut self, s: f64) {
         self.timers.outcome_s += s;
+    }
+
+    /// Book the wall time since the last step ended (or the last call) to the outcome stage: the
+    /// run loop's readings and checks between two steps, one clock reading per step.
+    pub(crate) fn lap_outcome(&mut self) {
+        self.timers.outcome_s += lap(&mut self.step_end);
     }
 
     /// Apply a constant external force on sphere i from now on (tests: pull-off).

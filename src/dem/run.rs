@@ -246,7 +246,6 @@ fn run(
                 e.enter_free_flight();
             }
         }
-        let t_read = Instant::now();
         if let Some(t_off) = w.t_off {
             if checks.due(&mut e, t_off) && w.settled_at.is_none() {
                 w.settled_at = Some(e.time_s());
@@ -275,7 +274,7 @@ fn run(
                     Some(_) => false,
                 };
         }
-        e.add_outcome_time(t_read.elapsed().as_secs_f64());
+        e.lap_outcome();
         if stop {
             break;
         }
