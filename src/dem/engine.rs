@@ -383,6 +383,8 @@ impl Engine {
             let (b, r) = (&self.bodies, &self.rest);
             self.live.extend((1..b.n).filter(|&i| !r.asleep[i] && !r.retired[i] && !b.captured[i]).map(|i| i as u32));
             self.live_dirty = false;
+            // a capture, retirement or sleep since the last batch may have moved an active API
+            self.carrier_api.invalidate();
         }
         let listed = self.free_flight && (self.live.len() as f64) < LIVE_LIST_BELOW * (self.bodies.n - 1) as f64;
         self.listed = listed;
@@ -400,8 +402,11 @@ impl Engine {
         };
         let stale = if listed {
             let (live, also) = (&self.live, &self.rest.sleepers);
-            integrator::first_half_live(&mut self.bodies, dt, rotation, self.pending_kick, &refs, live, also)
+            // the listed APIs' new state also into the batch's gathered set, saving its gather
+            let mirror = self.carrier_api.mirror();
+            integrator::first_half_live(&mut self.bodies, dt, rotation, self.pending_kick, &refs, live, also, mirror)
         } else {
+            self.carrier_api.invalidate();
             integrator::first_half(self.path, &mut self.bodies, dt, rotation, self.pending_kick, &refs)
         };
         self.timers.integration_s += lap(&mut clock);
@@ -679,6 +684,7 @@ impl Engine {
     /// next step see it).
     pub fn set_motion(&mut self, i: usize, velocity_m_s: V3, spin_rad_s: V3) {
         self.close_pending();
+        self.carrier_api.invalidate();
         self.bodies.vel.set(i, &velocity_m_s);
         self.bodies.omega.set(i, &spin_rad_s);
     }
@@ -697,6 +703,7 @@ impl Engine {
 
     fn close_pending(&mut self) {
         if self.pending_kick {
+            self.carrier_api.invalidate();
             integrator::close_apis(&mut self.bodies, self.opts.dt_s, self.opts.rotation);
             self.pending_kick = false;
         }

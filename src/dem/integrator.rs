@@ -134,6 +134,12 @@ fn first_half_any(b: &mut Bodies, dt_s: f64, rotation: bool, pending: bool, refs
 /// visit (the spheres are scattered over the arrays, so four passes paid the index and the cache
 /// misses four times). Per sphere the operations and their order are those of separate passes,
 /// and the two largest shifts are taken in the same sequence: the same bits.
+///
+/// With `mirror` (each sphere's place in the carrier–API batch's gathered set, 0 for none, and
+/// that set), the new position, velocity and spin of each listed sphere with a place are
+/// written there too, while they are at hand: the batch then need not gather them again
+/// (`CarrierApiState::mirror`).
+#[allow(clippy::too_many_arguments)]
 pub fn first_half_live(
     b: &mut Bodies,
     dt_s: f64,
@@ -142,12 +148,13 @@ pub fn first_half_live(
     refs: &ListRefs,
     live: &[u32],
     also: &[u32],
+    mirror: Option<(&[u32], &mut Bodies)>,
 ) -> Staleness {
     match (rotation, pending) {
-        (true, true) => live_pass::<true, true>(b, dt_s, refs, live, also),
-        (true, false) => live_pass::<true, false>(b, dt_s, refs, live, also),
-        (false, true) => live_pass::<false, true>(b, dt_s, refs, live, also),
-        (false, false) => live_pass::<false, false>(b, dt_s, refs, live, also),
+        (true, true) => live_pass::<true, true>(b, dt_s, refs, live, also, mirror),
+        (true, false) => live_pass::<true, false>(b, dt_s, refs, live, also, mirror),
+        (false, true) => live_pass::<false, true>(b, dt_s, refs, live, also, mirror),
+        (false, false) => live_pass::<false, false>(b, dt_s, refs, live, also, mirror),
     }
 }
 
@@ -158,6 +165,7 @@ fn live_pass<const ROT: bool, const PENDING: bool>(
     refs: &ListRefs,
     live: &[u32],
     also: &[u32],
+    mut mirror: Option<(&[u32], &mut Bodies)>,
 ) -> Staleness {
     let h = 0.5 * dt_s;
     let one = |v: &mut f64, x: &mut f64, f: f64, m: f64, twice: bool| {
@@ -199,6 +207,14 @@ fn live_pass<const ROT: bool, const PENDING: bool>(
             kick1(&mut b.omega.x[i], b.torque.x[i], m, PENDING);
             kick1(&mut b.omega.y[i], b.torque.y[i], m, PENDING);
             kick1(&mut b.omega.z[i], b.torque.z[i], m, PENDING);
+        }
+        if let Some((slot, g)) = mirror.as_mut() {
+            let k = slot[i] as usize;
+            if k != 0 {
+                g.pos.set(k, &b.pos.get(i));
+                g.vel.set(k, &b.vel.get(i));
+                g.omega.set(k, &b.omega.get(i));
+            }
         }
         let d = shift2(b, r, i, c);
         if d > d2 {

@@ -67,6 +67,13 @@ pub struct CarrierApiState {
     /// changes of the set (list rebuilds, sleeps, wakes) they need neither a gather nor a scatter
     /// per step; [`CarrierApiState::release`] writes them back before anything else needs them.
     held: bool,
+    /// While `held`: each active API's place in the gathered set (k + 1 for `active[k]`), 0 for
+    /// every other sphere.
+    slot: Vec<u32>,
+    /// The gathered positions, velocities and spins equal the full arrays' (true after each
+    /// gather; kept true by an integrator that writes both, see [`CarrierApiState::mirror`];
+    /// anything else that moves a sphere clears it with [`CarrierApiState::invalidate`]).
+    synced: bool,
 }
 
 /// Per-API contact state of a gathered set.
@@ -90,12 +97,36 @@ impl CarrierApiState {
             gathered: None,
             sleepers: false,
             held: false,
+            slot: vec![0; len],
+            synced: false,
         }
+    }
+
+    /// The gathered positions, velocities and spins may differ from the full arrays now (some
+    /// sphere moved other than through [`CarrierApiState::mirror`]): the next batch gathers them.
+    pub fn invalidate(&mut self) {
+        self.synced = false;
+    }
+
+    /// For an integrator that moves the spheres in the full arrays: each active API's place in
+    /// the gathered set (0: none) and the gathered set, to write the new positions, velocities
+    /// and spins into as well. Then the next batch gathers only the carrier. `None` when the
+    /// gathered set is not in step with the full arrays (it is gathered in full then).
+    ///
+    /// The integrator must write every active API that it moves, and only APIs it moves may
+    /// have moved since the last batch: the others (captured or retired, which the listed
+    /// integrator does not move) keep the values of the last gather.
+    pub fn mirror(&mut self) -> Option<(&[u32], &mut Bodies)> {
+        if !(self.held && self.synced) {
+            return None;
+        }
+        self.gathered.as_deref_mut().map(|g| (self.slot.as_slice(), &mut g.0))
     }
 
     /// The gathered history springs back into `hist` (before the active set changes, or a path
     /// that reads `hist` directly runs).
     fn release(&mut self) {
+        self.synced = false;
         if !std::mem::take(&mut self.held) {
             return;
         }
@@ -103,6 +134,7 @@ impl CarrierApiState {
         let gh = &g.1.hist;
         for (k, &i) in active.iter().enumerate() {
             self.hist.set(i as usize, &gh.get(k + 1));
+            self.slot[i as usize] = 0;
         }
     }
 
@@ -257,10 +289,26 @@ fn gathered(path: KernelPath, b: &mut Bodies, st: &mut CarrierApiState, job: Bat
             *d = src[i as usize];
         }
     };
-    for (d, s) in [(&mut gb.pos, &b.pos), (&mut gb.vel, &b.vel), (&mut gb.omega, &b.omega)] {
-        pick(&mut d.x, &s.x);
-        pick(&mut d.y, &s.y);
-        pick(&mut d.z, &s.z);
+    if st.held && st.synced {
+        // the integrator has written the active APIs' new state here already (`mirror`)
+        for (d, s) in [(&mut gb.pos, &b.pos), (&mut gb.vel, &b.vel), (&mut gb.omega, &b.omega)] {
+            d.set(0, &s.get(0));
+        }
+        // (debug builds) the mirror's contract: every active API as the full arrays have it
+        if cfg!(debug_assertions) {
+            let bits = |v: V3| v.map(f64::to_bits);
+            for (k, &i) in active.iter().enumerate() {
+                for (d, s) in [(&gb.pos, &b.pos), (&gb.vel, &b.vel), (&gb.omega, &b.omega)] {
+                    assert_eq!(bits(d.get(k + 1)), bits(s.get(i as usize)), "gathered API {i} out of step");
+                }
+            }
+        }
+    } else {
+        for (d, s) in [(&mut gb.pos, &b.pos), (&mut gb.vel, &b.vel), (&mut gb.omega, &b.omega)] {
+            pick(&mut d.x, &s.x);
+            pick(&mut d.y, &s.y);
+            pick(&mut d.z, &s.z);
+        }
     }
     if !st.held {
         // the set is new: its springs and radii, and the padding behind it (held from now on)
@@ -269,8 +317,12 @@ fn gathered(path: KernelPath, b: &mut Bodies, st: &mut CarrierApiState, job: Bat
         pick(&mut gc.hist.z, &st.hist.z);
         pick(&mut gb.radius, &b.radius);
         gb.park_padding(m);
+        for (k, &i) in active.iter().enumerate() {
+            st.slot[i as usize] = (k + 1) as u32;
+        }
         st.held = true;
     }
+    st.synced = true;
     if let Some(e) = job.ext {
         pick(&mut gc.ext.x, &e.x);
         pick(&mut gc.ext.y, &e.y);
@@ -308,6 +360,8 @@ fn gathered(path: KernelPath, b: &mut Bodies, st: &mut CarrierApiState, job: Bat
         gathered: None,
         sleepers: false,
         held: false,
+        slot: Vec::new(),
+        synced: false,
     };
     let sum = run(path, gb, &mut gst, Batch { ext: job.ext.map(|_| &gc.ext), ..job });
     let put = |dst: &mut [f64], src: &[f64]| {
