@@ -131,6 +131,9 @@ pub struct Engine {
     /// Retired APIs' stored positions are those of this time (they drift force-free: the
     /// accessors add v · (t − this)); `None` while the contiguous path drifts them every step.
     retired_at_s: Option<f64>,
+    /// When the last step (or the setup) ended: the run loop's outcome stage is lapped from
+    /// here ([`Engine::lap_outcome`]) instead of reading the clock twice itself.
+    step_end: Instant,
 }
 
 /// Below this share of the APIs live, free flight integrates the live ones by index.
@@ -230,14 +233,16 @@ impl Engine {
             live_dirty: true,
             listed: false,
             retired_at_s: None,
+            step_end: clock,
         };
         e.build_pairs();
         if reseat.is_none() {
             e.check_monolayer()?;
         }
         e.build_wall_list();
-        e.compute_forces();
-        e.timers = StageTimers { setup_s: clock.elapsed().as_secs_f64(), ..StageTimers::default() };
+        e.compute_forces(&mut Instant::now());
+        e.step_end = Instant::now();
+        e.timers = StageTimers { setup_s: e.step_end.duration_since(clock).as_secs_f64(), ..StageTimers::default() };
         Ok((e, reseat))
     }
 
@@ -287,9 +292,10 @@ impl Engine {
         self.wall_list.build(&self.bodies, self.dev.all_wall, &self.rest.retired);
     }
 
-    /// All forces and torques at the current positions and (half-step) velocities.
-    fn compute_forces(&mut self) {
-        let mut clock = Instant::now();
+    /// All forces and torques at the current positions and (half-step) velocities. `clock` is
+    /// the step's stage clock (the sub-stages' laps are added to `forces_s` here, so that the
+    /// step needs no clock reading of its own at the start of this stage).
+    fn compute_forces(&mut self, clock: &mut Instant) {
         let n = self.bodies.n;
         let job = Batch {
             law: &self.laws.carrier_api,
@@ -313,14 +319,18 @@ impl Engine {
         self.counters.carrier_api_tests += (n - 1) as u64;
         self.counters.carrier_api_interactions += ca.interactions;
         self.counters.carrier_api_evaluated += ca.evaluated;
-        self.timers.carrier_api_s += lap(&mut clock);
+        let s = lap(clock);
+        self.timers.carrier_api_s += s;
+        self.timers.forces_s += s;
 
         let aa = api_api::evaluate(b, &self.pairs.pairs, &mut self.slots, &self.laws.api_api, self.opts);
         self.overlaps.api_api = self.overlaps.api_api.max(aa.max_overlap);
         self.counters.api_api_pair_tests += self.pairs.pairs.len() as u64;
         self.counters.api_api_interactions += aa.interactions;
         self.counters.history_slot_overflows = self.slots.overflows;
-        self.timers.api_api_s += lap(&mut clock);
+        let s = lap(clock);
+        self.timers.api_api_s += s;
+        self.timers.forces_s += s;
 
         let job = WallJob {
             carrier: &self.laws.carrier_wall,
@@ -346,7 +356,9 @@ impl Engine {
         if wl.captured > 0 {
             self.live_dirty = true;
         }
-        self.timers.wall_s += lap(&mut clock);
+        let s = lap(clock);
+        self.timers.wall_s += s;
+        self.timers.forces_s += s;
 
         let live = ca.live + aa.live + wl.live;
         self.counters.contact_steps += live;
@@ -371,6 +383,8 @@ impl Engine {
             let (b, r) = (&self.bodies, &self.rest);
             self.live.extend((1..b.n).filter(|&i| !r.asleep[i] && !r.retired[i] && !b.captured[i]).map(|i| i as u32));
             self.live_dirty = false;
+            // a capture, retirement or sleep since the last batch may have moved an active API
+            self.carrier_api.invalidate();
         }
         let listed = self.free_flight && (self.live.len() as f64) < LIVE_LIST_BELOW * (self.bodies.n - 1) as f64;
         self.listed = listed;
@@ -388,23 +402,31 @@ impl Engine {
         };
         let stale = if listed {
             let (live, also) = (&self.live, &self.rest.sleepers);
-            integrator::first_half_live(&mut self.bodies, dt, rotation, self.pending_kick, &refs, live, also)
+            // the listed APIs' new state also into the batch's gathered set, saving its gather
+            let mirror = self.carrier_api.mirror();
+            integrator::first_half_live(&mut self.bodies, dt, rotation, self.pending_kick, &refs, live, also, mirror)
         } else {
+            self.carrier_api.invalidate();
             integrator::first_half(self.path, &mut self.bodies, dt, rotation, self.pending_kick, &refs)
         };
         self.timers.integration_s += lap(&mut clock);
-        if stale.pairs {
-            self.build_pairs();
+        // Stage clock readings cost ~40 ns each on this kind of VM (vdso clock_gettime), a few
+        // per cent of a late free-flight step: a stage that did nothing is not lapped (its few
+        // ns go to the next stage).
+        if stale.pairs || stale.wall {
+            if stale.pairs {
+                self.build_pairs();
+            }
+            if stale.wall {
+                self.build_wall_list();
+            }
+            self.timers.neighbor_s += lap(&mut clock);
         }
-        if stale.wall {
-            self.build_wall_list();
-        }
-        self.timers.neighbor_s += lap(&mut clock);
-        self.compute_forces();
+        self.compute_forces(&mut clock);
         if !self.rest.sleepers.is_empty() {
             self.wake_touched();
+            self.timers.forces_s += lap(&mut clock);
         }
-        self.timers.forces_s += lap(&mut clock);
         integrator::close_carrier(&mut self.bodies, dt, rotation);
         self.pending_kick = true;
         // Mid-step carrier spin (exact for a constant spin; the carrier's spin changes only at
@@ -414,6 +436,7 @@ impl Engine {
             self.move_sleepers();
         }
         self.timers.integration_s += lap(&mut clock);
+        self.step_end = clock;
         self.t += dt;
         self.counters.steps += 1;
         if self.free_flight {
@@ -459,7 +482,7 @@ impl Engine {
         let rel = self.bodies.pos.get(i) - self.bodies.pos.get(0);
         let qi = self.q.inverse();
         self.rest.offset_body[i] = qi * rel;
-        self.rest.hist_body[i] = qi * self.carrier_api.hist.get(i);
+        self.rest.hist_body[i] = qi * self.carrier_api.history(i);
         self.rest.asleep[i] = true;
         self.rest.sleepers.push(i as u32);
         self.counters.sleeps += 1;
@@ -567,7 +590,7 @@ impl Engine {
         if let Some(k) = self.rest.sleepers.iter().position(|&s| s as usize == i) {
             self.rest.sleepers.remove(k);
         }
-        self.carrier_api.hist.set(i, &(self.q * self.rest.hist_body[i]));
+        self.carrier_api.set_history(i, &(self.q * self.rest.hist_body[i]));
         self.counters.wakes += 1;
         self.live_dirty = true;
     }
@@ -645,6 +668,12 @@ impl Engine {
         self.timers.outcome_s += s;
     }
 
+    /// Book the wall time since the last step ended (or the last call) to the outcome stage: the
+    /// run loop's readings and checks between two steps, one clock reading per step.
+    pub(crate) fn lap_outcome(&mut self) {
+        self.timers.outcome_s += lap(&mut self.step_end);
+    }
+
     /// Apply a constant external force on sphere i from now on (tests: pull-off).
     pub fn set_external_force(&mut self, i: usize, f: V3) {
         let len = self.bodies.n + PAD;
@@ -655,6 +684,7 @@ impl Engine {
     /// next step see it).
     pub fn set_motion(&mut self, i: usize, velocity_m_s: V3, spin_rad_s: V3) {
         self.close_pending();
+        self.carrier_api.invalidate();
         self.bodies.vel.set(i, &velocity_m_s);
         self.bodies.omega.set(i, &spin_rad_s);
     }
@@ -673,6 +703,7 @@ impl Engine {
 
     fn close_pending(&mut self) {
         if self.pending_kick {
+            self.carrier_api.invalidate();
             integrator::close_apis(&mut self.bodies, self.opts.dt_s, self.opts.rotation);
             self.pending_kick = false;
         }
@@ -743,7 +774,7 @@ impl Engine {
     }
     /// Tangential history spring ξ of API i's contact with the carrier [m].
     pub fn carrier_api_history(&self, i: usize) -> V3 {
-        self.carrier_api.hist.get(i)
+        self.carrier_api.history(i)
     }
     /// Adhesion cut-off gap of the carrier–API pair (0 without adhesion).
     pub fn ca_range_gap(&self) -> f64 {
@@ -825,7 +856,7 @@ impl Engine {
         for i in 1..b.n {
             let gap = (self.position(i) - b.pos.get(0)).norm() - ca.r_sum_m;
             if gap < ca.range_gap_m {
-                e += pair_e(ca, gap, &self.carrier_api.hist.get(i));
+                e += pair_e(ca, gap, &self.carrier_api.history(i));
             }
         }
         for &(i, j) in &self.pairs.pairs {
