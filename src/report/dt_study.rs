@@ -820,7 +820,7 @@ fn reading_label(r: &Report, reading: Reading) -> String {
     match reading {
         Reading::AfterOff => format!("t_off + {} µs", r.settings.settle_s * 1e6),
         Reading::Settled => format!(
-            "the settled end (cap {} µs after t_0, μ_r = {})",
+            "the settled end (cap {:.0} µs, μ_r = {})",
             r.settings.max_time_s * 1e6,
             r.settings.rolling_resistance
         ),
