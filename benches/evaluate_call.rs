@@ -100,23 +100,30 @@ fn history_model(c: &mut Criterion, group: &str, m: *const ffi::WiModel) {
     g.finish();
 }
 
-/// An inhaler-style table (SYNTHETIC values, the shape item 3 of issue #25 asks for): 5 carrier
-/// diameters 50–200 µm × 5 history states × 5 remaining slices × the paper's 21 speeds × 9
-/// angles × 3 spins, with rebound and history after; written as a format-4 file and loaded
-/// through wi_model_from_table. Each query draws its diameter, history and remaining.
-fn inhaler_model(c: &mut Criterion) {
+/// An inhaler-style table (SYNTHETIC values, `synthetic_inhaler_grid`: formula, not DEM) over
+/// 5 carrier diameters 50–200 µm × 5 history states × `coverage` remaining slices × the paper's
+/// 21 speeds × 9 angles × 3 spins, with rebound and history after; written as a format-4 file
+/// and loaded through wi_model_from_table. Each query draws its diameter and history (and its
+/// remaining when the table has the axis; else the full load, which is then never clamped).
+fn inhaler_table(coverage: &[f64]) -> *mut ffi::WiModel {
     use wallimpact::model::table::synthetic::synthetic_inhaler_grid;
     use wallimpact::model::table::Axes;
     let mut axes = Axes::paper_default();
     axes.spin_y_rad_s = vec![-1e5, 0.0, 1e5];
-    axes.coverage = vec![0.1, 0.25, 0.5, 0.75, 1.0];
+    axes.coverage = coverage.to_vec();
     let grid = synthetic_inhaler_grid(axes, &[50e-6, 75e-6, 100e-6, 140e-6, 200e-6], &[0.0, 0.25, 0.5, 0.75, 1.0]);
-    let path = std::env::temp_dir().join(format!("wallimpact-inhaler-{}.json", std::process::id()));
+    let path = std::env::temp_dir().join(format!("wallimpact-inhaler-{}-{}.json", coverage.len(), std::process::id()));
     grid.write_json(&path).unwrap();
     let cpath = CString::new(path.to_str().unwrap()).unwrap();
     let m = unsafe { ffi::wi_model_from_table(cpath.as_ptr()) };
     let _ = std::fs::remove_file(&path);
     assert!(!m.is_null());
+    m
+}
+
+/// The queries of an inhaler table: diameter 50–200 µm and history 0–1 drawn per query, speeds
+/// within the table's 0–20 m/s; `full_load` sets every remaining to 1.
+fn inhaler_queries(full_load: bool) -> Vec<WiQuery> {
     let mut qs = queries(|k| 50e-6 + 150e-6 * ((k * 389) % N) as f64 / N as f64);
     let mut s: u64 = 7;
     for q in qs.iter_mut() {
@@ -124,7 +131,17 @@ fn inhaler_model(c: &mut Criterion) {
         q.history = (s >> 11) as f64 / (1u64 << 53) as f64;
         // in range on every axis: speeds within the table's 0–20 m/s
         q.speed_m_s = q.speed_m_s.min(20.0);
+        if full_load {
+            q.remaining = 1.0;
+        }
     }
+    qs
+}
+
+/// The 6-axis inhaler table (5 remaining slices too: 70 875 nodes, 6.8 MB of per-node data).
+fn inhaler_model(c: &mut Criterion) {
+    let m = inhaler_table(&[0.1, 0.25, 0.5, 0.75, 1.0]);
+    let qs = inhaler_queries(false);
     let mut g = c.benchmark_group("evaluate_inhaler_table");
     g.throughput(Throughput::Elements(1));
     let mut i = 0usize;
@@ -158,7 +175,46 @@ fn inhaler_model(c: &mut Criterion) {
     unsafe { ffi::wi_model_free(m) };
 }
 
+/// The 5-axis inhaler table of issue #25's gate 2: speed, angle, spin, carrier diameter and
+/// history (no remaining axis: full-load carriers), 14 175 nodes (1.4 MB of per-node data, more
+/// than this CPU's 512 KiB L2); diameter and history drawn per query: 4 trilinear cells a query.
+fn five_axis_model(c: &mut Criterion) {
+    let m = inhaler_table(&[1.0]);
+    let qs = inhaler_queries(true);
+    let mut g = c.benchmark_group("evaluate_5axis_table");
+    g.throughput(Throughput::Elements(1));
+    let mut i = 0usize;
+    let mut r = WiResult::default();
+    g.bench_function("wi_evaluate_diameter_history_drawn", |b| {
+        b.iter(|| {
+            i = (i + 1) & (N - 1);
+            unsafe { ffi::wi_evaluate(black_box(m), &qs[i], &mut r) };
+            black_box(r.history_after)
+        })
+    });
+    // For scale: the same impacts with the carrier fixed (110 µm, history 0.3): its 4 cells'
+    // nodes stay in cache; the difference to the call above is memory.
+    let fixed: Vec<WiQuery> = qs.iter().map(|q| WiQuery { carrier_diameter_m: 110e-6, history: 0.3, ..*q }).collect();
+    g.bench_function("wi_evaluate_one_carrier_state", |b| {
+        b.iter(|| {
+            i = (i + 1) & (N - 1);
+            unsafe { ffi::wi_evaluate(black_box(m), &fixed[i], &mut r) };
+            black_box(r.history_after)
+        })
+    });
+    g.finish();
+    let mut g = c.benchmark_group("evaluate_5axis_table_batch");
+    g.throughput(Throughput::Elements(N as u64));
+    let mut out = vec![WiResult::default(); N];
+    g.bench_function("wi_evaluate_batch_1024", |b| {
+        b.iter(|| unsafe { ffi::wi_evaluate_batch(black_box(m), N, qs.as_ptr(), out.as_mut_ptr()) })
+    });
+    g.finish();
+    unsafe { ffi::wi_model_free(m) };
+}
+
 fn bench(c: &mut Criterion) {
+    five_axis_model(c);
     inhaler_model(c);
     let root = env!("CARGO_MANIFEST_DIR");
     let cf = ffi::wi_model_closed_form();

@@ -1,6 +1,8 @@
 //! "No call allocates on the success path" (include/wallimpact.h), counted: a global allocator
 //! that counts every alloc / alloc_zeroed / realloc made by this thread while counting is on,
-//! around the per-collision calls of every model kind (OK and WI_CLAMPED results). The
+//! around the per-collision calls of every model kind (OK and WI_CLAMPED results), the query
+//! call `wi_evaluate` and its batch included, on every kind of table (one carrier, coverage,
+//! sized, history, and a 5-axis diameter × history table). The
 //! failure path does allocate (its message); a refused call is counted as a control, so a
 //! counter that never counts cannot pass. One test function: the harness's own threads
 //! allocate, and only the counting thread is counted.
@@ -19,6 +21,23 @@ fn table(name: &str) -> *mut ffi::WiModel {
         unsafe { ffi::wi_model_from_table(p.as_ptr()) }
     };
     assert!(!m.is_null(), "{name}");
+    m
+}
+
+/// A SYNTHETIC 5-axis table (speed, angle, spin, carrier diameter, history; formula, not DEM),
+/// loaded through the C ABI like a shipped one.
+fn five_axis_table() -> *mut ffi::WiModel {
+    use wallimpact::model::table::synthetic::synthetic_inhaler_grid;
+    use wallimpact::model::table::Axes;
+    let mut axes = Axes::paper_default();
+    axes.spin_y_rad_s = vec![-1e5, 0.0, 1e5];
+    let grid = synthetic_inhaler_grid(axes, &[50e-6, 100e-6, 200e-6], &[0.0, 0.5, 1.0]);
+    let path = std::env::temp_dir().join(format!("wallimpact-no-alloc-5axis-{}.json", std::process::id()));
+    grid.write_json(&path).unwrap();
+    let p = CString::new(path.to_str().unwrap()).unwrap();
+    let m = unsafe { ffi::wi_model_from_table(p.as_ptr()) };
+    let _ = std::fs::remove_file(&path);
+    assert!(!m.is_null());
     m
 }
 
@@ -48,6 +67,21 @@ fn per_call_path(
         _ => panic!("status {s}"),
     };
     let mut batch_out = vec![0.0; speeds.len()];
+    // The query call and its batch: a carrier of any size and state (the remaining load,
+    // a diameter 40–220 µm, a history 0–1.2: some clamp on every table axis).
+    let queries: Vec<ffi::WiQuery> = imp
+        .iter()
+        .enumerate()
+        .map(|(k, &[v, a, w, r])| ffi::WiQuery {
+            speed_m_s: v,
+            angle_rad: a,
+            spin_y_rad_s: w,
+            remaining: r,
+            carrier_diameter_m: if k % 7 == 0 { 0.0 } else { 40e-6 + 180e-6 * ((k * 389) % 1000) as f64 / 1000.0 },
+            history: 1.2 * ((k * 613) % 1000) as f64 / 1000.0,
+        })
+        .collect();
+    let mut results = vec![ffi::WiResult::default(); queries.len()];
     let n_alloc = allocations_in(|| unsafe {
         for &[v, a, w, r] in imp {
             let (mut e, mut d, mut rb) = (0.0, ffi::WiDetachment::default(), WiRebound::default());
@@ -65,6 +99,10 @@ fn per_call_path(
                 tally(ffi::wi_rebound_to_world(&f, &rb, vo.as_mut_ptr(), wo.as_mut_ptr()));
             }
         }
+        for (q, o) in queries.iter().zip(results.iter_mut()) {
+            tally(ffi::wi_evaluate(m, q, o));
+        }
+        tally(ffi::wi_evaluate_batch(m, queries.len(), queries.as_ptr(), results.as_mut_ptr()));
         tally(ffi::wi_detachment_fraction_batch(
             m,
             speeds.len(),
@@ -101,6 +139,9 @@ fn the_per_call_path_never_allocates() {
         ("table1-elastic", table("table1-elastic.json"), true),
         ("table1-elastic-coverage", table("table1-elastic-coverage.json"), true),
         ("table1-sticky", table("table1-sticky.json"), true),
+        ("table1-elastic-sizes", table("table1-elastic-sizes.json"), true),
+        ("table1-elastic-history", table("table1-elastic-history.json"), true),
+        ("table-5axis (synthetic: speed, angle, spin, diameter, history)", five_axis_table(), true),
         ("Weibull", table("table1-elastic.weibull.json"), false),
     ];
     for (name, m, rebound) in models {

@@ -9,7 +9,10 @@ use super::calls::{to_world, world_outputs, Visit, WiImpact, WiModel};
 use super::error::*;
 use super::panic::guard;
 use super::ptr::{try_mut, try_ref, try_slice, try_slice_mut};
-use crate::model::{Answer, Detachment, DetachmentModel, Evaluation, Impact, InputError, MAX_CARRIER_DIAMETER_M};
+use crate::model::{
+    is_finite_bits, remaining_after, Answer, Detachment, DetachmentModel, Evaluation, Impact, InputError,
+    MAX_CARRIER_DIAMETER_M,
+};
 
 /// One wall impact of one carrier, as a tracker knows it (docs/design.md §2, §8). A tracker
 /// keeps two numbers per carrier between impacts, `remaining` and `history`: 1 and 0 for a
@@ -74,8 +77,7 @@ pub(super) fn validate_query(q: &WiQuery, api_diameter_m: f64) -> Result<Impact,
     impact.validate()?;
     // Finiteness on the bit patterns (a float compare on a NaN may raise FE_INVALID), then
     // ranges, which only see finite values.
-    const EXP: u64 = 0x7ff0_0000_0000_0000;
-    let finite = |x: f64| (x.to_bits() & EXP) != EXP;
+    let finite = is_finite_bits;
     let (r, d, h) = (q.remaining, q.carrier_diameter_m, q.history);
     if finite(r) & finite(d) & finite(h)
         && (r >= 0.0) & (r <= 1.0) & (h >= 0.0) & (d >= 0.0) & (d <= MAX_CARRIER_DIAMETER_M)
@@ -93,13 +95,13 @@ fn why_invalid(q: &WiQuery, api_diameter_m: f64) -> InputError {
     if let Err(e) = crate::model::validate_remaining(r) {
         return e;
     }
-    if !h.is_finite() {
+    if !is_finite_bits(h) {
         return InputError::NotFinite("history");
     }
     if h < 0.0 {
         return InputError::HistoryOutOfRange;
     }
-    if !d.is_finite() {
+    if !is_finite_bits(d) {
         return InputError::NotFinite("carrier_diameter");
     }
     if !(0.0..=MAX_CARRIER_DIAMETER_M).contains(&d) {
@@ -186,7 +188,18 @@ fn answer<M: DetachmentModel>(m: &M, impact: &Impact, q: &WiQuery, want: Want) -
     if want == Want::Fraction {
         let (fraction, clamped) = m.answer_fraction(impact, q.remaining, d, q.history);
         let flags = if clamped { WI_RESULT_CLAMPED } else { 0 };
-        return WiResult { fraction, remaining_after: q.remaining * (1.0 - fraction), flags, ..WiResult::default() };
+        return WiResult {
+            fraction,
+            remaining_after: remaining_after(q.remaining, fraction),
+            flags,
+            ..WiResult::default()
+        };
+    }
+    if want == Want::Detachment {
+        // wi_detachment returns the four fractions: nothing else is interpolated.
+        let e = m.answer_detachment(impact, q.remaining, d, q.history);
+        let a = Answer { evaluation: e, rebound: None, history_after: None };
+        return result(q, &a, false);
     }
     result(q, &m.answer(impact, q.remaining, d, q.history), m.has_history())
 }
@@ -224,7 +237,7 @@ fn result(q: &WiQuery, a: &Answer, has_history: bool) -> WiResult {
         north: d.north,
         south: d.south,
         deposited: d.deposited,
-        remaining_after: q.remaining * (1.0 - d.fraction),
+        remaining_after: remaining_after(q.remaining, d.fraction),
         history_after: if has_history { a.history_after.unwrap_or(0.0) } else { 0.0 },
         velocity_over_speed,
         spin_rad_s,

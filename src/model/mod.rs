@@ -84,10 +84,26 @@ pub enum InputError {
     CarrierNotLargerThanApi,
 }
 
+/// Whether `x` is finite (not NaN, not ±∞), read from its bit pattern: integer operations
+/// only, because a float compare on a signalling NaN may raise FE_INVALID (OpenFOAM traps it).
+/// The one finiteness check of every input (impact, remaining, diameter, history).
+#[inline(always)]
+pub fn is_finite_bits(x: f64) -> bool {
+    const EXP: u64 = 0x7ff0_0000_0000_0000;
+    (x.to_bits() & EXP) != EXP
+}
+
+/// What stays on a carrier that held `remaining` of its full load after an impact that
+/// detached `fraction` of it: remaining · (1 − η). The one place it is computed.
+#[inline(always)]
+pub fn remaining_after(remaining: f64, fraction: f64) -> f64 {
+    remaining * (1.0 - fraction)
+}
+
 /// Refuse a remaining API fraction that is not a fraction.
 #[inline]
 pub fn validate_remaining(remaining: f64) -> Result<(), InputError> {
-    if remaining.is_nan() || remaining.is_infinite() {
+    if !is_finite_bits(remaining) {
         return Err(InputError::NotFinite("remaining"));
     }
     if !(0.0..=1.0).contains(&remaining) {
@@ -117,8 +133,7 @@ impl Impact {
         // Fast path, one branch: finiteness on the bit patterns (integer ops: a float compare
         // on a NaN may be a signalling one and raise FE_INVALID), then the ranges, which can
         // only see finite values.
-        const EXP: u64 = 0x7ff0_0000_0000_0000;
-        let finite = |x: f64| (x.to_bits() & EXP) != EXP;
+        let finite = is_finite_bits;
         let (v, a, w) = (self.speed_m_s, self.angle_rad, self.spin_y_rad_s);
         if finite(v) & finite(a) & finite(w)
             && (v >= 0.0) & (v <= MAX_SPEED_M_S) & (a >= 0.0) & (a <= FRAC_PI_2) & (w.abs() <= MAX_SPIN_RAD_S)
@@ -131,13 +146,13 @@ impl Impact {
     /// The reason an impact failed [`Impact::validate`] (cold path).
     #[cold]
     fn why_invalid(&self) -> Result<(), InputError> {
-        if !self.speed_m_s.is_finite() {
+        if !is_finite_bits(self.speed_m_s) {
             return Err(InputError::NotFinite("speed"));
         }
-        if !self.angle_rad.is_finite() {
+        if !is_finite_bits(self.angle_rad) {
             return Err(InputError::NotFinite("angle"));
         }
-        if !self.spin_y_rad_s.is_finite() {
+        if !is_finite_bits(self.spin_y_rad_s) {
             return Err(InputError::NotFinite("spin_y"));
         }
         if self.speed_m_s < 0.0 {
@@ -264,6 +279,20 @@ pub trait DetachmentModel: Send + Sync {
             },
         };
         Answer { evaluation, rebound, history_after: None }
+    }
+
+    /// The detachment and the clamp flag of [`DetachmentModel::answer`] (the same bits), for
+    /// the calls that return no rebound (`wi_detachment`); a table interpolates its four
+    /// fractions alone instead of all eleven quantities.
+    #[inline]
+    fn answer_detachment(
+        &self,
+        impact: &Impact,
+        remaining: f64,
+        carrier_diameter_m: Option<f64>,
+        history: f64,
+    ) -> Evaluation {
+        self.answer(impact, remaining, carrier_diameter_m, history).evaluation
     }
 
     /// η alone and the clamp flag of [`DetachmentModel::answer`] (the same bits); models

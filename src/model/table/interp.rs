@@ -51,14 +51,15 @@ struct Cell {
     step: usize,
 }
 
-#[derive(Debug, Clone)]
-enum Find {
-    /// Equally spaced nodes: interval ⌊(x − lo)·inv⌋.
-    Uniform,
-    /// Interval `map[⌊(x − lo)·inv⌋]`.
-    Map(Box<[u32]>),
-    /// Binary search.
-    Search,
+/// What one cell of an axis's index table leads to: the interval the cell lies in and the one
+/// above it (for the rounding correction), side by side in one cache line, so that an axis
+/// lookup is one load after the product (the index table's entry and then the interval would
+/// be two dependent loads). A uniform axis's table has one cell per interval.
+#[derive(Debug, Clone, Copy)]
+#[repr(align(64))]
+struct Span {
+    cell: Cell,
+    up: Cell,
 }
 
 /// Where an input lies on one axis: the flat offset of its lower node, the step to the upper
@@ -77,8 +78,10 @@ struct Axis {
     cells: Box<[Cell]>,
     lo: f64,
     hi: f64,
+    /// Index-table cells per unit of x (0 for one node).
     inv: f64,
-    find: Find,
+    /// The index table (cell ⌊(x − lo)·inv⌋ → its spans); empty for an axis bisected instead.
+    spans: Box<[Span]>,
 }
 
 /// x limited to [lo, hi] (x is never NaN here): `maxsd`/`minsd`, no branch.
@@ -104,11 +107,15 @@ impl Axis {
             })
             .collect();
         cells.push(Cell { x0: f64::INFINITY, inv_dx: 0.0, offset: (n - 1) * stride, step: 0 });
-        let (inv, find) = match bracketing {
-            Bracketing::IndexMap => Self::index(nodes),
-            Bracketing::BinarySearch => (0.0, Find::Search),
+        let (inv, map) = match bracketing {
+            Bracketing::IndexMap => Self::index(nodes).unwrap_or((0.0, vec![])),
+            Bracketing::BinarySearch => (0.0, vec![]),
         };
-        Axis { nodes: nodes.into(), cells: cells.into(), lo, hi, inv, find }
+        // Every map entry is an interval index < n and `cells` has n + 1 entries, so `i + 1`
+        // is in bounds (what `locate`'s unchecked read relies on).
+        debug_assert!(map.iter().all(|&i| (i as usize) < n));
+        let spans = map.iter().map(|&i| Span { cell: cells[i as usize], up: cells[i as usize + 1] }).collect();
+        Axis { nodes: nodes.into(), cells: cells.into(), lo, hi, inv, spans }
     }
 
     /// The cheapest way to find an interval. Uniform nodes (each within a few ulps of
@@ -117,16 +124,17 @@ impl Axis {
     /// lies in one interval (recorded at its middle), up to the rounding at its ends, which the
     /// correction of [`Axis::locate`] takes care of upwards and the weight's clamp to [0, 1]
     /// downwards (a product rounded up just below a node gives t < 0: that node's value).
-    fn index(nodes: &[f64]) -> (f64, Find) {
+    fn index(nodes: &[f64]) -> Option<(f64, Vec<u32>)> {
         let n = nodes.len();
         if n == 1 {
-            return (0.0, Find::Uniform);
+            return Some((0.0, vec![0]));
         }
         let (lo, hi) = (nodes[0], nodes[n - 1]);
         let h = (hi - lo) / (n - 1) as f64;
         let ulps = 4.0 * f64::EPSILON * lo.abs().max(hi.abs());
         if nodes.iter().enumerate().all(|(i, &x)| (x - (lo + i as f64 * h)).abs() <= ulps) {
-            return (1.0 / h, Find::Uniform);
+            // One cell per interval (the top node's own cell included): the identity map.
+            return Some((1.0 / h, (0..n as u32).collect()));
         }
         for m in n - 1..=MAX_MAP_CELLS {
             let w = (hi - lo) / m as f64;
@@ -141,10 +149,10 @@ impl Axis {
                         (nodes.partition_point(|&v| v <= mid).saturating_sub(1)).min(n - 1) as u32
                     })
                     .collect();
-                return (m as f64 / (hi - lo), Find::Map(map));
+                return Some((m as f64 / (hi - lo), map));
             }
         }
-        (0.0, Find::Search)
+        None
     }
 
     /// Where x lies: clamped to the axis, the interval found, the weight of its upper node.
@@ -153,17 +161,18 @@ impl Axis {
         // `|` of the two compares, not `||`: no branch.
         let clamped = (x < self.lo) | (x > self.hi);
         let x = clamp_to(x, self.lo, self.hi);
-        let last = self.nodes.len() - 1;
-        // x ∈ [lo, hi]: the product is in [0, cells] and converts exactly, raising nothing.
-        let c = ((x - self.lo) * self.inv) as u32 as usize;
-        let i = match &self.find {
-            Find::Uniform => c.min(last),
-            Find::Map(map) => map[c.min(map.len() - 1)] as usize,
-            Find::Search => self.nodes.partition_point(|&v| v <= x).saturating_sub(1),
+        let s = if self.spans.is_empty() {
+            let i = self.nodes.partition_point(|&v| v <= x).saturating_sub(1);
+            Span { cell: self.cells[i], up: self.cells[i + 1] }
+        } else {
+            // x ∈ [lo, hi]: the product is in [0, cells] and converts exactly, raising nothing.
+            let c = ((x - self.lo) * self.inv) as u32 as usize;
+            // SAFETY: `spans` is not empty, and the index is at most its last.
+            unsafe { *self.spans.get_unchecked(c.min(self.spans.len() - 1)) }
         };
         // A product that rounded down at a node lands one interval low: move up (rare for
         // random inputs, so a predicted branch). The cell above the top node is at +∞.
-        let cell = if x >= self.cells[i + 1].x0 { self.cells[i + 1] } else { self.cells[i] };
+        let cell = if x >= s.up.x0 { s.up } else { s.cell };
         let t = clamp_to((x - cell.x0) * cell.inv_dx, 0.0, 1.0);
         Located { offset: cell.offset, step: cell.step, t, clamped }
     }
@@ -194,32 +203,42 @@ impl Axis {
     }
 }
 
+/// An interpolated fraction (η, its parts, the history after, the spread) limited to [0, 1]:
+/// the one place answers are clamped, used by every path (one-carrier η, η-only query, full
+/// answer, spread), so that they cannot drift apart. Weighted sums of values in [0, 1] can
+/// round a few ulps outside it.
+#[inline(always)]
+fn unit(x: f64) -> f64 {
+    clamp_to(x, 0.0, 1.0)
+}
+
 #[inline(always)]
 fn lerp(a: f64, b: f64, t: f64) -> f64 {
     a + t * (b - a)
 }
 
-/// The 8 corners of a trilinear cell from base `b` and steps (speed, angle, spin), in the
-/// order [000, 001, 010, 011, 100, 101, 110, 111].
+/// A node's values and their differences to the next spin node's (0 at the top spin node),
+/// both stored at load: a spin lerp a + t·(b − a) then reads (a, b − a) and skips the
+/// subtraction, with the same bits (b − a is the same IEEE operation at load as per call), and
+/// a trilinear cell is 4 pairs, the same bytes as its 8 corners. Spin is the innermost axis, so
+/// a node's spin neighbour is the next record; the top spin node's step is 0, its difference 0.
+type Pair<T> = [T; 2];
+
+/// The pairs of the 4 lower-spin corners of a trilinear cell from base `b` and steps (speed,
+/// angle): [00, 01, 10, 11] in (speed, angle). One bounds check for the cell instead of four.
 #[inline(always)]
-fn corners8<T: Copy>(v: &[T], b: usize, [ds, da, dw]: [usize; 3]) -> [T; 8] {
-    // One bounds check for the cell instead of eight: the far corner is the largest index.
-    let far = b + ds + da + dw;
+fn corner_pairs<T>(v: &[T], b: usize, ds: usize, da: usize) -> [&T; 4] {
+    let far = b + ds + da;
     assert!(far < v.len(), "a located cell lies inside its grid");
-    // SAFETY: every corner index is b plus a sub-sum of (ds, da, dw), so at most `far`,
-    // which the assert has just bounded by the length.
-    unsafe {
-        [
-            *v.get_unchecked(b),
-            *v.get_unchecked(b + dw),
-            *v.get_unchecked(b + da),
-            *v.get_unchecked(b + da + dw),
-            *v.get_unchecked(b + ds),
-            *v.get_unchecked(b + ds + dw),
-            *v.get_unchecked(b + ds + da),
-            *v.get_unchecked(far),
-        ]
-    }
+    // SAFETY: every corner index is b plus a sub-sum of (ds, da), so at most `far`, which the
+    // assert has just bounded by the length.
+    unsafe { [v.get_unchecked(b), v.get_unchecked(b + da), v.get_unchecked(b + ds), v.get_unchecked(far)] }
+}
+
+/// The spin lerp from a stored pair: a + t·(b − a), the difference read, not computed.
+#[inline(always)]
+fn lerp_pair(a: f64, b_minus_a: f64, t: f64) -> f64 {
+    a + t * b_minus_a
 }
 
 #[inline(always)]
@@ -227,49 +246,48 @@ fn lerp4(a: [f64; 4], b: [f64; 4], t: f64) -> [f64; 4] {
     [lerp(a[0], b[0], t), lerp(a[1], b[1], t), lerp(a[2], b[2], t), lerp(a[3], b[3], t)]
 }
 
+#[inline(always)]
+fn lerp_pair4(a: [f64; 4], d: [f64; 4], t: f64) -> [f64; 4] {
+    [lerp_pair(a[0], d[0], t), lerp_pair(a[1], d[1], t), lerp_pair(a[2], d[2], t), lerp_pair(a[3], d[3], t)]
+}
+
 /// Trilinear interpolation of the first `CH` chunks of the records from base `b`: spin
 /// innermost, speed outermost, so that along speed (the axis users sweep most) the result is
-/// exactly monotone when the data are. Chunks past `CH` are left 0.
+/// exactly monotone when the data are. Chunks past `CH` are left 0. (The spin step is implied
+/// by the pairs: `_dw` is 1 or 0 and not read.)
 #[inline(always)]
-fn tri_rec<const CH: usize>(v: &[Rec], b: usize, [ts, ta, tw]: [f64; 3], d: [usize; 3]) -> Rec {
-    let c = corner_refs(v, b, d);
+fn tri_rec<const CH: usize>(v: &[Pair<Rec>], b: usize, [ts, ta, tw]: [f64; 3], [ds, da, _dw]: [usize; 3]) -> Rec {
+    let c = corner_pairs(v, b, ds, da);
     let mut out = [[0.0; 4]; 3];
     for (j, o) in out.iter_mut().enumerate().take(CH) {
-        let a0 = lerp4(lerp4(c[0][j], c[1][j], tw), lerp4(c[2][j], c[3][j], tw), ta);
-        let a1 = lerp4(lerp4(c[4][j], c[5][j], tw), lerp4(c[6][j], c[7][j], tw), ta);
+        let s = |k: usize| lerp_pair4(c[k][0][j], c[k][1][j], tw);
+        let a0 = lerp4(s(0), s(1), ta);
+        let a1 = lerp4(s(2), s(3), ta);
         *o = lerp4(a0, a1, ts);
     }
     out
 }
 
-/// References to the 8 corners (no copy of the records), one bounds check.
+/// Trilinear interpolation of one scalar quantity (the lerp order of `tri_rec`).
 #[inline(always)]
-fn corner_refs<T>(v: &[T], b: usize, [ds, da, dw]: [usize; 3]) -> [&T; 8] {
-    let far = b + ds + da + dw;
-    assert!(far < v.len(), "a located cell lies inside its grid");
-    // SAFETY: every corner index is b plus a sub-sum of (ds, da, dw), so at most `far`,
-    // which the assert has just bounded by the length.
-    unsafe {
-        [
-            v.get_unchecked(b),
-            v.get_unchecked(b + dw),
-            v.get_unchecked(b + da),
-            v.get_unchecked(b + da + dw),
-            v.get_unchecked(b + ds),
-            v.get_unchecked(b + ds + dw),
-            v.get_unchecked(b + ds + da),
-            v.get_unchecked(far),
-        ]
-    }
+fn tri1(v: &[Pair<f64>], b: usize, [ts, ta, tw]: [f64; 3], [ds, da, _dw]: [usize; 3]) -> f64 {
+    let c = corner_pairs(v, b, ds, da);
+    let s = |k: usize| lerp_pair(c[k][0], c[k][1], tw);
+    let a0 = lerp(s(0), s(1), ta);
+    let a1 = lerp(s(2), s(3), ta);
+    lerp(a0, a1, ts)
 }
 
-/// Trilinear interpolation of one scalar quantity (the lerp order of `tri`).
+/// Each value with its difference to the next spin node's (0 at the top spin node, `nw` spin
+/// nodes): what [`Pair`] stores.
+fn pairs<T: Copy>(v: &[T], nw: usize, minus: impl Fn(T, T) -> T, zero: T) -> Box<[Pair<T>]> {
+    (0..v.len()).map(|k| [v[k], if k % nw + 1 < nw { minus(v[k + 1], v[k]) } else { zero }]).collect()
+}
+
+/// The interpolated [η, north, south, deposited] as a detachment, each clamped by [`unit`].
 #[inline(always)]
-fn tri1(v: &[f64], b: usize, [ts, ta, tw]: [f64; 3], d: [usize; 3]) -> f64 {
-    let c = corners8(v, b, d);
-    let a0 = lerp(lerp(c[0], c[1], tw), lerp(c[2], c[3], tw), ta);
-    let a1 = lerp(lerp(c[4], c[5], tw), lerp(c[6], c[7], tw), ta);
-    lerp(a0, a1, ts)
+fn detachment_of(f: [f64; 4]) -> Detachment {
+    Detachment { fraction: unit(f[0]), north: unit(f[1]), south: unit(f[2]), deposited: unit(f[3]) }
 }
 
 /// Interpolated rebound of the carrier; `None` where a contributing node has it undefined.
@@ -329,12 +347,12 @@ pub struct TableModel {
     reference_is_node: bool,
     /// Flat offset of the reference block's full-load slice (history 0, reference diameter).
     top: usize,
-    rec: Box<[Rec]>,
+    rec: Box<[Pair<Rec>]>,
     /// Chunks of `Rec` that hold data: 1 (fractions only) or 3 (rebound or history after).
     chunks: usize,
     /// η alone: the one-carrier call touches 8 doubles, not 96.
-    fraction: Box<[f64]>,
-    spread: Box<[f64]>,
+    fraction: Box<[Pair<f64>]>,
+    spread: Box<[Pair<f64>]>,
     /// Per node [e_n, e_t], NaN where undefined (never used in arithmetic: see `rebound`).
     restitution: Box<[[f64; 2]]>,
     has_rebound: bool,
@@ -385,7 +403,7 @@ impl TableModel {
         let n = q.detached_fraction.len();
         let has_rebound = q.has_rebound();
         let has_history_after = !q.history_after.is_empty();
-        let rec = (0..n)
+        let rec: Vec<Rec> = (0..n)
             .map(|k| {
                 let (v, w) = if has_rebound {
                     (q.rebound_velocity_over_speed[k], q.rebound_spin_rad_s[k])
@@ -400,13 +418,16 @@ impl TableModel {
                 ]
             })
             .collect();
+        let nw = shape[5];
+        let minus_rec = |b: Rec, a: Rec| -> Rec { std::array::from_fn(|j| std::array::from_fn(|l| b[j][l] - a[j][l])) };
+        let rec = pairs(&rec, nw, minus_rec, [[0.0; 4]; 3]);
         let restitution = (0..n)
             .map(|k| [q.restitution_normal[k].unwrap_or(f64::NAN), q.restitution_tangential[k].unwrap_or(f64::NAN)])
             .collect();
         TableModel {
             table: grid.slice_table(0, reference),
-            fraction: q.detached_fraction.clone().into(),
-            spread: q.detached_spread.clone().into(),
+            fraction: pairs(&q.detached_fraction, nw, |b, a| b - a, 0.0),
+            spread: pairs(&q.detached_spread, nw, |b, a| b - a, 0.0),
             restitution,
             rec,
             chunks: if has_rebound || has_history_after { 3 } else { 1 },
@@ -535,16 +556,13 @@ impl TableModel {
     }
 
     /// Everything at located corners; fractions and the history after clamped to [0, 1]
-    /// (the one place answers are clamped).
+    /// ([`unit`]).
     #[inline(always)]
     fn answer_portable(&self, k: &Corners) -> Answer {
         let r = if self.chunks == 1 { self.sum::<1>(k) } else { self.sum::<3>(k) };
-        let unit = |x: f64| clamp_to(x, 0.0, 1.0);
         let [f, v, w] = r;
-        let detachment =
-            Detachment { fraction: unit(f[0]), north: unit(f[1]), south: unit(f[2]), deposited: unit(f[3]) };
         Answer {
-            evaluation: Evaluation { detachment, clamped: k.clamped },
+            evaluation: Evaluation { detachment: detachment_of(f), clamped: k.clamped },
             rebound: self.has_rebound.then_some(ReboundState {
                 velocity_over_speed: [v[0], v[1], v[2]],
                 spin_rad_s: [v[3], w[0], w[1]],
@@ -552,6 +570,12 @@ impl TableModel {
             }),
             history_after: self.has_history_after.then_some(unit(w[2])),
         }
+    }
+
+    /// The four fractions at located corners (the first chunk of the record alone).
+    #[inline(always)]
+    fn detachment_at(&self, k: &Corners) -> Evaluation {
+        Evaluation { detachment: detachment_of(self.sum::<1>(k)[0]), clamped: k.clamped }
     }
 
     // The same body compiled for AVX2: one 4-quantity lerp is one instruction instead of two.
@@ -592,7 +616,7 @@ impl TableModel {
                 f += w * tri1(&self.fraction, k.base + o, k.t, k.d);
             }
         }
-        (clamp_to(f, 0.0, 1.0), k.clamped)
+        (unit(f), k.clamped)
     }
 
     /// Detachment, rebound and history after of a carrier in state `history` holding
@@ -616,7 +640,7 @@ impl TableModel {
     /// load, history 0; clamped like `evaluate`.
     pub fn spread(&self, impact: &Impact) -> f64 {
         let (b, t, d, _) = self.cell(impact);
-        tri1(&self.spread, self.top + b, t, d).clamp(0.0, 1.0)
+        unit(tri1(&self.spread, self.top + b, t, d))
     }
 
     /// Interpolated carrier restitution e_n, e_t (reference carrier, full load). A quantity is
@@ -668,7 +692,7 @@ impl DetachmentModel for TableModel {
     #[inline(always)]
     fn fraction(&self, impact: &Impact) -> (f64, bool) {
         let (b, t, d, clamped) = self.cell(impact);
-        (clamp_to(tri1(&self.fraction, self.top + b, t, d), 0.0, 1.0), clamped | !self.reference_is_node)
+        (unit(tri1(&self.fraction, self.top + b, t, d)), clamped | !self.reference_is_node)
     }
 
     #[inline]
@@ -732,6 +756,19 @@ impl DetachmentModel for TableModel {
     #[inline]
     fn answer(&self, impact: &Impact, remaining: f64, carrier_diameter_m: Option<f64>, history: f64) -> Answer {
         self.query(impact, remaining, carrier_diameter_m, Some(history))
+    }
+
+    /// The four fractions alone (one chunk of the record, not three), same bits as `answer`.
+    #[inline]
+    fn answer_detachment(
+        &self,
+        impact: &Impact,
+        remaining: f64,
+        carrier_diameter_m: Option<f64>,
+        history: f64,
+    ) -> Evaluation {
+        let k = self.corners(impact, remaining, carrier_diameter_m, Some(history));
+        self.detachment_at(&k)
     }
 
     /// The one-carrier fast path when the query is the one-carrier call, else the η-only pass.

@@ -157,7 +157,7 @@ fn exact_at_the_nodes() {
     }
 }
 
-/// The η-only paths give the full path's η and flag, bit for bit.
+/// The η-only and fractions-only paths give the full path's values and flag, bit for bit.
 #[test]
 fn fraction_paths_are_bit_identical_to_the_full_answer() {
     for g in grids() {
@@ -171,6 +171,8 @@ fn fraction_paths_are_bit_identical_to_the_full_answer() {
             let a = m.query(&imp, r, Some(d), Some(h));
             let (f, c) = m.query_fraction(&imp, r, Some(d), Some(h));
             assert_eq!((f.to_bits(), c), (a.evaluation.detachment.fraction.to_bits(), a.evaluation.clamped));
+            // The four-fraction path (wi_detachment) is the full answer's evaluation, bit for bit.
+            assert_eq!(m.answer_detachment(&imp, r, Some(d), h), m.answer(&imp, r, Some(d), h).evaluation);
         }
     }
 }
@@ -203,5 +205,55 @@ fn a_diameter_within_the_match_of_a_node_is_the_node() {
         let at = m.query(&imp, 0.6, Some(d), Some(0.3));
         assert_eq!(m.query(&imp, 0.6, Some(d * (1.0 + 1e-7)), Some(0.3)), at);
         assert_eq!(m.query(&imp, 0.6, Some(d * (1.0 - 1e-7)), Some(0.3)), at);
+    }
+}
+
+/// On the nodes, one ulp either side of them and at and beyond the ends of every axis (the
+/// points where bracketing rounds, moves up a node or clamps), against the straightforward
+/// interpolation: equal at the nodes (bit for bit), within 1e-14 elsewhere, same clamp flag.
+#[test]
+fn matches_the_reference_on_nodes_beside_them_and_at_the_edges() {
+    for g in grids() {
+        let m = TableModel::new(g.clone());
+        let mut p = Points(23);
+        // An input on axis `a`: a node (kind 0), one ulp below or above it (1, 2), beyond an end (3).
+        let pick = |a: AxisName, p: &mut Points| -> (f64, bool) {
+            let v = g.nodes(a);
+            let x = v[((p.unit() * v.len() as f64) as usize).min(v.len() - 1)];
+            match (p.unit() * 4.0) as u32 {
+                0 => (x, true),
+                1 => (f64::from_bits(x.to_bits().wrapping_sub(1)).min(x), false),
+                2 => (f64::from_bits(x.to_bits() + 1), false),
+                _ => (if p.unit() < 0.5 { v[0] - 1.0 } else { v[v.len() - 1] + 1.0 }, false),
+            }
+        };
+        for _ in 0..20_000 {
+            let (s, s_node) = pick(AxisName::Speed, &mut p);
+            let (an, a_node) = pick(AxisName::Angle, &mut p);
+            let (w, w_node) = pick(AxisName::Spin, &mut p);
+            let (r, r_node) = pick(AxisName::Remaining, &mut p);
+            let (d, d_node) = pick(AxisName::CarrierDiameter, &mut p);
+            let (h, h_node) = if g.has_axis(AxisName::History) { pick(AxisName::History, &mut p) } else { (0.0, true) };
+            let imp = Impact {
+                speed_m_s: s.max(0.0),
+                angle_rad: an.clamp(0.0, std::f64::consts::FRAC_PI_2),
+                spin_y_rad_s: w,
+            };
+            let (r, d, h) = (r.clamp(0.0, 1.0), d.max(6e-6), h.max(0.0));
+            let (want, clamped) = reference(&g, &imp, r, d, h);
+            let a = m.query(&imp, r, Some(d), Some(h));
+            let e = a.evaluation.detachment;
+            let on_nodes = s_node && a_node && w_node && r_node && d_node && h_node;
+            for (got, want) in [e.fraction, e.north, e.south, e.deposited].into_iter().zip(want) {
+                if on_nodes {
+                    assert_eq!(got, want, "on nodes {imp:?} r {r} d {d} h {h} ({})", g.origin());
+                } else {
+                    assert!((got - want).abs() <= 1e-14, "{got} vs {want} at {imp:?} r {r} d {d} h {h}");
+                }
+            }
+            let (lo, hi) = m.carrier_diameter_range_m();
+            let within_match = (d < lo || d > hi) && !outside_diameter_range(d, (lo, hi));
+            assert!(a.evaluation.clamped == clamped || within_match, "{imp:?} r {r} d {d} h {h}");
+        }
     }
 }
