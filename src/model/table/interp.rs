@@ -57,10 +57,7 @@ struct Cell {
 /// be two dependent loads). A uniform axis's table has one cell per interval.
 #[derive(Debug, Clone, Copy)]
 #[repr(align(64))]
-struct Span {
-    cell: Cell,
-    up: Cell,
-}
+struct Span([Cell; 2]);
 
 /// Where an input lies on one axis: the flat offset of its lower node, the step to the upper
 /// one, the upper node's weight, whether the input was clamped.
@@ -114,7 +111,7 @@ impl Axis {
         // Every map entry is an interval index < n and `cells` has n + 1 entries, so `i + 1`
         // is in bounds (what `locate`'s unchecked read relies on).
         debug_assert!(map.iter().all(|&i| (i as usize) < n));
-        let spans = map.iter().map(|&i| Span { cell: cells[i as usize], up: cells[i as usize + 1] }).collect();
+        let spans = map.iter().map(|&i| Span([cells[i as usize], cells[i as usize + 1]])).collect();
         Axis { nodes: nodes.into(), cells: cells.into(), lo, hi, inv, spans }
     }
 
@@ -163,16 +160,22 @@ impl Axis {
         let x = clamp_to(x, self.lo, self.hi);
         let s = if self.spans.is_empty() {
             let i = self.nodes.partition_point(|&v| v <= x).saturating_sub(1);
-            Span { cell: self.cells[i], up: self.cells[i + 1] }
+            &self.cells[i..i + 2]
         } else {
-            // x ∈ [lo, hi]: the product is in [0, cells] and converts exactly, raising nothing.
-            let c = ((x - self.lo) * self.inv) as u32 as usize;
-            // SAFETY: `spans` is not empty, and the index is at most its last.
-            unsafe { *self.spans.get_unchecked(c.min(self.spans.len() - 1)) }
+            // x ∈ [lo, hi]: the product is finite, in [0, cells + 1) (at most 10^5 nodes or
+            // 2^12 cells), so the truncation is exact and raises nothing; `as u32` would add a
+            // saturating clamp (four instructions per axis) that cannot apply.
+            // SAFETY: the product is finite and within u32 (above); `spans` is not empty and
+            // the index is at most its last.
+            unsafe {
+                let c: u32 = ((x - self.lo) * self.inv).to_int_unchecked();
+                &self.spans.get_unchecked((c as usize).min(self.spans.len() - 1)).0[..]
+            }
         };
-        // A product that rounded down at a node lands one interval low: move up (rare for
-        // random inputs, so a predicted branch). The cell above the top node is at +∞.
-        let cell = if x >= s.up.x0 { s.up } else { s.cell };
+        // A product that rounded down at a node lands one interval low: move up. The cell
+        // above the top node is at +∞. The compare indexes the pair (one address, no branch
+        // and no select of four field addresses).
+        let cell = &s[(x >= s[1].x0) as usize];
         let t = clamp_to((x - cell.x0) * cell.inv_dx, 0.0, 1.0);
         Located { offset: cell.offset, step: cell.step, t, clamped }
     }
