@@ -220,11 +220,12 @@ fn lerp(a: f64, b: f64, t: f64) -> f64 {
     a + t * (b - a)
 }
 
-/// A node's values and their differences to the next spin node's (0 at the top spin node),
-/// both stored at load: a spin lerp a + t·(b − a) then reads (a, b − a) and skips the
-/// subtraction, with the same bits (b − a is the same IEEE operation at load as per call), and
-/// a trilinear cell is 4 pairs, the same bytes as its 8 corners. Spin is the innermost axis, so
-/// a node's spin neighbour is the next record; the top spin node's step is 0, its difference 0.
+/// A node's value and its difference to the next spin node's (0 at the top spin node), both
+/// stored at load for the η-only arrays of the one-carrier call: a spin lerp a + t·(b − a)
+/// then reads (a, b − a) and skips the subtraction, with the same bits (b − a is the same IEEE
+/// operation at load as per call), and a trilinear cell is 4 pairs, the same bytes as its 8
+/// corners. Spin is the innermost axis, so a node's spin neighbour is the next value; the top
+/// spin node's step is 0, its difference 0.
 type Pair<T> = [T; 2];
 
 /// The pairs of the 4 lower-spin corners of a trilinear cell from base `b` and steps (speed,
@@ -249,23 +250,41 @@ fn lerp4(a: [f64; 4], b: [f64; 4], t: f64) -> [f64; 4] {
     [lerp(a[0], b[0], t), lerp(a[1], b[1], t), lerp(a[2], b[2], t), lerp(a[3], b[3], t)]
 }
 
+/// References to the 8 corners of a trilinear cell from base `b` and steps (speed, angle,
+/// spin), in the order [000, 001, 010, 011, 100, 101, 110, 111]; one bounds check.
 #[inline(always)]
-fn lerp_pair4(a: [f64; 4], d: [f64; 4], t: f64) -> [f64; 4] {
-    [lerp_pair(a[0], d[0], t), lerp_pair(a[1], d[1], t), lerp_pair(a[2], d[2], t), lerp_pair(a[3], d[3], t)]
+fn corner_refs<T>(v: &[T], b: usize, [ds, da, dw]: [usize; 3]) -> [&T; 8] {
+    let far = b + ds + da + dw;
+    assert!(far < v.len(), "a located cell lies inside its grid");
+    // SAFETY: every corner index is b plus a sub-sum of (ds, da, dw), so at most `far`,
+    // which the assert has just bounded by the length.
+    unsafe {
+        [
+            v.get_unchecked(b),
+            v.get_unchecked(b + dw),
+            v.get_unchecked(b + da),
+            v.get_unchecked(b + da + dw),
+            v.get_unchecked(b + ds),
+            v.get_unchecked(b + ds + dw),
+            v.get_unchecked(b + ds + da),
+            v.get_unchecked(far),
+        ]
+    }
 }
 
 /// Trilinear interpolation of the first `CH` chunks of the records from base `b`: spin
 /// innermost, speed outermost, so that along speed (the axis users sweep most) the result is
-/// exactly monotone when the data are. Chunks past `CH` are left 0. (The spin step is implied
-/// by the pairs: `_dw` is 1 or 0 and not read.)
+/// exactly monotone when the data are. Chunks past `CH` are left 0. The records are not stored
+/// as [`Pair`]s: that would double the largest array of a table (13.6 MB for the 6-axis
+/// inhaler table instead of 6.8) for 4 subtractions of 21 operations per chunk, and the calls
+/// on such tables wait on memory as much as on arithmetic.
 #[inline(always)]
-fn tri_rec<const CH: usize>(v: &[Pair<Rec>], b: usize, [ts, ta, tw]: [f64; 3], [ds, da, _dw]: [usize; 3]) -> Rec {
-    let c = corner_pairs(v, b, ds, da);
+fn tri_rec<const CH: usize>(v: &[Rec], b: usize, [ts, ta, tw]: [f64; 3], d: [usize; 3]) -> Rec {
+    let c = corner_refs(v, b, d);
     let mut out = [[0.0; 4]; 3];
     for (j, o) in out.iter_mut().enumerate().take(CH) {
-        let s = |k: usize| lerp_pair4(c[k][0][j], c[k][1][j], tw);
-        let a0 = lerp4(s(0), s(1), ta);
-        let a1 = lerp4(s(2), s(3), ta);
+        let a0 = lerp4(lerp4(c[0][j], c[1][j], tw), lerp4(c[2][j], c[3][j], tw), ta);
+        let a1 = lerp4(lerp4(c[4][j], c[5][j], tw), lerp4(c[6][j], c[7][j], tw), ta);
         *o = lerp4(a0, a1, ts);
     }
     out
@@ -350,7 +369,7 @@ pub struct TableModel {
     reference_is_node: bool,
     /// Flat offset of the reference block's full-load slice (history 0, reference diameter).
     top: usize,
-    rec: Box<[Pair<Rec>]>,
+    rec: Box<[Rec]>,
     /// Chunks of `Rec` that hold data: 1 (fractions only) or 3 (rebound or history after).
     chunks: usize,
     /// η alone: the one-carrier call touches 8 doubles, not 96.
@@ -406,7 +425,7 @@ impl TableModel {
         let n = q.detached_fraction.len();
         let has_rebound = q.has_rebound();
         let has_history_after = !q.history_after.is_empty();
-        let rec: Vec<Rec> = (0..n)
+        let rec = (0..n)
             .map(|k| {
                 let (v, w) = if has_rebound {
                     (q.rebound_velocity_over_speed[k], q.rebound_spin_rad_s[k])
@@ -422,8 +441,6 @@ impl TableModel {
             })
             .collect();
         let nw = shape[5];
-        let minus_rec = |b: Rec, a: Rec| -> Rec { std::array::from_fn(|j| std::array::from_fn(|l| b[j][l] - a[j][l])) };
-        let rec = pairs(&rec, nw, minus_rec, [[0.0; 4]; 3]);
         let restitution = (0..n)
             .map(|k| [q.restitution_normal[k].unwrap_or(f64::NAN), q.restitution_tangential[k].unwrap_or(f64::NAN)])
             .collect();
