@@ -63,6 +63,7 @@ fn reading_text(r: Reading) -> String {
 }
 
 /// The reading of a table's name, in µs after t_off (the coverage tables: `-t25us` or 2).
+#[cfg(feature = "generator")] // only the coverage re-simulation reads it
 fn reading_us_of(name: &str) -> f64 {
     if name.contains("-t25us") {
         25.0
