@@ -216,15 +216,7 @@ fn live_pass<const ROT: bool, const PENDING: bool>(
                 g.omega.set(k, &b.omega.get(i));
             }
         }
-        let d = shift2(b, r, i, c);
-        if d > d2 {
-            if d > d1 {
-                d2 = d1;
-                d1 = d;
-            } else {
-                d2 = d;
-            }
-        }
+        keep_two_largest(shift2(b, r, i, c), &mut d1, &mut d2);
         wall |= refs.z_ref[i] - b.pos.z[i] > margin;
     }
     Staleness { pairs: d1.sqrt() + d2.sqrt() > refs.skin_m, wall }
@@ -309,15 +301,21 @@ fn two_largest_sum(b: &Bodies, r: &Xyz, apis: impl Iterator<Item = usize>) -> f6
     let c = (b.pos.x[0], b.pos.y[0], b.pos.z[0]);
     let (mut d1, mut d2) = (0.0_f64, 0.0_f64);
     for i in apis {
-        let d = shift2(b, r, i, c);
-        if d > d2 {
-            if d > d1 {
-                d2 = d1;
-                d1 = d;
-            } else {
-                d2 = d;
-            }
-        }
+        keep_two_largest(shift2(b, r, i, c), &mut d1, &mut d2);
     }
     d1.sqrt() + d2.sqrt()
+}
+
+/// `d` into the two largest so far (d1 ≥ d2), in the order the lists' staleness test has always
+/// taken them (the same comparisons, so the same bits).
+#[inline(always)]
+fn keep_two_largest(d: f64, d1: &mut f64, d2: &mut f64) {
+    if d > *d2 {
+        if d > *d1 {
+            *d2 = *d1;
+            *d1 = d;
+        } else {
+            *d2 = d;
+        }
+    }
 }
