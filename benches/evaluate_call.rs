@@ -140,70 +140,43 @@ fn inhaler_queries(full_load: bool) -> Vec<WiQuery> {
 
 /// The 6-axis inhaler table (5 remaining slices too: 70 875 nodes, 6.8 MB of per-node data).
 fn inhaler_model(c: &mut Criterion) {
-    let m = inhaler_table(&[0.1, 0.25, 0.5, 0.75, 1.0]);
     let qs = inhaler_queries(false);
-    let mut g = c.benchmark_group("evaluate_inhaler_table");
-    g.throughput(Throughput::Elements(1));
-    let mut i = 0usize;
-    let mut r = WiResult::default();
-    g.bench_function("wi_evaluate_diameter_history_drawn", |b| {
-        b.iter(|| {
-            i = (i + 1) & (N - 1);
-            unsafe { ffi::wi_evaluate(black_box(m), &qs[i], &mut r) };
-            black_box(r.history_after)
-        })
-    });
     // For scale: the same impacts with the carrier fixed (diameter 110 µm, history 0.3,
-    // remaining 0.6): the 8 cells read stay in cache; the difference above is memory.
+    // remaining 0.6): the 8 cells read stay in cache; the difference to the drawn call is memory.
     let fixed: Vec<WiQuery> =
         qs.iter().map(|q| WiQuery { carrier_diameter_m: 110e-6, history: 0.3, remaining: 0.6, ..*q }).collect();
-    g.bench_function("wi_evaluate_one_carrier_state", |b| {
-        b.iter(|| {
-            i = (i + 1) & (N - 1);
-            unsafe { ffi::wi_evaluate(black_box(m), &fixed[i], &mut r) };
-            black_box(r.history_after)
-        })
-    });
-    g.finish();
-    let mut g = c.benchmark_group("evaluate_inhaler_table_batch");
-    g.throughput(Throughput::Elements(N as u64));
-    let mut out = vec![WiResult::default(); N];
-    g.bench_function("wi_evaluate_batch_1024", |b| {
-        b.iter(|| unsafe { ffi::wi_evaluate_batch(black_box(m), N, qs.as_ptr(), out.as_mut_ptr()) })
-    });
-    g.finish();
-    unsafe { ffi::wi_model_free(m) };
+    carrier_state_benches(c, "evaluate_inhaler_table", inhaler_table(&[0.1, 0.25, 0.5, 0.75, 1.0]), &qs, &fixed);
 }
 
 /// The 5-axis inhaler table of issue #25's gate 2: speed, angle, spin, carrier diameter and
 /// history (no remaining axis: full-load carriers), 14 175 nodes (1.4 MB of per-node data, more
 /// than this CPU's 512 KiB L2); diameter and history drawn per query: 4 trilinear cells a query.
 fn five_axis_model(c: &mut Criterion) {
-    let m = inhaler_table(&[1.0]);
     let qs = inhaler_queries(true);
-    let mut g = c.benchmark_group("evaluate_5axis_table");
+    // For scale: the same impacts with the carrier fixed (110 µm, history 0.3): its 4 cells'
+    // nodes stay in cache; the difference to the drawn call is memory.
+    let fixed: Vec<WiQuery> = qs.iter().map(|q| WiQuery { carrier_diameter_m: 110e-6, history: 0.3, ..*q }).collect();
+    carrier_state_benches(c, "evaluate_5axis_table", inhaler_table(&[1.0]), &qs, &fixed);
+}
+
+/// `wi_evaluate` on model `m` (freed at the end) with the carrier state drawn per query (`qs`)
+/// and fixed (`fixed`), in group `group`; `wi_evaluate_batch` over `qs` in `group`_batch.
+fn carrier_state_benches(c: &mut Criterion, group: &str, m: *mut ffi::WiModel, qs: &[WiQuery], fixed: &[WiQuery]) {
+    let mut g = c.benchmark_group(group);
     g.throughput(Throughput::Elements(1));
     let mut i = 0usize;
     let mut r = WiResult::default();
-    g.bench_function("wi_evaluate_diameter_history_drawn", |b| {
-        b.iter(|| {
-            i = (i + 1) & (N - 1);
-            unsafe { ffi::wi_evaluate(black_box(m), &qs[i], &mut r) };
-            black_box(r.history_after)
-        })
-    });
-    // For scale: the same impacts with the carrier fixed (110 µm, history 0.3): its 4 cells'
-    // nodes stay in cache; the difference to the call above is memory.
-    let fixed: Vec<WiQuery> = qs.iter().map(|q| WiQuery { carrier_diameter_m: 110e-6, history: 0.3, ..*q }).collect();
-    g.bench_function("wi_evaluate_one_carrier_state", |b| {
-        b.iter(|| {
-            i = (i + 1) & (N - 1);
-            unsafe { ffi::wi_evaluate(black_box(m), &fixed[i], &mut r) };
-            black_box(r.history_after)
-        })
-    });
+    for (name, qs) in [("wi_evaluate_diameter_history_drawn", qs), ("wi_evaluate_one_carrier_state", fixed)] {
+        g.bench_function(name, |b| {
+            b.iter(|| {
+                i = (i + 1) & (N - 1);
+                unsafe { ffi::wi_evaluate(black_box(m), &qs[i], &mut r) };
+                black_box(r.history_after)
+            })
+        });
+    }
     g.finish();
-    let mut g = c.benchmark_group("evaluate_5axis_table_batch");
+    let mut g = c.benchmark_group(format!("{group}_batch"));
     g.throughput(Throughput::Elements(N as u64));
     let mut out = vec![WiResult::default(); N];
     g.bench_function("wi_evaluate_batch_1024", |b| {
