@@ -3,6 +3,7 @@
 five digits (the report prints three), through the C ABI; also without the worst point, and the
 two worst. Usage: scripts/accuracy-digits.py TABLE [CACHE] (default target/accuracy-cache.jsonl),
 after `cargo build --release`."""
+import ctypes, json, sys
 lib = ctypes.CDLL("target/release/libwallimpact.so")
 lib.wi_model_from_table.restype = ctypes.c_void_p
 lib.wi_model_from_table.argtypes = [ctypes.c_char_p]
