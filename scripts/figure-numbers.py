@@ -92,8 +92,9 @@ print("angle of the largest η, speeds below 9 m/s:", sorted(set(argmax[v] for v
       "; all speeds:", sorted(set(argmax.values())))
 print("largest η − η(90°) over all speeds: %.3f" % max(max(e.eta(v, a) for a in ANGLES) - e.eta(v, 90) for v in e.speeds))
 print("nodes with η < 0.02:", [(v, a) for v in e.speeds for a in ANGLES if e.eta(v, a) < 0.02])
-print("largest orientation spread at w_y = 0: %.3f at %s" % max(
-    (e.get("detached_spread", v, a), (v, a)) for v in e.speeds for a in ANGLES))
+print("largest orientation spread at w_y = 0: %.3f at %s; from 20° up: %.3f at %s" % (max(
+    (e.get("detached_spread", v, a), (v, a)) for v in e.speeds for a in ANGLES) + max(
+    (e.get("detached_spread", v, a), (v, a)) for v in e.speeds for a in ANGLES if a >= 20)))
 for band in ["table1-elastic-mur0.005", "table1-elastic-mur0.02"]:
     b = Table(band)
     print(f"1 m/s in {band}: {b.row('detached_fraction', 1.0)}")
@@ -168,6 +169,8 @@ for v in [1.0, 2.0, 3.0, 5.0, 10.0, 15.0, 19.0, 20.0]:
 print("smallest η from 3 m/s on: %.3f at %s" % min((t.eta(v, a), (v, a)) for v in t.speeds if v >= 3 for a in ANGLES))
 print("smallest η from 3 m/s on, from 10°: %.3f at %s" % min(
     (t.eta(v, a), (v, a)) for v in t.speeds if v >= 3 for a in ANGLES if a >= 10))
+print("smallest η from 10 m/s on, 10–75°: %.3f at %s" % min(
+    (t.eta(v, a), (v, a)) for v in t.speeds if v >= 10 for a in ANGLES if 10 <= a <= 75))
 print("reading_outcome:", t.d["reading_outcome"])
 
 header("Restitution: e_n, e_t of table1-elastic and table1-sticky, w_y = 0")
@@ -185,3 +188,19 @@ for tab in (e, s, t, Table("table1-elastic-t2us"), Table("table1-elastic-mur0.00
             lo, hi = min(vals), max(vals)
             print(f"{tab.name:23} {key[12:]:10} {spin:9}: {lo[0]:.3f} ({lo[1]:.0f} m/s, {lo[2]}°, {lo[3]:.0e}) … "
                   f"{hi[0]:.3f} ({hi[1]:.0f} m/s, {hi[2]}°, {hi[3]:.0e})")
+
+
+def span(tab, key, angles, speeds=None):
+    vals = [tab.get(key, v, a) for v in (speeds or tab.speeds) for a in angles]
+    return f"{min(vals):.3f} … {max(vals):.3f}"
+
+
+print("table1-elastic e_n from 20° up, all speeds:", span(e, "restitution_normal", [20, 30, 45, 60, 75, 90]))
+print("table1-elastic e_t at 5°, all speeds:", span(e, "restitution_tangential", [5]))
+print("table1-elastic e_t at 75°, all speeds:", span(e, "restitution_tangential", [75]))
+print("table1-sticky e_t at 45°, all speeds:", span(s, "restitution_tangential", [45]))
+print("table1-sticky e_t at 75°, all speeds:", span(s, "restitution_tangential", [75]))
+for name in ["table1-elastic-t2us", "table1-elastic-mur0.005", "table1-elastic", "table1-elastic-mur0.02"]:
+    b = Table(name)
+    print(f"e_t at 75°, 5/10/20 m/s, {name} (μ_r {b.d['dem_settings']['rolling_resistance']}): "
+          + " ".join(fmt(b.get("restitution_tangential", v, 75)) for v in (5.0, 10.0, 20.0)))
