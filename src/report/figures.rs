@@ -226,16 +226,6 @@ fn is_synthetic(t: &Table) -> bool {
     t.generator().name == SYNTHETIC_GENERATOR
 }
 
-fn short(s: &str, n: usize) -> String {
-    if s.chars().count() <= n {
-        s.to_string()
-    } else {
-        let mut o: String = s.chars().take(n - 1).collect();
-        o.push('…');
-        o
-    }
-}
-
 fn settle_us(t: &Table) -> Option<f64> {
     t.dem_settings().get("settle_s").and_then(|v| v.as_f64()).map(|s| s * 1e6)
 }
@@ -253,10 +243,38 @@ fn table_source(t: &Table) -> Vec<String> {
         t.wall(),
         t.orientation_seeds().len()
     ));
-    if let Some(s) = settle_us(t) {
+    let d = t.dem_settings();
+    if d.get("reading").and_then(|r| r["rule"].as_str()) == Some("settled") {
+        // A settled table keeps `settle_s` (the fallback reading) without reading there.
+        let cap_us = d.get("max_time_s").and_then(|v| v.as_f64()).map_or("?".into(), |s| format!("{:.0}", s * 1e6));
+        first.push_str(&format!(", η read at the settled end (capped at {cap_us} µs)"));
+    } else if let Some(s) = settle_us(t) {
         first.push_str(&format!(", η read at t_off + {s} µs"));
     }
-    vec![first, short(&format!("made by: {}", t.generator().command_line), 170)]
+    if let Some(mu) = d.get("rolling_resistance").and_then(|v| v.as_f64()).filter(|&m| m > 0.0) {
+        first.push_str(&format!(", μ_r = {mu}"));
+    }
+    let mut lines = vec![first];
+    lines.extend(wrap(&format!("made by: {}", t.generator().command_line), 170));
+    lines
+}
+
+/// `s` in lines of at most `n` characters, broken at spaces (the whole command line stays
+/// legible: a cut one would not rerun).
+fn wrap(s: &str, n: usize) -> Vec<String> {
+    let mut out = vec![String::new()];
+    for word in s.split(' ') {
+        let cur = out.last_mut().unwrap();
+        if !cur.is_empty() && cur.chars().count() + 1 + word.chars().count() > n {
+            out.push(format!("    {word}"));
+        } else {
+            if !cur.is_empty() {
+                cur.push(' ');
+            }
+            cur.push_str(word);
+        }
+    }
+    out
 }
 
 fn deg(r: f64) -> f64 {
