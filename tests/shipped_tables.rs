@@ -30,15 +30,19 @@ const fn shipped(name: &'static str, reading: Reading, mu_r: f64, spins: usize) 
     Shipped { name, reading, mu_r, spins }
 }
 
-/// The default tables (settled, μ_r = 0.01, docs/physics.md) and table1-elastic's band (μ_r at
-/// the measured range's ends), the impact-only (`-t2us`) and paper-consistent (`-t25us`) variants,
+/// The default tables (settled, μ_r = 0.01, docs/physics.md) and their bands (μ_r at the
+/// measured range's ends), the impact-only (`-t2us`) and paper-consistent (`-t25us`) variants,
 /// and the damped T* variant (μ_r = 0.1, three spins).
-const TABLES: [Shipped; 11] = [
+const TABLES: [Shipped; 15] = [
     shipped("tables/table1-elastic.json", Settled, 0.01, 5),
     shipped("tables/table1-sticky.json", Settled, 0.01, 5),
     shipped("tables/tong2015-elastic.json", Settled, 0.01, 5),
     shipped("tables/table1-elastic-mur0.005.json", Settled, 0.005, 5),
     shipped("tables/table1-elastic-mur0.02.json", Settled, 0.02, 5),
+    shipped("tables/table1-sticky-mur0.005.json", Settled, 0.005, 5),
+    shipped("tables/table1-sticky-mur0.02.json", Settled, 0.02, 5),
+    shipped("tables/tong2015-elastic-mur0.005.json", Settled, 0.005, 5),
+    shipped("tables/tong2015-elastic-mur0.02.json", Settled, 0.02, 5),
     shipped("tables/table1-elastic-t2us.json", AfterOff(2.0), 0.0, 5),
     shipped("tables/table1-sticky-t2us.json", AfterOff(2.0), 0.0, 5),
     shipped("tables/tong2015-elastic-t2us.json", AfterOff(2.0), 0.0, 5),
@@ -136,8 +140,10 @@ fn shipped_tables_load_with_provenance_on_the_paper_grid() {
             }
         }
     }
-    // The default that has its band names it (table1-sticky's and tong2015's are not made yet).
-    assert!(load("tables/table1-elastic.json").band().is_some(), "table1-elastic.json names no band");
+    // Every default names its band.
+    for name in ["tables/table1-elastic.json", "tables/table1-sticky.json", "tables/tong2015-elastic.json"] {
+        assert!(load(name).band().is_some(), "{name} names no band");
+    }
 }
 
 /// Every shipped table, at either reading, loads through the C ABI, says its reading in
@@ -376,4 +382,58 @@ fn sized_table_answers_through_wi_evaluate() {
         assert_eq!(out.fraction, e.detachment.fraction, "{d}");
     }
     unsafe { ffi::wi_model_free(m) };
+}
+
+/// Provenance that reruns: no shipped table, figure or page names a path of the machine that
+/// made it (a scratch folder, a scratch binary). Every recorded command line runs from the
+/// repository root; system install paths (`/usr/...`) are not provenance and are allowed.
+#[test]
+fn no_shipped_file_names_a_path_outside_the_repository() {
+    // A machine's scratch and home folders; system locations (`/usr`, `/etc`, `/var`) are not.
+    const SCRATCH: [&str; 7] = ["/work/", "/home/", "/root/", "/tmp/", "/mnt/", "/scratch/", "/data/"];
+    fn walk(dir: &Path, out: &mut Vec<std::path::PathBuf>) {
+        for e in std::fs::read_dir(dir).unwrap().flatten() {
+            let p = e.path();
+            if p.is_dir() {
+                walk(&p, out);
+            } else {
+                out.push(p);
+            }
+        }
+    }
+    let root = Path::new(env!("CARGO_MANIFEST_DIR"));
+    let mut files = vec![root.join("README.md")];
+    for d in ["tables", "docs", "openfoam-example", "code_saturne-example"] {
+        walk(&root.join(d), &mut files);
+    }
+    let shipped = |p: &Path| {
+        let n = p.to_string_lossy();
+        // Journals are a sweep's scratch (ignored by git); build trees are not shipped.
+        let ext = p.extension().and_then(|e| e.to_str()).unwrap_or("");
+        !n.ends_with(".journal.jsonl")
+            && !n.contains("/build/")
+            && ["json", "csv", "md", "svg", "sh", "py", "txt"].contains(&ext)
+            || n.ends_with("/Allrun")
+            || n.ends_with("/Allclean")
+    };
+    let mut found = Vec::new();
+    for f in files.iter().filter(|p| shipped(p)) {
+        let Ok(text) = std::fs::read_to_string(f) else { continue };
+        for (line_no, line) in text.lines().enumerate() {
+            for s in SCRATCH {
+                for (i, _) in line.match_indices(s) {
+                    let before = line[..i].chars().next_back();
+                    if before.map_or(true, |c| c.is_whitespace() || "\"'=(,[:`".contains(c)) {
+                        let rel = f.strip_prefix(root).unwrap().display().to_string();
+                        found.push(format!(
+                            "{rel}:{}: {}",
+                            line_no + 1,
+                            line[i..].chars().take(60).collect::<String>()
+                        ));
+                    }
+                }
+            }
+        }
+    }
+    assert!(found.is_empty(), "shipped files name paths outside the repository:\n{}", found.join("\n"));
 }
