@@ -13,7 +13,7 @@
 #     DEST          default: openfoam-example/build
 #     --print-uris  resolve the pinned source and print its files, download nothing
 #     -o            passed to apt-config and apt-get, e.g. to read another layout:
-#                   -o Dir::Etc::sourcelist=/tmp/x/sources.list -o Dir::Etc::sourceparts=/tmp/x/d
+#                   -o Dir::Etc::sourcelist=$TMP/sources.list -o Dir::Etc::sourceparts=$TMP/d
 set -euo pipefail
 here=$(cd "$(dirname "$0")" && pwd)
 print_uris=false

@@ -1,7 +1,7 @@
 #!/bin/bash
 # The runs behind the README's tables (not in CI): the full case's flow once
 # (./Allrun), then the particle runs on that flow (-flowFrom) in copies under
-# $1 (default /tmp/wallimpact-ip-bench): the shipped models (the flow's own
+# $1 (default: a fresh folder from mktemp -d): the shipped models (the flow's own
 # run is the committed settings, the default table), the fines' sensitivity to
 # the dispersion and the 4-rank run (closed form, as the README's rows), and
 # the cost against standardWallInteraction (serial and 4 ranks). Each run:
@@ -10,8 +10,8 @@
 #   usage: bench.sh [DIR]    (~10 min on 2 busy cores)
 set -e
 here=$(cd "${0%/*}" && pwd)
-runs=${1:-/tmp/wallimpact-ip-bench}
-mkdir -p "$runs"
+runs=${1:-$(mktemp -d -t wallimpact-ip-bench.XXXXXX)}
+mkdir -p "$runs"; echo "bench.sh: runs in $runs"
 export WALLIMPACT_EXAMPLE=$(cd "$here/.." && pwd)
 run() {  # run <name> <Allrun args...>
     local name=$1; shift
