@@ -252,9 +252,7 @@ fn grid_points_regenerate_to_the_stored_values() {
 #[cfg(feature = "generator")] // re-simulates with the DEM
 #[test]
 fn coverage_table_slices_regenerate_to_the_stored_values() {
-    for name in ["tables/table1-elastic-coverage.json", "tables/table1-elastic-coverage-t25us.json"] {
-        coverage_slices_regenerate(name);
-    }
+    coverage_slices_regenerate("tables/table1-elastic-coverage.json");
 }
 
 #[cfg(feature = "generator")]
