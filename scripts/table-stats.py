@@ -6,9 +6,13 @@
       tables on one grid, by speed band and spin (docs/guide.md, "How wide the band is");
   scripts/table-stats.py capped JOURNAL
       how many impacts of a settled sweep reached the time cap, by spin node (the sweep's
-      journal, e.g. the one the commands of tables/README.md write).
+      journal, e.g. the one the commands of tables/README.md write);
+  scripts/table-stats.py closed-form TABLE [LIBRARY]
+      mean and largest |closed form − table| over the w_y = 0 impact nodes of a table1 table,
+      below and from 7 m/s (the closed form through the C ABI, LIBRARY default
+      target/release/libwallimpact.so after `cargo build --release`).
 """
-import json, math, sys
+import ctypes, json, math, sys
 from collections import Counter
 
 
@@ -49,10 +53,43 @@ def capped(journal):
         sum(c.values()), sum(n.values()), ", ".join("%g: %d of %d" % (w, c[w], n[w]) for w in sorted(n))))
 
 
+def closed_form_gap(table, lib_path="target/release/libwallimpact.so"):
+    d = json.load(open(table))
+    assert json.dumps(d["params"]).find('"table1"') >= 0, "the C ABI's closed form is table1's"
+
+    class WiDetachment(ctypes.Structure):
+        _fields_ = [(n, ctypes.c_double) for n in ("fraction", "north", "south", "deposited")]
+
+    lib = ctypes.CDLL(lib_path)
+    lib.wi_model_closed_form.restype = ctypes.c_void_p
+    lib.wi_detachment.argtypes = [ctypes.c_void_p, ctypes.c_double, ctypes.c_double, ctypes.c_double,
+                                  ctypes.POINTER(WiDetachment)]
+    m = lib.wi_model_closed_form()
+    v, a, w = d["speed_m_s"], d["angle_rad"], d["spin_y_rad_s"]
+    k0 = w.index(0.0)
+    rows = []
+    for i in range(1, len(v)):
+        for j in range(1, len(a)):
+            out = WiDetachment()
+            assert lib.wi_detachment(m, v[i], a[j], 0.0, ctypes.byref(out)) <= 1
+            eta = d["detached_fraction"][(i * len(a) + j) * len(w) + k0]
+            rows.append((v[i], a[j], out.fraction - eta))
+    print("| nodes (w_y = 0) | n | mean abs(closed form − table) | mean (closed form − table) | largest abs |")
+    print("|---|---|---|---|---|")
+    for name, sel in [("below 7 m/s", lambda r: r[0] < 7), ("from 7 m/s", lambda r: r[0] >= 7), ("all", lambda r: True)]:
+        s = [r for r in rows if sel(r)]
+        m_ = max(s, key=lambda r: abs(r[2]))
+        print("| %s | %d | %.3f | %+.3f | %.3f (%g m/s, %.0f°) |" % (
+            name, len(s), sum(abs(r[2]) for r in s) / len(s), sum(r[2] for r in s) / len(s), abs(m_[2]), m_[0],
+            math.degrees(m_[1])))
+
+
 if __name__ == "__main__":
     if len(sys.argv) == 5 and sys.argv[1] == "band":
         band(*sys.argv[2:])
     elif len(sys.argv) == 3 and sys.argv[1] == "capped":
         capped(sys.argv[2])
+    elif len(sys.argv) in (3, 4) and sys.argv[1] == "closed-form":
+        closed_form_gap(*sys.argv[2:])
     else:
         sys.exit(__doc__)
