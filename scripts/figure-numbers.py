@@ -6,7 +6,9 @@ target/release/libwallimpact.so, gives the closed form of Fig. 13 and 14 through
 without it those lines are left out). Every value is a grid node of a table (mean over its
 orientation seeds), w_y = 0 unless a spin is named; `spread` is the table's detached_spread.
 """
-import ctypes, json, math, os, sys
+import json, math, os, sys
+
+import wi_closed_form  # beside this script
 
 ANGLES = [5, 10, 20, 30, 45, 60, 75, 90]
 
@@ -47,23 +49,8 @@ def closed_form(lib_path):
     if not os.path.exists(lib_path):
         print(f"(no {lib_path}: closed-form lines left out)", file=sys.stderr)
         return None
-
-    class WiDetachment(ctypes.Structure):
-        _fields_ = [(n, ctypes.c_double) for n in ("fraction", "north", "south", "deposited")]
-
-    lib = ctypes.CDLL(lib_path)
-    lib.wi_model_closed_form.restype = ctypes.c_void_p
-    lib.wi_detachment.argtypes = [ctypes.c_void_p, ctypes.c_double, ctypes.c_double, ctypes.c_double,
-                                  ctypes.POINTER(WiDetachment)]
-    m = lib.wi_model_closed_form()
-
-    def cf(v, a_deg):
-        out = WiDetachment()
-        if lib.wi_detachment(m, float(v), math.radians(a_deg), 0.0, ctypes.byref(out)) > 1:
-            sys.exit("closed form failed")
-        return out
-
-    return cf
+    cf = wi_closed_form.closed_form(lib_path)
+    return lambda v, a_deg: cf(v, math.radians(a_deg))
 
 
 e = Table("table1-elastic")

@@ -12,7 +12,9 @@
       below and from 7 m/s (the closed form through the C ABI, LIBRARY default
       target/release/libwallimpact.so after `cargo build --release`).
 """
-import ctypes, json, math, sys
+import json, math, sys
+
+import wi_closed_form  # beside this script
 from collections import Counter
 
 
@@ -57,21 +59,13 @@ def closed_form_gap(table, lib_path="target/release/libwallimpact.so"):
     d = json.load(open(table))
     assert json.dumps(d["params"]).find('"table1"') >= 0, "the C ABI's closed form is table1's"
 
-    class WiDetachment(ctypes.Structure):
-        _fields_ = [(n, ctypes.c_double) for n in ("fraction", "north", "south", "deposited")]
-
-    lib = ctypes.CDLL(lib_path)
-    lib.wi_model_closed_form.restype = ctypes.c_void_p
-    lib.wi_detachment.argtypes = [ctypes.c_void_p, ctypes.c_double, ctypes.c_double, ctypes.c_double,
-                                  ctypes.POINTER(WiDetachment)]
-    m = lib.wi_model_closed_form()
+    cf = wi_closed_form.closed_form(lib_path)
     v, a, w = d["speed_m_s"], d["angle_rad"], d["spin_y_rad_s"]
     k0 = w.index(0.0)
     rows = []
     for i in range(1, len(v)):
         for j in range(1, len(a)):
-            out = WiDetachment()
-            assert lib.wi_detachment(m, v[i], a[j], 0.0, ctypes.byref(out)) <= 1
+            out = cf(v[i], a[j])
             eta = d["detached_fraction"][(i * len(a) + j) * len(w) + k0]
             rows.append((v[i], a[j], out.fraction - eta))
     print("| nodes (w_y = 0) | n | mean abs(closed form − table) | mean (closed form − table) | largest abs |")
