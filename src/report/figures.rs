@@ -14,7 +14,7 @@ pub(crate) mod plot;
 use crate::dem::{simulate, simulate_with_dump, DemError, ImpactConfig, Outcome, Snapshot, WallKind};
 use crate::model::closed_form::ClosedForm;
 use crate::model::table::synthetic::SYNTHETIC_GENERATOR;
-use crate::model::table::{Table, TableError};
+use crate::model::table::{reading_of, Table, TableError};
 use crate::params::{ParamError, ParamSet};
 use crate::physics::adhesion::Bradley;
 pub use plot::PlotError;
@@ -226,10 +226,6 @@ fn is_synthetic(t: &Table) -> bool {
     t.generator().name == SYNTHETIC_GENERATOR
 }
 
-fn settle_us(t: &Table) -> Option<f64> {
-    t.dem_settings().get("settle_s").and_then(|v| v.as_f64()).map(|s| s * 1e6)
-}
-
 /// Source lines for a table: file, generator, wall, seeds, reading time, command line.
 fn table_source(t: &Table) -> Vec<String> {
     let file = t.source().map_or_else(|| "<memory>".to_string(), |p| p.display().to_string());
@@ -243,18 +239,9 @@ fn table_source(t: &Table) -> Vec<String> {
         t.wall(),
         t.orientation_seeds().len()
     ));
-    let d = t.dem_settings();
-    if d.get("reading").and_then(|r| r["rule"].as_str()) == Some("settled") {
-        // A settled table keeps `settle_s` (the fallback reading) without reading there.
-        let cap_us = d.get("max_time_s").and_then(|v| v.as_f64()).map_or("?".into(), |s| format!("{:.0}", s * 1e6));
-        first.push_str(&format!(", η read at the settled end (capped at {cap_us} µs)"));
-    } else if let Some(s) = settle_us(t) {
-        first.push_str(&format!(", η read at t_off + {s} µs"));
-    }
-    if let Some(mu) = d.get("rolling_resistance").and_then(|v| v.as_f64()).filter(|&m| m > 0.0) {
-        first.push_str(&format!(", μ_r = {mu}"));
-    }
+    // The reading as `wi_model_describe` says it (rule, cap, μ_r, band), then the whole command.
     let mut lines = vec![first];
+    lines.extend(wrap(&reading_of(t.dem_settings(), t.reading_outcome(), t.band()), 170));
     lines.extend(wrap(&format!("made by: {}", t.generator().command_line), 170));
     lines
 }

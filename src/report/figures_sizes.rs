@@ -65,13 +65,13 @@ pub fn figure(dir: &Path) -> Result<LineFigure, FigureError> {
     for t in std::iter::once(&elastic).chain(sticky.as_ref()) {
         let synthetic = t.generator().name == crate::model::table::synthetic::SYNTHETIC_GENERATOR;
         source.push(format!(
-            "{}table {} — preset {} scaled per diameter (density, Eq. 8 coverage, surface energy kept), wall {}, {} seed(s), \
-             η at t_off + 2 µs",
+            "{}table {} — preset {} scaled per diameter (density, Eq. 8 coverage, surface energy kept), wall {}, {} seed(s); {}",
             if synthetic { "SYNTHETIC TEST TABLE (a formula, NOT DEM data): " } else { "" },
             t.source().map_or_else(String::new, |p| p.display().to_string()),
             t.params().name,
             t.wall(),
-            t.orientation_seeds().len()
+            t.orientation_seeds().len(),
+            crate::model::table::reading_of(t.dem_settings(), None, None)
         ));
     }
     Ok(LineFigure {

@@ -33,6 +33,8 @@ pub use format::{
 };
 pub use grid::{AxisName, Grid, GRID_FORMAT_VERSION};
 pub use history::HistoryTable;
+/// What `wi_model_describe` says of a table's reading (figure captions say the same).
+pub(crate) use interp::reading_of;
 pub use interp::{Bracketing, HistoryEvaluation, Rebound, TableModel};
 pub use sized::{load_model, SizedTable};
 
