@@ -66,16 +66,6 @@ fn reading_text(r: Reading) -> String {
     }
 }
 
-/// The reading of a table's name, in µs after t_off (the coverage tables: `-t25us` or 2).
-#[cfg(feature = "generator")] // only the coverage re-simulation reads it
-fn reading_us_of(name: &str) -> f64 {
-    if name.contains("-t25us") {
-        25.0
-    } else {
-        2.0
-    }
-}
-
 /// A table is re-simulated and compared (exactly) only by the engine version that made it; a
 /// table of an older engine is named on stderr and counted, not compared with a looser bound.
 #[cfg(feature = "generator")]
@@ -252,18 +242,15 @@ fn grid_points_regenerate_to_the_stored_values() {
 #[cfg(feature = "generator")] // re-simulates with the DEM
 #[test]
 fn coverage_table_slices_regenerate_to_the_stored_values() {
-    coverage_slices_regenerate("tables/table1-elastic-coverage.json");
-}
-
-#[cfg(feature = "generator")]
-fn coverage_slices_regenerate(name: &str) {
+    let name = "tables/table1-elastic-coverage.json";
+    let reading_us = 2.0; // the impact-only reading, t_off + 2 µs
     let t = load(name);
     if !made_by_this_engine(name, t.dem_settings()) {
         return;
     }
     let settle_us = t.dem_settings()["settle_s"].as_f64().unwrap() * 1e6;
-    assert!((settle_us - reading_us_of(name)).abs() < 1e-9, "{name}: read at {settle_us} µs");
-    assert!(TableModel::new(t.clone()).describe().contains(&format!("t_off + {} µs", reading_us_of(name))));
+    assert!((settle_us - reading_us).abs() < 1e-9, "{name}: read at {settle_us} µs");
+    assert!(TableModel::new(t.clone()).describe().contains(&format!("t_off + {reading_us} µs")));
     assert_eq!(t.coverage(), &[0.1, 0.25, 0.5, 0.75, 1.0]);
     let path = std::ffi::CString::new(Path::new(env!("CARGO_MANIFEST_DIR")).join(name).to_str().unwrap()).unwrap();
     let abi = unsafe { wallimpact::ffi::wi_model_from_table(path.as_ptr()) };
