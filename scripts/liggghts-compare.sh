@@ -3,14 +3,14 @@
 # LIGGGHTS 3.8 (Debian package `liggghts`) on the same scene (table1, 883 spheres, elastic
 # wall, 45 deg), interleaved (ours, theirs, ours, theirs, ...), N repetitions per speed.
 #
-# Usage: scripts/liggghts-compare.sh --peer DIR [--install] [--reps N] [--speeds "1 10 20"] [--out DIR]
+# Usage: scripts/liggghts-compare.sh [--peer DIR] [--install] [--reps N] [--speeds "1 10 20"] [--out DIR]
 #                                    [--peer-gap M] [--lig-dt S] [--readings-us L]
 #                                    [--our-args "ARGS"] [--peer-rolling MU]
 #   --install     apt-get install -y liggghts first (nothing is installed otherwise)
 #   --reps N      repetitions per code and speed (default 3)
 #   --speeds L    impact speeds in m/s (default "1 10 20")
 #   --out DIR     scratch folder for the runs (default: a new mktemp -d folder)
-#   --peer DIR    the LIGGGHTS deck (in.agglo, gen_scene.py), required: it is not part of this repository
+#   --peer DIR    the LIGGGHTS deck (in.agglo, gen_scene.py); default scripts/liggghts-peer
 #   --peer-gap M  initial gap lowest API - wall of the LIGGGHTS scene [m]; default 1e-8, the
 #                 gap of our scene (the deck's own gen_scene.py uses 3e-7); "deck" keeps the deck's
 #   --lig-dt S    LIGGGHTS time step (default: the deck's 1e-9 s)
@@ -30,7 +30,7 @@ REPO="$(cd "$HERE/.." && pwd)"
 REPS=3
 SPEEDS="1 10 20"
 OUT=""
-PEER=""
+PEER="$(dirname "$0")/liggghts-peer"
 PEER_GAP=1e-8
 LIG_DT=1.0e-9
 INSTALL=0
@@ -61,10 +61,6 @@ fi
 if ! command -v liggghts >/dev/null; then
   echo "liggghts not found: install it (Debian: apt-get install -y liggghts, or rerun with --install)" >&2
   exit 1
-fi
-if [ -z "$PEER" ]; then
-  echo "give the LIGGGHTS deck with --peer DIR (a folder with in.agglo and gen_scene.py; not part of this repository)" >&2
-  exit 2
 fi
 if [ ! -f "$PEER/in.agglo" ] || [ ! -f "$PEER/gen_scene.py" ]; then
   echo "peer deck not found at $PEER (expected in.agglo and gen_scene.py; give --peer DIR)" >&2
