@@ -180,3 +180,94 @@ fn rolling_resistance_is_a_sweep_setting() {
     let o = bin().args(["sweep", "--rolling-resistance=-0.1", "--out"]).arg(d.join("x.json")).output().unwrap();
     assert!(!o.status.success() && String::from_utf8_lossy(&o.stderr).contains("--rolling-resistance"));
 }
+
+/// The inhaler table's pipeline on a tiny grid: history slices with a carrier-diameter axis
+/// (one `sweep --history --bare-share H --carrier-diameter-um …` per H; sharded and merged for
+/// one of them, as a SLURM array would), joined by `history-join` into one format-4 table that
+/// the C ABI answers at every carrier size and history: exactly a slice's value at its nodes,
+/// linear in the history between them. Slices out of order and `--csv` are refused.
+#[test]
+fn inhaler_history_slices_shard_merge_and_join() {
+    use wallimpact::ffi;
+    use wallimpact::model::table::{AxisName, Grid, TableModel};
+    use wallimpact::model::Impact;
+    let d = tmpdir("inhaler");
+    let grid = [
+        "--speeds",
+        "5",
+        "--angles-deg",
+        "45",
+        "--spins-y",
+        "0",
+        "--seeds",
+        "1",
+        "--coverages",
+        "0.5,1",
+        "--carrier-diameter-um",
+        "30,40",
+        "--history",
+        "--quiet",
+        "--threads",
+        "2",
+    ];
+    let run = |args: &[&str]| bin().args(args).output().unwrap();
+    let ok = |o: &std::process::Output| assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let p = |name: &str| d.join(name).to_str().unwrap().to_string();
+    // H = 0 whole, and as 2 shards merged: the same grid.
+    ok(&run(&[&["sweep"][..], &grid, &["--bare-share", "0", "--out", &p("h0.json")]].concat()));
+    for k in ["1/2", "2/2"] {
+        ok(&run(&[&["sweep"][..], &grid, &["--bare-share", "0", "--shard", k, "--out", &p("h0m.json")]].concat()));
+    }
+    let journals: Vec<String> =
+        ["1", "2"].iter().map(|k| p(&format!("h0m.json.shard-{k}-of-2.journal.jsonl"))).collect();
+    ok(&run(
+        &[&["merge", "--out", &p("h0m.json")][..], &journals.iter().map(String::as_str).collect::<Vec<_>>()].concat()
+    ));
+    let (g0, g0m) = (Grid::load(p("h0.json")).unwrap(), Grid::load(p("h0m.json")).unwrap());
+    assert!(g0.has_axis(AxisName::CarrierDiameter) && g0.has_history_after() && !g0.has_axis(AxisName::History));
+    assert_eq!(g0.checksum(), g0m.checksum(), "the merged shards give the unsharded slice");
+    ok(&run(&[&["sweep"][..], &grid, &["--bare-share", "1", "--out", &p("h1.json")]].concat()));
+    let csv =
+        run(&[&["sweep"][..], &grid, &["--bare-share", "1", "--out", &p("x.json"), "--csv", &p("x.csv")]].concat());
+    assert!(!csv.status.success() && String::from_utf8_lossy(&csv.stderr).contains("no CSV form"));
+    let wrong = run(&["history-join", "--out", &p("bad.json"), &p("h1.json"), &p("h0.json")]);
+    assert!(!wrong.status.success() && String::from_utf8_lossy(&wrong.stderr).contains("increasing bare share"));
+    ok(&run(&["history-join", "--out", &p("inhaler.json"), &p("h0.json"), &p("h1.json")]));
+    let joined = Grid::load(p("inhaler.json")).unwrap();
+    assert_eq!(joined.nodes(AxisName::History), [0.0, 1.0]);
+    assert_eq!(joined.nodes(AxisName::CarrierDiameter), [30e-6, 40e-6]);
+
+    // The C ABI on the joined table against each slice's own model, at nodes and between.
+    let path = std::ffi::CString::new(p("inhaler.json")).unwrap();
+    let m = unsafe { ffi::wi_model_from_table(path.as_ptr()) };
+    assert!(!m.is_null());
+    let slices = [TableModel::load(p("h0.json")).unwrap(), TableModel::load(p("h1.json")).unwrap()];
+    let imp = Impact { speed_m_s: 5.0, angle_rad: 45f64.to_radians(), spin_y_rad_s: 0.0 };
+    for (dia, rem) in [(30e-6, 0.5), (40e-6, 0.5), (40e-6, 1.0), (30e-6, 0.75)] {
+        let s: Vec<_> = slices.iter().map(|t| t.query(&imp, rem, Some(dia), None)).collect();
+        for (h, want) in [
+            (0.0, s[0].evaluation.detachment.fraction),
+            (1.0, s[1].evaluation.detachment.fraction),
+            (0.5, 0.5 * (s[0].evaluation.detachment.fraction + s[1].evaluation.detachment.fraction)),
+        ] {
+            let q = ffi::WiQuery {
+                speed_m_s: imp.speed_m_s,
+                angle_rad: imp.angle_rad,
+                spin_y_rad_s: 0.0,
+                remaining: rem,
+                carrier_diameter_m: dia,
+                history: h,
+            };
+            let mut r = ffi::WiResult::default();
+            let st = unsafe { ffi::wi_evaluate(m, &q, &mut r) };
+            assert_eq!(st, ffi::WI_OK, "{dia} m, remaining {rem}, history {h}");
+            assert!(
+                (r.fraction - want).abs() <= 1e-12,
+                "{dia} m, remaining {rem}, history {h}: {} vs {want}",
+                r.fraction
+            );
+            assert!((0.0..=1.0).contains(&r.history_after));
+        }
+    }
+    unsafe { ffi::wi_model_free(m) };
+}

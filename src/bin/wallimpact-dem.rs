@@ -602,8 +602,11 @@ fn sweep_cmd(a: &SweepArgs) -> Result<(), String> {
         },
         track_history: a.history,
     };
-    if a.history && !spec.carrier_diameters_m.is_empty() {
-        return Err("--history makes one history slice of one carrier: leave --carrier-diameter-um out".into());
+    let grid_out = a.history && !spec.carrier_diameters_m.is_empty();
+    if grid_out && a.csv.is_some() {
+        return Err("--csv: a history slice with a carrier-diameter axis is written as a format-4 table \
+                    (docs/table-format.md), which has no CSV form; leave --csv out"
+            .into());
     }
     spec.validate().map_err(|e| format!("bad sweep: {e}"))?;
     let shard = match &a.shard {
@@ -621,8 +624,29 @@ fn sweep_cmd(a: &SweepArgs) -> Result<(), String> {
         eprintln!("{}", sweep_summary::shard_done(shard, &a.out));
         return Ok(());
     }
-    let table = sweep::to_sized_table(&spec, &report.results, &command_line(), None).map_err(|e| e.to_string())?;
-    write_table(&table, &a.out, &a.csv)
+    write_sweep_table(&spec, &report.results, None, &a.out, &a.csv)
+}
+
+/// The table of a complete sweep, written: a sized (or one-carrier) table, or — for a history
+/// slice with a carrier-diameter axis — a format-4 grid (no CSV form).
+fn write_sweep_table(
+    spec: &wallimpact::sweep::SweepSpec,
+    results: &std::collections::BTreeMap<usize, wallimpact::sweep::JobResult>,
+    notes: Option<String>,
+    out: &std::path::Path,
+    csv: &Option<std::path::PathBuf>,
+) -> Result<(), String> {
+    if spec.track_history && !spec.carrier_diameters_m.is_empty() {
+        if csv.is_some() {
+            return Err("--csv: a history slice with a carrier-diameter axis has no CSV form".into());
+        }
+        let g = wallimpact::sweep::to_grid(spec, results, &command_line(), notes).map_err(|e| e.to_string())?;
+        g.write_json(out).map_err(|e| e.to_string())?;
+        eprintln!("wrote {} (format 4: {})", out.display(), g.checksum());
+        return Ok(());
+    }
+    let table = wallimpact::sweep::to_sized_table(spec, results, &command_line(), notes).map_err(|e| e.to_string())?;
+    write_table(&table, out, csv)
 }
 
 fn write_table(
@@ -758,9 +782,7 @@ fn merge_cmd(a: &MergeArgs) -> Result<(), String> {
     let paths: Vec<&std::path::Path> = a.journals.iter().map(|p| p.as_path()).collect();
     let (spec, results) = wallimpact::sweep::merge_journals(&paths).map_err(|e| e.to_string())?;
     let notes = format!("merged from {} shard journals", paths.len());
-    let table =
-        wallimpact::sweep::to_sized_table(&spec, &results, &command_line(), Some(notes)).map_err(|e| e.to_string())?;
-    write_table(&table, &a.out, &a.csv)
+    write_sweep_table(&spec, &results, Some(notes), &a.out, &a.csv)
 }
 
 #[derive(Args, Debug)]
@@ -1008,7 +1030,22 @@ fn band_cmd(a: &BandArgs) -> Result<(), String> {
 }
 
 fn history_join_cmd(a: &HistoryJoinArgs) -> Result<(), String> {
-    use wallimpact::model::table::{HistoryTable, Table};
+    use wallimpact::model::table::{AxisName, Grid, HistoryTable, Table};
+    let grids = a.slices.iter().map(Grid::load).collect::<Result<Vec<_>, _>>().map_err(|e| e.to_string())?;
+    if grids.iter().any(|g| g.has_axis(AxisName::CarrierDiameter)) {
+        // Slices of carriers of every size (`sweep --history --carrier-diameter-um …`): one
+        // format-4 inhaler table, history × diameter × remaining × speed × angle × spin.
+        let names: Vec<String> = a.slices.iter().map(|p| p.display().to_string()).collect();
+        let t = Grid::join_history_slices(&grids, &names).map_err(|e| e.to_string())?;
+        t.write_json(&a.out).map_err(|e| e.to_string())?;
+        eprintln!(
+            "wrote {} (format 4, bare-share slices {:?}, {})",
+            a.out.display(),
+            t.nodes(AxisName::History),
+            t.checksum()
+        );
+        return Ok(());
+    }
     let slices = a.slices.iter().map(Table::load).collect::<Result<Vec<_>, _>>().map_err(|e| e.to_string())?;
     let t = HistoryTable::from_slices(&slices).map_err(|e| e.to_string())?;
     t.write_json(&a.out).map_err(|e| e.to_string())?;

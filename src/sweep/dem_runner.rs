@@ -3,7 +3,8 @@
 use super::{aggregate, Job, JobResult, MissingResult, SweepSpec};
 use crate::dem::{self, history, DemError, DemSettings, ImpactConfig, NameError, WallKind};
 use crate::model::table::{
-    utc_now_iso8601, Axes, Generator, ReadingOutcome, SizedTable, Table, TableBuilder, TableError, TableMeta,
+    utc_now_iso8601, Axes, AxisName, Generator, Grid, ReadingOutcome, SizedTable, Table, TableBuilder, TableError,
+    TableMeta,
 };
 use crate::params::ParamError;
 use std::collections::BTreeMap;
@@ -30,6 +31,9 @@ pub enum JobError {
 pub enum ToTableError {
     #[error("the sweep has a carrier-diameter axis: make its table with to_sized_table")]
     DiameterAxis,
+    /// A history sweep with a carrier-diameter axis makes a format-4 grid, not a sized table.
+    #[error("a history sweep with a carrier-diameter axis: make its table with to_grid")]
+    HistoryWithDiameters,
     #[error(transparent)]
     Missing(#[from] MissingResult),
     #[error(transparent)]
@@ -152,7 +156,7 @@ pub fn to_table(
     if let Some(o) = settings.as_object_mut() {
         o.insert("api_count".into(), spec.api_count.unwrap_or(spec.params.api_count).into());
     }
-    let after = if spec.track_history { Some(history_after(spec, results, &stats)?) } else { None };
+    let after = if spec.track_history { Some(history_after(spec, results, &stats, 0)?) } else { None };
     let table = slice_table(spec, &spec.params, settings, stats, command_line, notes)?
         .with_reading_outcome(reading_outcome(spec, results));
     match after {
@@ -194,9 +198,13 @@ fn history_after(
     spec: &SweepSpec,
     results: &BTreeMap<usize, JobResult>,
     stats: &[crate::model::table::PointValues],
+    i_diameter: usize,
 ) -> Result<Vec<f64>, ToTableError> {
     let settings: DemSettings = serde_json::from_value(spec.dem_settings.clone()).map_err(ToTableError::Settings)?;
-    let p = &spec.params;
+    // The slice's own carrier: its lattice (Eq. 8 count) and radii map the DEM's outcome to a
+    // bare share; its jobs follow the slices before it.
+    let p = &spec.params_at(i_diameter)?;
+    let first_job = i_diameter * spec.coverages.len() * spec.grid_shape().iter().product::<usize>();
     let n = spec.api_count.unwrap_or(p.api_count) as usize;
     let map = history::BareShareMap::new(n, p.carrier.radius_m(), p.api.radius_m());
     let [ns, na, nw, nk] = spec.grid_shape();
@@ -212,7 +220,7 @@ fn history_after(
                     let point = ((i_c * ns + i_s - 1) * na + i_a - 1) * nw + i_w;
                     let mut b = 0.0;
                     for k in 0..nk {
-                        let j = point * nk + k;
+                        let j = first_job + point * nk + k;
                         b += results
                             .get(&j)
                             .and_then(|r| r.outcome.get(CUSHION_FREE_AFTER))
@@ -240,6 +248,9 @@ pub fn to_sized_table(
     if spec.carrier_diameters_m.is_empty() {
         return to_table(spec, results, command_line, notes).map(SizedTable::from);
     }
+    if spec.track_history {
+        return Err(ToTableError::HistoryWithDiameters);
+    }
     let mut stats = aggregate(spec, results)?;
     let [ns, na, nw, _] = spec.grid_shape();
     let per = ns * na * nw * spec.coverages.len();
@@ -253,6 +264,40 @@ pub fn to_sized_table(
         stats = rest;
     }
     Ok(SizedTable::from_slices(spec.params.clone(), &slices)?)
+}
+
+/// The table of a history sweep with a carrier-diameter axis: one history slice per diameter
+/// (each built from `spec.params_at(i)`, with its `history_after`), stacked along the
+/// diameter axis into a format-4 [`Grid`] whose params are `spec.params` — one bare-share
+/// state of an inhaler table; `history-join` stacks such grids along the history axis.
+/// Any other sweep's table is [`to_sized_table`]'s, as a grid.
+pub fn to_grid(
+    spec: &SweepSpec,
+    results: &BTreeMap<usize, JobResult>,
+    command_line: &str,
+    notes: Option<String>,
+) -> Result<Grid, ToTableError> {
+    if !(spec.track_history && !spec.carrier_diameters_m.is_empty()) {
+        return to_sized_table(spec, results, command_line, notes).map(Grid::from);
+    }
+    let mut stats = aggregate(spec, results)?;
+    let [ns, na, nw, _] = spec.grid_shape();
+    let per = ns * na * nw * spec.coverages.len();
+    let mut slices = Vec::with_capacity(spec.carrier_diameters_m.len());
+    for i in 0..spec.carrier_diameters_m.len() {
+        let rest = stats.split_off(per);
+        let after = history_after(spec, results, &stats, i)?;
+        let params = spec.params_at(i)?;
+        // As in to_sized_table: no `api_count` in the shared settings (each slice's params
+        // give it, Eq. 8).
+        let table = slice_table(spec, &params, spec.dem_settings.clone(), stats, command_line, notes.clone())?
+            .with_history_after(after)?;
+        slices.push(Grid::from(table));
+        stats = rest;
+    }
+    let mut g = Grid::stack(AxisName::CarrierDiameter, &spec.carrier_diameters_m, &slices, Some(spec.params.clone()))?;
+    g.set_reading_outcome(reading_outcome(spec, results));
+    Ok(g)
 }
 
 /// One carrier's table from its aggregated points (coverage, speed, angle, spin row-major).

@@ -10,7 +10,7 @@ pub mod axis;
 pub mod dem_runner;
 pub mod journal;
 
-pub use dem_runner::{dem_runner, to_sized_table, to_table, JobError, ToTableError};
+pub use dem_runner::{dem_runner, to_grid, to_sized_table, to_table, JobError, ToTableError};
 
 use serde::{Deserialize, Serialize};
 use std::collections::BTreeMap;

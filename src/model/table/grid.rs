@@ -395,6 +395,46 @@ impl Grid {
         Ok(out)
     }
 
+    /// Join history slices into one table with a history axis: `grids[i]` made by
+    /// `sweep --history --bare-share h_i` (with `history_after`), the bare shares rising
+    /// strictly from 0, the DEM settings equal but for the bare share, every other axis, the
+    /// params, wall and seeds shared ([`Grid::stack`]). `names` name the slices in errors.
+    /// Slices with a carrier-diameter axis give the inhaler table (history × diameter ×
+    /// remaining × speed × angle × spin); one-carrier slices are joined by
+    /// `HistoryTable::from_slices` instead (the history-table file).
+    pub fn join_history_slices(grids: &[Grid], names: &[String]) -> Result<Grid, TableError> {
+        let bad = |d: String| TableError::new("<history-join>", Problem::Builder(d));
+        let name = |i: usize| names.get(i).cloned().unwrap_or_else(|| format!("slice {i}"));
+        let share = |g: &Grid| g.dem_settings().get("bare_share").and_then(|v| v.as_f64()).unwrap_or(0.0);
+        let without_share = |g: &Grid| {
+            let mut s = g.dem_settings().clone();
+            if let Some(o) = s.as_object_mut() {
+                o.remove("bare_share");
+            }
+            s
+        };
+        let first = grids.first().ok_or_else(|| bad("no slices to join".into()))?;
+        let nodes: Vec<f64> = grids.iter().map(share).collect();
+        for (i, g) in grids.iter().enumerate() {
+            if !g.has_history_after() {
+                return Err(bad(format!("{}: no `history_after`: not a history slice (sweep --history)", name(i))));
+            }
+            if without_share(g) != without_share(first) {
+                return Err(bad(format!(
+                    "{}: its DEM settings differ from {}'s in more than the bare share",
+                    name(i),
+                    name(0)
+                )));
+            }
+        }
+        if nodes[0] != 0.0 || nodes.windows(2).any(|w| w[0].partial_cmp(&w[1]) != Some(std::cmp::Ordering::Less)) {
+            return Err(bad(format!(
+                "the slices must be given in increasing bare share from 0 (a fresh carrier), got {nodes:?}"
+            )));
+        }
+        Grid::stack(AxisName::History, &nodes, grids, None)
+    }
+
     /// The table as a format-4 file (pretty-printed JSON, floats in shortest round-trip form).
     pub fn to_json_vec(&self) -> Vec<u8> {
         let mut f = self.file.clone();
@@ -443,11 +483,17 @@ impl Grid {
     pub(crate) fn quantities(&self) -> &Quantities {
         &self.file.quantities
     }
-    pub(crate) fn dem_settings(&self) -> &serde_json::Value {
+    /// The DEM settings the table records.
+    pub fn dem_settings(&self) -> &serde_json::Value {
         &self.file.dem_settings
     }
     pub(crate) fn reading_outcome(&self) -> Option<&ReadingOutcome> {
         self.file.reading_outcome.as_ref()
+    }
+
+    /// Record how the impacts of a settled-reading sweep ended (provenance: not checksummed).
+    pub fn set_reading_outcome(&mut self, outcome: Option<ReadingOutcome>) {
+        self.file.reading_outcome = outcome;
     }
     pub(crate) fn band(&self) -> Option<&Band> {
         self.file.band.as_ref()
