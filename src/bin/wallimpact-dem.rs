@@ -152,11 +152,11 @@ enum Commands {
     /// the reading T* that matches it best above 7 m/s, and the paper's Fig. 3, 4, 7, 13
     /// statements re-checked at T* and at t_off + 2 µs.
     ///
-    /// Example (the study of docs/physics.md; each sweep ≈ 10–25 min on 2 cores):
+    /// Example (the study of docs/physics.md; the two sweeps 8 and 14 min on 2 cores):
     ///   R=0,1,2,3,4,5,6,7,8,10,12.5,15,17.5,20,22.5,25,27.5,30,35,40,45,50
     ///   wallimpact-dem sweep --wall elastic --seeds 1,2 --settle-us 50 --readings-us $R --out e50.json
     ///   wallimpact-dem sweep --wall sticky  --seeds 1,2 --settle-us 50 --readings-us $R --out s50.json
-    ///   wallimpact-dem reading-study e50.json.journal.jsonl --sticky s50.json.journal.jsonl --figures docs/figures/reading
+    ///   wallimpact-dem reading-study e50.json.journal.jsonl --sticky s50.json.journal.jsonl --t-star-us 25 --figures docs/figures/reading
     ///
     /// Markdown on stdout. The sweeps' journals are read as they are (a sweep need not have
     /// written its table, but every impact must be done).
