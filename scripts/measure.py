@@ -28,6 +28,7 @@ ROWS = [
     ("evaluate_sized_table/wi_evaluate_50_to_200_um", "sized table, `wi_evaluate` at 50–200 µm", 25),
     ("evaluate_history_table/wi_evaluate_with_history", "history table, `wi_evaluate`", None),
     ("evaluate_5axis_table/wi_evaluate_diameter_history_drawn", "5-axis table, `wi_evaluate`, diameter and history drawn", 100),
+    ("evaluate_5axis_table/wi_evaluate_one_carrier_state", "the same, the carrier state fixed (its cells stay in cache)", None),
     ("evaluate_5axis_table_batch/wi_evaluate_batch_1024", "5-axis table, `wi_evaluate_batch` (per query)", 80),
     ("evaluate_inhaler_table/wi_evaluate_diameter_history_drawn", "inhaler table (with remaining load), `wi_evaluate`, drawn", 100),
     ("evaluate_inhaler_table_batch/wi_evaluate_batch_1024", "inhaler table, `wi_evaluate_batch` (per query)", 80),

@@ -86,7 +86,10 @@ enum Commands {
     RepeatCompare(RepeatCompareArgs),
     /// Join history slices (tables made by `sweep --history --bare-share H`, one per H, the
     /// first at H = 0) into a history table: the model that takes a carrier's `history` and
-    /// returns `history_after` (docs/repeated-impacts.md).
+    /// returns `history_after` (docs/repeated-impacts.md). Slices of one carrier give a history
+    /// table file; slices with a carrier-diameter axis (`sweep --history
+    /// --carrier-diameter-um …`) give the inhaler table, a format-4 table over history,
+    /// diameter, remaining load, speed, angle and spin (tables/README.md, "The inhaler tables").
     ///
     /// Example: wallimpact-dem history-join --out tables/table1-elastic-history.json h0.json h0.5.json h1.json
     HistoryJoin(HistoryJoinArgs),
@@ -363,7 +366,8 @@ struct SweepArgs {
     carrier_diameter_um: Option<String>,
     /// Make the table a history slice: every impact also records the bare share of the carrier
     /// it leaves (`history_after`, docs/repeated-impacts.md); pair with --bare-share and join
-    /// the slices with `history-join`.
+    /// the slices with `history-join`. With --carrier-diameter-um the slice holds every carrier
+    /// size (one state of an inhaler table) and is written as a format-4 table (no --csv).
     #[arg(long)]
     history: bool,
     /// Coulomb friction coefficient μ [-] (default: the preset's).
