@@ -277,7 +277,7 @@ pub fn to_grid(
     command_line: &str,
     notes: Option<String>,
 ) -> Result<Grid, ToTableError> {
-    if !(spec.track_history && !spec.carrier_diameters_m.is_empty()) {
+    if !spec.track_history || spec.carrier_diameters_m.is_empty() {
         return to_sized_table(spec, results, command_line, notes).map(Grid::from);
     }
     let mut stats = aggregate(spec, results)?;
