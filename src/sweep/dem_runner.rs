@@ -251,19 +251,36 @@ pub fn to_sized_table(
     if spec.track_history {
         return Err(ToTableError::HistoryWithDiameters);
     }
+    let slices = diameter_slices(spec, results, command_line, notes)?;
+    Ok(SizedTable::from_slices(spec.params.clone(), &slices)?)
+}
+
+/// One one-carrier table per carrier diameter of a sweep with a diameter axis, each built from
+/// `spec.params_at(i)` and its own results; a history sweep's slices carry `history_after`
+/// from their own carrier.
+fn diameter_slices(
+    spec: &SweepSpec,
+    results: &BTreeMap<usize, JobResult>,
+    command_line: &str,
+    notes: Option<String>,
+) -> Result<Vec<Table>, ToTableError> {
     let mut stats = aggregate(spec, results)?;
     let [ns, na, nw, _] = spec.grid_shape();
     let per = ns * na * nw * spec.coverages.len();
     let mut slices = Vec::with_capacity(spec.carrier_diameters_m.len());
     for i in 0..spec.carrier_diameters_m.len() {
         let rest = stats.split_off(per);
+        let after = if spec.track_history { Some(history_after(spec, results, &stats, i)?) } else { None };
         let params = spec.params_at(i)?;
         // No `api_count` in the shared settings: it follows each slice's params (Eq. 8).
-        let settings = spec.dem_settings.clone();
-        slices.push(slice_table(spec, &params, settings, stats, command_line, notes.clone())?);
+        let t = slice_table(spec, &params, spec.dem_settings.clone(), stats, command_line, notes.clone())?;
+        slices.push(match after {
+            Some(h) => t.with_history_after(h)?,
+            None => t,
+        });
         stats = rest;
     }
-    Ok(SizedTable::from_slices(spec.params.clone(), &slices)?)
+    Ok(slices)
 }
 
 /// The table of a history sweep with a carrier-diameter axis: one history slice per diameter
@@ -280,21 +297,7 @@ pub fn to_grid(
     if !spec.track_history || spec.carrier_diameters_m.is_empty() {
         return to_sized_table(spec, results, command_line, notes).map(Grid::from);
     }
-    let mut stats = aggregate(spec, results)?;
-    let [ns, na, nw, _] = spec.grid_shape();
-    let per = ns * na * nw * spec.coverages.len();
-    let mut slices = Vec::with_capacity(spec.carrier_diameters_m.len());
-    for i in 0..spec.carrier_diameters_m.len() {
-        let rest = stats.split_off(per);
-        let after = history_after(spec, results, &stats, i)?;
-        let params = spec.params_at(i)?;
-        // As in to_sized_table: no `api_count` in the shared settings (each slice's params
-        // give it, Eq. 8).
-        let table = slice_table(spec, &params, spec.dem_settings.clone(), stats, command_line, notes.clone())?
-            .with_history_after(after)?;
-        slices.push(Grid::from(table));
-        stats = rest;
-    }
+    let slices: Vec<Grid> = diameter_slices(spec, results, command_line, notes)?.into_iter().map(Grid::from).collect();
     let mut g = Grid::stack(AxisName::CarrierDiameter, &spec.carrier_diameters_m, &slices, Some(spec.params.clone()))?;
     g.set_reading_outcome(reading_outcome(spec, results));
     Ok(g)
