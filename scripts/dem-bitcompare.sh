@@ -2,7 +2,7 @@
 # Compare the `wallimpact-dem run --json` outcomes of two builds over a fixed set of cases,
 # all keys but wall_time_s and timers (and counters.spin_steps, a counter added on branch demperf).
 # Usage: scripts/dem-bitcompare.sh OLD_BINARY NEW_BINARY     (prints "N cases, M differ")
-# E.g. build the old commit with `git archive OLD | tar -x -C /tmp/old`, touch its sources
+# E.g. build the old commit with `d=$(mktemp -d); git archive OLD | tar -x -C "$d"`, touch its sources
 # (tar keeps old mtimes, which cargo would take as fresh) and copy its release binary away.
 set -euo pipefail
 OLD=$1; NEW=$2

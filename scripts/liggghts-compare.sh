@@ -68,7 +68,7 @@ if [ ! -f "$PEER/in.agglo" ] || [ ! -f "$PEER/gen_scene.py" ]; then
 fi
 echo "using the peer deck from $PEER (copied into the scratch folder)" >&2
 
-[ -n "$OUT" ] || OUT="$(mktemp -d /tmp/liggghts-compare.XXXXXX)"
+[ -n "$OUT" ] || OUT="$(mktemp -d -t liggghts-compare.XXXXXX)"
 mkdir -p "$OUT"
 OUT="$(cd "$OUT" && pwd)"
 cp "$PEER/in.agglo" "$PEER/gen_scene.py" "$OUT/"
