@@ -11,6 +11,9 @@
       mean and largest |closed form − table| over the w_y = 0 impact nodes of a table1 table,
       below and from 7 m/s (the closed form through the C ABI, LIBRARY default
       target/release/libwallimpact.so after `cargo build --release`).
+  scripts/table-stats.py spread TABLE...
+      the largest `detached_spread` (the orientation spread: max − min of η over the seeds) of
+      each table file and the node it is at (a table of one seed has 0 everywhere).
 """
 import json, math, sys
 
@@ -78,6 +81,30 @@ def closed_form_gap(table, lib_path="target/release/libwallimpact.so"):
             math.degrees(m_[1])))
 
 
+def spread(tables):
+    print("| table | seeds | nodes | largest `detached_spread` | at (v, θ, w_y[, coverage][, diameter]) |")
+    print("|---|---|---|---|---|")
+    for path in tables:
+        d = json.load(open(path))
+        s = d["detached_spread"]
+        v, a, w = d["speed_m_s"], d["angle_rad"], d["spin_y_rad_s"]
+        c, dm = d.get("coverage", [1.0]), d.get("carrier_diameter_m", [None])
+        assert len(s) == len(dm) * len(c) * len(v) * len(a) * len(w), "not a one-carrier or sized table"
+        p = max(range(len(s)), key=lambda i: s[i])
+        # row-major [diameter][coverage][speed][angle][spin] (docs/table-format.md)
+        i_w, r = p % len(w), p // len(w)
+        i_a, r = r % len(a), r // len(a)
+        i_v, r = r % len(v), r // len(v)
+        i_c, i_d = r % len(c), r // len(c)
+        at = "%g m/s, %.0f°, %g rad/s" % (v[i_v], math.degrees(a[i_a]), w[i_w])
+        if len(c) > 1:
+            at += ", coverage %g" % c[i_c]
+        if len(dm) > 1:
+            at += ", %g µm" % (dm[i_d] * 1e6)
+        print("| %s | %s | %d | %.3f | %s |" % (path.split("/")[-1], ",".join(map(str, d["orientation_seeds"])),
+                                                len(s), s[p], at))
+
+
 if __name__ == "__main__":
     if len(sys.argv) == 5 and sys.argv[1] == "band":
         band(*sys.argv[2:])
@@ -85,5 +112,7 @@ if __name__ == "__main__":
         capped(sys.argv[2])
     elif len(sys.argv) in (3, 4) and sys.argv[1] == "closed-form":
         closed_form_gap(*sys.argv[2:])
+    elif len(sys.argv) >= 3 and sys.argv[1] == "spread":
+        spread(sys.argv[2:])
     else:
         sys.exit(__doc__)
