@@ -232,6 +232,15 @@ fn inhaler_history_slices_shard_merge_and_join() {
     assert!(!csv.status.success() && String::from_utf8_lossy(&csv.stderr).contains("no CSV form"));
     let wrong = run(&["history-join", "--out", &p("bad.json"), &p("h1.json"), &p("h0.json")]);
     assert!(!wrong.status.success() && String::from_utf8_lossy(&wrong.stderr).contains("increasing bare share"));
+    // A slice whose DEM differs in more than its bare share (here μ_r) is refused by the join.
+    ok(&run(&[&["sweep"][..], &grid, &["--bare-share", "1", "--rolling-resistance", "0.01", "--out", &p("h1r.json")]]
+        .concat()));
+    let other = run(&["history-join", "--out", &p("bad.json"), &p("h0.json"), &p("h1r.json")]);
+    assert!(
+        !other.status.success() && String::from_utf8_lossy(&other.stderr).contains("in more than the bare share"),
+        "{}",
+        String::from_utf8_lossy(&other.stderr)
+    );
     ok(&run(&["history-join", "--out", &p("inhaler.json"), &p("h0.json"), &p("h1.json")]));
     let joined = Grid::load(p("inhaler.json")).unwrap();
     assert_eq!(joined.nodes(AxisName::History), [0.0, 1.0]);

@@ -606,12 +606,8 @@ fn sweep_cmd(a: &SweepArgs) -> Result<(), String> {
         },
         track_history: a.history,
     };
-    let grid_out = a.history && !spec.carrier_diameters_m.is_empty();
-    if grid_out && a.csv.is_some() {
-        return Err("--csv: a history slice with a carrier-diameter axis is written as a format-4 table \
-                    (docs/table-format.md), which has no CSV form; leave --csv out"
-            .into());
-    }
+    // Refused before the sweep runs, not after it.
+    refuse_csv_for_grid(&spec, &a.csv)?;
     spec.validate().map_err(|e| format!("bad sweep: {e}"))?;
     let shard = match &a.shard {
         Some(s) => Shard::parse(s).map_err(|e| e.to_string())?,
@@ -631,6 +627,16 @@ fn sweep_cmd(a: &SweepArgs) -> Result<(), String> {
     write_sweep_table(&spec, &report.results, None, &a.out, &a.csv)
 }
 
+/// A history slice with a carrier-diameter axis is written as a format-4 table, which has no CSV form.
+fn refuse_csv_for_grid(spec: &wallimpact::sweep::SweepSpec, csv: &Option<std::path::PathBuf>) -> Result<(), String> {
+    if spec.makes_grid() && csv.is_some() {
+        return Err("--csv: a history slice with a carrier-diameter axis is written as a format-4 table \
+                    (docs/table-format.md), which has no CSV form; leave --csv out"
+            .into());
+    }
+    Ok(())
+}
+
 /// The table of a complete sweep, written: a sized (or one-carrier) table, or — for a history
 /// slice with a carrier-diameter axis — a format-4 grid (no CSV form).
 fn write_sweep_table(
@@ -640,10 +646,8 @@ fn write_sweep_table(
     out: &std::path::Path,
     csv: &Option<std::path::PathBuf>,
 ) -> Result<(), String> {
-    if spec.track_history && !spec.carrier_diameters_m.is_empty() {
-        if csv.is_some() {
-            return Err("--csv: a history slice with a carrier-diameter axis has no CSV form".into());
-        }
+    refuse_csv_for_grid(spec, csv)?;
+    if spec.makes_grid() {
         let g = wallimpact::sweep::to_grid(spec, results, &command_line(), notes).map_err(|e| e.to_string())?;
         g.write_json(out).map_err(|e| e.to_string())?;
         eprintln!("wrote {} (format 4: {})", out.display(), g.checksum());

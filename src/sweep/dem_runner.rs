@@ -204,7 +204,7 @@ fn history_after(
     // The slice's own carrier: its lattice (Eq. 8 count) and radii map the DEM's outcome to a
     // bare share; its jobs follow the slices before it.
     let p = &spec.params_at(i_diameter)?;
-    let first_job = i_diameter * spec.coverages.len() * spec.grid_shape().iter().product::<usize>();
+    let first_job = i_diameter * spec.diameter_jobs();
     let n = spec.api_count.unwrap_or(p.api_count) as usize;
     let map = history::BareShareMap::new(n, p.carrier.radius_m(), p.api.radius_m());
     let [ns, na, nw, nk] = spec.grid_shape();
@@ -248,7 +248,7 @@ pub fn to_sized_table(
     if spec.carrier_diameters_m.is_empty() {
         return to_table(spec, results, command_line, notes).map(SizedTable::from);
     }
-    if spec.track_history {
+    if spec.makes_grid() {
         return Err(ToTableError::HistoryWithDiameters);
     }
     let slices = diameter_slices(spec, results, command_line, notes)?;
@@ -294,7 +294,7 @@ pub fn to_grid(
     command_line: &str,
     notes: Option<String>,
 ) -> Result<Grid, ToTableError> {
-    if !spec.track_history || spec.carrier_diameters_m.is_empty() {
+    if !spec.makes_grid() {
         return to_sized_table(spec, results, command_line, notes).map(Grid::from);
     }
     let slices: Vec<Grid> = diameter_slices(spec, results, command_line, notes)?.into_iter().map(Grid::from).collect();

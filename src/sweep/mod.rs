@@ -176,6 +176,12 @@ impl SweepSpec {
         self.slice_jobs() * self.coverages.len()
     }
 
+    /// A history sweep with a carrier-diameter axis: one bare-share state of an inhaler table,
+    /// made as a format-4 grid (`dem_runner::to_grid`), not a sized table.
+    pub fn makes_grid(&self) -> bool {
+        self.track_history && !self.carrier_diameters_m.is_empty()
+    }
+
     pub fn job_count(&self) -> usize {
         self.diameter_jobs() * self.diameters_m().len()
     }

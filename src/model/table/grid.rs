@@ -351,9 +351,22 @@ impl Grid {
         if (0..=a).any(|i| first.present[i]) {
             return Err(bad(format!("the grids already have an axis at or outside `{}`", AXIS_NAMES[a])));
         }
+        // The DEM settings must be the same in every grid; a history stack's grids differ in
+        // their own bare share, which is what the new axis holds.
+        let settings = |g: &Grid| {
+            let mut s = g.file.dem_settings.clone();
+            if let (AxisName::History, Some(o)) = (axis, s.as_object_mut()) {
+                o.remove("bare_share");
+            }
+            s
+        };
         let mut out = first.clone();
         out.file.quantities = Quantities::default();
         for (i, g) in grids.iter().enumerate() {
+            if settings(g) != settings(first) {
+                let but = if axis == AxisName::History { " in more than the bare share" } else { "" };
+                return Err(bad(format!("grid {i}: its DEM settings differ from grid 0's{but}")));
+            }
             let same = (0..6).all(|k| k == a || g.nodes[k] == first.nodes[k])
                 && g.present == first.present
                 && g.file.wall == first.file.wall
@@ -396,37 +409,23 @@ impl Grid {
     }
 
     /// Join history slices into one table with a history axis: `grids[i]` made by
-    /// `sweep --history --bare-share h_i` (with `history_after`), the bare shares rising
-    /// strictly from 0, the DEM settings equal but for the bare share, every other axis, the
-    /// params, wall and seeds shared ([`Grid::stack`]). `names` name the slices in errors.
+    /// `sweep --history --bare-share h_i` (with `history_after`), given in increasing bare share
+    /// from 0; [`Grid::stack`] checks the rest (DEM settings equal but for the bare share, every
+    /// other axis, the params, wall and seeds shared). `names` name the slices in errors.
     /// Slices with a carrier-diameter axis give the inhaler table (history × diameter ×
     /// remaining × speed × angle × spin); one-carrier slices are joined by
     /// `HistoryTable::from_slices` instead (the history-table file).
     pub fn join_history_slices(grids: &[Grid], names: &[String]) -> Result<Grid, TableError> {
         let bad = |d: String| TableError::new("<history-join>", Problem::Builder(d));
-        let name = |i: usize| names.get(i).cloned().unwrap_or_else(|| format!("slice {i}"));
         let share = |g: &Grid| g.dem_settings().get("bare_share").and_then(|v| v.as_f64()).unwrap_or(0.0);
-        let without_share = |g: &Grid| {
-            let mut s = g.dem_settings().clone();
-            if let Some(o) = s.as_object_mut() {
-                o.remove("bare_share");
-            }
-            s
-        };
-        let first = grids.first().ok_or_else(|| bad("no slices to join".into()))?;
-        let nodes: Vec<f64> = grids.iter().map(share).collect();
-        for (i, g) in grids.iter().enumerate() {
-            if !g.has_history_after() {
-                return Err(bad(format!("{}: no `history_after`: not a history slice (sweep --history)", name(i))));
-            }
-            if without_share(g) != without_share(first) {
-                return Err(bad(format!(
-                    "{}: its DEM settings differ from {}'s in more than the bare share",
-                    name(i),
-                    name(0)
-                )));
-            }
+        if grids.is_empty() {
+            return Err(bad("no slices to join".into()));
         }
+        if let Some(i) = grids.iter().position(|g| !g.has_history_after()) {
+            let name = names.get(i).cloned().unwrap_or_else(|| format!("slice {i}"));
+            return Err(bad(format!("{name}: no `history_after`: not a history slice (sweep --history)")));
+        }
+        let nodes: Vec<f64> = grids.iter().map(share).collect();
         if nodes[0] != 0.0 || nodes.windows(2).any(|w| w[0].partial_cmp(&w[1]) != Some(std::cmp::Ordering::Less)) {
             return Err(bad(format!(
                 "the slices must be given in increasing bare share from 0 (a fresh carrier), got {nodes:?}"
